@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.25)
+project(skillab VERSION 0.1.0 LANGUAGES CXX)
+
+# Build layout: programs in build/bin, plugins in build/lib/skillab/plugins (the same relative layout as an
+# install, so the loader finds them next to the program).
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(SKILLAB_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/lib/skillab/plugins)
+
+option(SKILLAB_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SKILLAB_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SKILLAB_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+
+include(GNUInstallDirs)
+set(SKILLAB_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/skillab/plugins)
+set(SKILLAB_INSTALL_CONFIG_DIR ${CMAKE_INSTALL_FULL_DATADIR}/skillab/configs)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(SKILLAB_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 QUIET)
+find_package(Threads REQUIRED)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SkillabPlugin)
+
+if(SKILLAB_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+add_subdirectory(core)
+
+# Every folder under plugins/ with a CMakeLists.txt is one plugin.
+file(GLOB _plugin_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/plugins/*)
+list(SORT _plugin_dirs)
+# SKILLAB_PLUGINS (a list of folder names) builds only those; empty builds all.
+set(SKILLAB_PLUGINS "" CACHE STRING "Plugin folders to build (empty: all)")
+foreach(_dir ${_plugin_dirs})
+  get_filename_component(_pname ${_dir} NAME)
+  if(SKILLAB_PLUGINS AND NOT _pname IN_LIST SKILLAB_PLUGINS)
+    continue()
+  endif()
+  if(EXISTS ${_dir}/CMakeLists.txt)
+    add_subdirectory(${_dir})
+  endif()
+endforeach()
+
+add_subdirectory(runner)
+if(SKILLAB_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(SKILLAB_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
+  add_subdirectory(benchmarks)
+endif()
+
+# Installed package: headers, core library, plugins, configs, and a CMake package for out-of-tree plugins.
+include(CMakePackageConfigHelpers)
+install(DIRECTORY core/include/skillab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/skillab/configs)
+install(DIRECTORY scripts/ DESTINATION ${CMAKE_INSTALL_DATADIR}/skillab/scripts USE_SOURCE_PERMISSIONS)
+install(EXPORT skillabTargets NAMESPACE skillab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skillab)
+configure_package_config_file(cmake/skillabConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/skillabConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skillab)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/skillabConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/skillabConfig.cmake ${CMAKE_BINARY_DIR}/skillabConfigVersion.cmake
+  cmake/SkillabPlugin.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skillab)

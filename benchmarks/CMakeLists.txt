@@ -1,0 +1,11 @@
+# Google Benchmark programs: each bench_*.cpp is one program in build/bin. Benchmarks load plugins through
+# the PluginLoader (build/lib/skillab/plugins), so they measure the shipped shared objects.
+find_package(benchmark REQUIRED)
+file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(_src ${_benches})
+  get_filename_component(_name ${_src} NAME_WE)
+  add_executable(${_name} ${_src})
+  target_link_libraries(${_name} PRIVATE skillab_core benchmark::benchmark)
+endforeach()
+# Plugins a benchmark needs at run time are built first.
+add_custom_target(benchmarks_all)

@@ -1,0 +1,54 @@
+// Components: makes plugin instances for the sections of a resolved run config.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "skillab/config.hpp"
+#include "skillab/loader.hpp"
+#include "skillab/rng.hpp"
+
+namespace skillab {
+
+class Components {
+ public:
+  /// `root` is a resolved config (see compose.hpp); it must outlive this object. Reads
+  /// `plugin_paths`. Throws ConfigError if plugin_paths is malformed.
+  Components(const ConfigNode& root, std::uint64_t seed, std::filesystem::path cache_dir);
+
+  /// A fresh instance of the plugin named in the interface's section, validated against the
+  /// section. `stream` names the instance's random stream (seed = derive_seed(run seed,
+  /// section/stream)), so two modules of one run get different but reproducible streams. Throws
+  /// ConfigError (section missing or invalid) or PluginError.
+  template <class Interface>
+  std::shared_ptr<Interface> make(const std::string& stream = "main") {
+    return std::static_pointer_cast<Interface>(make_raw(PluginKindOf<Interface>::value, stream));
+  }
+  std::shared_ptr<void> make_raw(PluginKind kind, const std::string& stream);
+
+  /// Whether the config has a section for `kind`.
+  bool has(PluginKind kind) const;
+  /// The plugin name of a section; throws ConfigError if the section is missing or has no
+  /// `plugin:`.
+  std::string plugin_name(PluginKind kind) const;
+  /// The section without its `plugin` key, as the plugin receives it.
+  ConfigNode plugin_section(PluginKind kind) const;
+
+  PluginLoader& loader() { return *loader_; }
+  std::uint64_t seed() const { return seed_; }
+  const std::filesystem::path& cache_dir() const { return cache_dir_; }
+  const ConfigNode& root() const { return root_; }
+
+ private:
+  const ConfigNode& root_;
+  std::uint64_t seed_;
+  std::filesystem::path cache_dir_;
+  std::unique_ptr<PluginLoader> loader_;
+};
+
+/// The run seed of a resolved config (`seed:`, a non-negative integer). Throws ConfigError.
+std::uint64_t config_seed(const ConfigNode& root);
+
+}  // namespace skillab

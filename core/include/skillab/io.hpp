@@ -1,0 +1,38 @@
+// Small file helpers used by every part that writes run outputs.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <string_view>
+
+namespace skillab {
+
+/// Writes `content` to `path` whole: a temporary file beside it, flushed, then renamed over it, so
+/// a killed process never leaves a half-written file. Creates parent directories. Throws
+/// std::runtime_error.
+void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+/// Reads a whole file. Throws std::runtime_error naming the path.
+std::string read_file(const std::filesystem::path& path);
+
+/// Binary helpers for save()/load() of plugin states: little-endian PODs and length-prefixed
+/// blocks. Readers throw std::runtime_error("truncated ...") when the stream ends early.
+void write_u64(std::ostream& out, std::uint64_t v);
+std::uint64_t read_u64(std::istream& in);
+void write_f64(std::ostream& out, double v);
+double read_f64(std::istream& in);
+void write_string(std::ostream& out, std::string_view s);
+std::string read_string(std::istream& in, std::size_t max_size = 1 << 20);
+void write_doubles(std::ostream& out, const double* data, std::size_t n);
+void read_doubles(std::istream& in, double* data, std::size_t n);
+/// Writes a header (tag + version) and checks it on read: "not a <tag> state" / "version N,
+/// expected M".
+void write_header(std::ostream& out, std::string_view tag, std::uint64_t version);
+void read_header(std::istream& in, std::string_view tag, std::uint64_t version);
+
+/// FNV-1a 64-bit hash of bytes, as 16 hex digits (for cache keys).
+std::string hash_hex(std::string_view bytes);
+
+}  // namespace skillab

@@ -1,0 +1,38 @@
+// The renderer interface: turns a SceneView into the observation vector x(t).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "skillab/plugin.hpp"
+#include "skillab/scene.hpp"
+
+namespace skillab {
+
+/// Layout of an observation: `cameras` gray images of width x height, concatenated camera after
+/// camera, each row-major with the top row first, values in [0, 1].
+struct ImageSpec {
+  int width = 100;
+  int height = 75;
+  int cameras = 2;
+  int size() const { return width * height * cameras; }
+  friend bool operator==(const ImageSpec&, const ImageSpec&) = default;
+};
+
+class Renderer {
+ public:
+  virtual ~Renderer() = default;
+  /// The layout render() writes. Fixed for the renderer's lifetime.
+  virtual ImageSpec spec() const = 0;
+  /// Draws every camera of `scene`, in order, into `out` (size spec().size()).
+  /// Throws std::invalid_argument if the scene has a different number of cameras than
+  /// spec().cameras or `out` has the wrong size. Pixel noise, if configured, comes from the
+  /// renderer's seeded stream.
+  virtual void render(const SceneView& scene, Eigen::Ref<Eigen::VectorXf> out) = 0;
+};
+
+template <>
+struct PluginKindOf<Renderer> {
+  static constexpr PluginKind value = PluginKind::Renderer;
+};
+
+}  // namespace skillab

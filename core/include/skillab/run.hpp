@@ -1,0 +1,28 @@
+// The entry points of an experiment run, used by `skillab run` and `skillab validate`.
+#pragma once
+
+#include <filesystem>
+
+#include "skillab/compose.hpp"
+
+namespace skillab {
+
+/// What `skillab run` hands to the pipeline.
+struct RunRequest {
+  ResolvedConfig config;  ///< composed, with overrides and --seed applied
+  std::filesystem::path
+      out_dir;            ///< exists; config.yaml and overrides.yaml are already written in it
+  bool progress = false;  ///< draw a progress line on stderr (only when it is a terminal)
+};
+
+/// Checks everything a run would use without running it: top-level keys, every plugin section (by
+/// creating the plugin), and the pipeline's own sections. Throws ConfigError (with file, line,
+/// column) or PluginError.
+void validate_experiment(const ResolvedConfig& config);
+
+/// Runs the experiment and writes its outputs into request.out_dir. Returns the process exit code.
+/// Throws ConfigError before anything runs when the config is invalid; PluginError when a plugin
+/// cannot be loaded.
+int run_experiment(const RunRequest& request);
+
+}  // namespace skillab

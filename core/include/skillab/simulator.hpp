@@ -1,0 +1,51 @@
+// The simulator interface: the robot's world, stepped one action at a time.
+#pragma once
+
+#include "skillab/plugin.hpp"
+#include "skillab/roadmap.hpp"
+#include "skillab/scene.hpp"
+#include "skillab/types.hpp"
+
+namespace skillab {
+
+/// A world with a robot hand that moves over the roadmap's grid.
+///
+/// Lifecycle: construct (validates config) → kinematics() for the roadmap → set_roadmap() → reset()
+/// → step()*. The same seed (PluginArgs::seed) and the same calls give bit-identical states on one
+/// machine.
+class Simulator {
+ public:
+  virtual ~Simulator() = default;
+
+  /// The robot's forward kinematics, for growing the roadmap. Valid as long as the simulator lives.
+  virtual const KinematicModel& kinematics() const = 0;
+
+  /// Installs the roadmap the move actions travel on. Throws std::invalid_argument if it was grown
+  /// for another chain (chain_id differs) or has no nodes.
+  virtual void set_roadmap(const Roadmap& roadmap) = 0;
+
+  /// Starts over: hand at `start` (hand open), cup at its home pose, interactor idle.
+  /// Throws std::logic_error before set_roadmap(), std::out_of_range for a cell off the grid.
+  virtual void reset(GridCell start) = 0;
+
+  /// One control step: North/East/South/West move the hand to the neighbouring roadmap node (a move
+  /// off the grid leaves the pose unchanged); HandClose/HandOpen close or open the hand. The world
+  /// (cup, interactor) advances by the same control period. Throws std::logic_error before reset().
+  virtual void step(Action action) = 0;
+
+  /// The hand's current roadmap cell: the agent's proprioceptive pose state (known to the agent).
+  virtual GridCell hand_cell() const = 0;
+
+  /// Fills `out` with the current scene (primitives and the eye cameras). `out` is cleared first.
+  virtual void scene(SceneView& out) const = 0;
+
+  /// Ground truth for evaluation only. The pipeline never feeds it to a learner.
+  virtual GroundTruth ground_truth() const = 0;
+};
+
+template <>
+struct PluginKindOf<Simulator> {
+  static constexpr PluginKind value = PluginKind::Simulator;
+};
+
+}  // namespace skillab

@@ -1,0 +1,48 @@
+// Small value types shared by every plugin kind: grid cells, actions, ground-truth labels.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+
+namespace skillab {
+
+/// A cell of the pose grid S† (the task-relevant roadmap's node lattice).
+/// `x` runs west → east (0 .. cols-1), `y` runs south → north (0 .. rows-1).
+struct GridCell {
+  int x = 0;
+  int y = 0;
+  friend bool operator==(const GridCell&, const GridCell&) = default;
+};
+
+/// The robot's six actions (paper, sec. IV). The order is fixed: it indexes MDP actions.
+enum class Action : int { North = 0, East = 1, South = 2, West = 3, HandClose = 4, HandOpen = 5 };
+inline constexpr int kNumActions = 6;
+
+/// "north", "east", ... as written in logs and CSV files.
+std::string_view action_name(Action a);
+/// Cell reached from `c` by a move action; HandClose/HandOpen return `c`. Not clipped to the grid.
+GridCell neighbour(GridCell c, Action a);
+
+/// Ground truth for evaluation and plots only. The learner never sees it: the pipeline passes it to
+/// the evaluator and the per-step log, nowhere else.
+struct GroundTruth {
+  GridCell hand;                   ///< the hand's roadmap cell
+  bool cup_toppled = false;        ///< cup tilted past the simulator's topple angle
+  bool cup_grasped = false;        ///< cup held by the closed hand (moves with it)
+  bool hand_closed = false;        ///< the hand's open/closed state
+  bool interactor_active = false;  ///< the interactor's arm is in the scene
+  Eigen::Vector3d cup_position = Eigen::Vector3d::Zero();  ///< world frame, metres
+  double cup_tilt_deg = 0.0;  ///< angle between the cup axis and the vertical, degrees
+};
+
+/// The binary labels an abstraction can be matched against, by name, in a fixed order.
+inline constexpr std::array<std::string_view, 4> kLabelNames = {"cup_toppled", "cup_grasped",
+                                                                "hand_closed", "interactor_active"};
+/// Value of label `i` (index into kLabelNames) in `gt`.
+bool label_value(const GroundTruth& gt, std::size_t i);
+
+}  // namespace skillab

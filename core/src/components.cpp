@@ -1,0 +1,75 @@
+// Components: plugin sections of a run config → validated plugin instances.
+#include "skillab/components.hpp"
+
+namespace skillab {
+
+namespace {
+std::vector<std::filesystem::path> read_plugin_paths(const ConfigNode& root) {
+  std::vector<std::filesystem::path> out;
+  const ConfigNode* p = root.find("plugin_paths");
+  if (!p || p->is_null()) return out;
+  if (p->is_scalar()) {
+    out.emplace_back(p->text());
+    return out;
+  }
+  if (!p->is_sequence()) throw ConfigError(p->loc(), "plugin_paths must be a list of directories");
+  for (const auto& item : p->items()) {
+    if (!item.is_scalar()) throw ConfigError(item.loc(), "plugin_paths entries must be paths");
+    out.emplace_back(item.text());
+  }
+  return out;
+}
+}  // namespace
+
+std::uint64_t config_seed(const ConfigNode& root) {
+  const ConfigNode* s = root.find("seed");
+  if (!s || s->is_null()) return 0;
+  const std::int64_t v = s->as_int();
+  if (v < 0) throw ConfigError(s->loc(), "seed must be a non-negative integer");
+  return static_cast<std::uint64_t>(v);
+}
+
+Components::Components(const ConfigNode& root, std::uint64_t seed, std::filesystem::path cache_dir)
+    : root_(root),
+      seed_(seed),
+      cache_dir_(std::move(cache_dir)),
+      loader_(std::make_unique<PluginLoader>(read_plugin_paths(root))) {}
+
+bool Components::has(PluginKind kind) const {
+  const ConfigNode* s = root_.find(kind_name(kind));
+  return s && !s->is_null();
+}
+
+std::string Components::plugin_name(PluginKind kind) const {
+  const std::string section(kind_name(kind));
+  const ConfigNode* s = root_.find(section);
+  if (!s || s->is_null())
+    throw ConfigError(root_.loc(), "the config has no '" + section + "' section (add e.g. '" +
+                                       section + ": <name>')");
+  if (!s->is_map())
+    throw ConfigError(s->loc(), "section '" + section + "' must be a map, got " + s->type_name());
+  const ConfigNode* p = s->find("plugin");
+  if (!p || !p->is_scalar())
+    throw ConfigError(s->loc(), "section '" + section + "' has no 'plugin:' naming its plugin");
+  return p->text();
+}
+
+ConfigNode Components::plugin_section(PluginKind kind) const {
+  plugin_name(kind);  // checks the section
+  ConfigNode s = *root_.find(kind_name(kind));
+  s.erase("plugin");
+  return s;
+}
+
+std::shared_ptr<void> Components::make_raw(PluginKind kind, const std::string& stream) {
+  const std::string name = plugin_name(kind);
+  const ConfigNode section = plugin_section(kind);
+  PluginArgs args;
+  args.config = &section;
+  args.section = std::string(kind_name(kind));
+  args.seed = derive_seed(seed_, args.section + "/" + stream);
+  args.cache_dir = cache_dir_;
+  return loader_->create_raw(kind, name, args);
+}
+
+}  // namespace skillab

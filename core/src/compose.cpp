@@ -1,0 +1,288 @@
+// Config composition: groups, defaults, and Hydra-style overrides.
+#include "skillab/compose.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+
+#ifndef SKILLAB_INSTALL_CONFIG_DIR
+#define SKILLAB_INSTALL_CONFIG_DIR "/usr/local/share/skillab/configs"
+#endif
+#ifndef SKILLAB_SOURCE_CONFIG_DIR
+#define SKILLAB_SOURCE_CONFIG_DIR ""
+#endif
+
+namespace fs = std::filesystem;
+
+namespace skillab {
+
+namespace {
+
+SourceLoc override_loc(const std::string& text) {
+  SourceLoc l;
+  l.override = text;
+  return l;
+}
+
+bool valid_key_path(const std::string& p) {
+  if (p.empty() || p.front() == '.' || p.back() == '.' || p.find("..") != std::string::npos)
+    return false;
+  return std::all_of(p.begin(), p.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
+  });
+}
+
+std::vector<std::string> split_path(const std::string& p) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = p.find('.', start);
+    parts.push_back(p.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return parts;
+}
+
+std::vector<std::string> keys_of(const ConfigNode& n) {
+  std::vector<std::string> k;
+  if (n.is_map())
+    for (const auto& e : n.entries()) k.push_back(e.key);
+  return k;
+}
+
+}  // namespace
+
+Override parse_override(const std::string& text) {
+  Override o;
+  o.text = text;
+  std::string rest = text;
+  if (rest.rfind("++", 0) == 0) {
+    o.op = Override::Op::Upsert;
+    rest = rest.substr(2);
+  } else if (rest.rfind("+", 0) == 0) {
+    o.op = Override::Op::Add;
+    rest = rest.substr(1);
+  } else if (rest.rfind("~", 0) == 0) {
+    o.op = Override::Op::Delete;
+    rest = rest.substr(1);
+  }
+  const std::size_t eq = rest.find('=');
+  if (eq == std::string::npos) {
+    if (o.op != Override::Op::Delete)
+      throw ConfigError(override_loc(text),
+                        "expected key=value (or +key=value to add, ~key to delete)");
+    o.path = rest;
+  } else {
+    o.path = rest.substr(0, eq);
+    o.value = rest.substr(eq + 1);
+    o.has_value = true;
+    if (o.op != Override::Op::Delete && o.value.empty())
+      throw ConfigError(override_loc(text), "no value after '=' (write key=null for a null value)");
+  }
+  if (!valid_key_path(o.path))
+    throw ConfigError(override_loc(text), "'" + o.path + "' is not a key path (a.b.c)");
+  return o;
+}
+
+const std::vector<std::string>& plugin_sections() {
+  static const std::vector<std::string> s = {"simulator", "renderer",  "roadmap",
+                                             "encoder",   "clusterer", "learner"};
+  return s;
+}
+
+std::vector<fs::path> config_search_dirs(const fs::path& config_file) {
+  std::vector<fs::path> dirs;
+  std::error_code ec;
+  fs::path dir = fs::absolute(config_file, ec).parent_path();
+  while (!dir.empty()) {
+    dirs.push_back(dir);
+    if (dir == dir.root_path()) break;
+    dir = dir.parent_path();
+  }
+  if (const char* env = std::getenv("SKILLAB_CONFIG_PATH")) {
+    std::string s = env;
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t c = s.find(':', start);
+      const std::string part =
+          s.substr(start, c == std::string::npos ? std::string::npos : c - start);
+      if (!part.empty()) dirs.emplace_back(part);
+      if (c == std::string::npos) break;
+      start = c + 1;
+    }
+  }
+  if (*SKILLAB_SOURCE_CONFIG_DIR) dirs.emplace_back(SKILLAB_SOURCE_CONFIG_DIR);
+  dirs.emplace_back(SKILLAB_INSTALL_CONFIG_DIR);
+  return dirs;
+}
+
+namespace {
+
+// Finds <dir>/<group>/<choice>.yaml in the search dirs; lists the available choices on failure.
+fs::path find_group_file(const std::vector<fs::path>& dirs, const std::string& group,
+                         const std::string& choice, const SourceLoc& where) {
+  std::vector<std::string> available;
+  for (const auto& d : dirs) {
+    const fs::path f = d / group / (choice + ".yaml");
+    if (fs::is_regular_file(f)) return f;
+    std::error_code ec;
+    if (fs::is_directory(d / group, ec))
+      for (const auto& e : fs::directory_iterator(d / group, ec))
+        if (e.path().extension() == ".yaml") available.push_back(e.path().stem().string());
+  }
+  std::sort(available.begin(), available.end());
+  available.erase(std::unique(available.begin(), available.end()), available.end());
+  std::string msg = "no " + group + " config named '" + choice + "'";
+  const std::string near = nearest_word(choice, available);
+  if (!near.empty()) msg += " (did you mean '" + near + "'?)";
+  if (!available.empty()) {
+    msg += "; available:";
+    for (const auto& a : available) msg += " " + a;
+  }
+  throw ConfigError(where, msg);
+}
+
+}  // namespace
+
+void apply_overrides(ConfigNode& root, const std::vector<Override>& overrides) {
+  for (const auto& o : overrides) {
+    const SourceLoc loc = override_loc(o.text);
+    const std::vector<std::string> parts = split_path(o.path);
+    ConfigNode* parent = &root;
+    std::string walked;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      ConfigNode* next = parent->find(parts[i]);
+      if (!next) {
+        if (o.op == Override::Op::Add || o.op == Override::Op::Upsert) {
+          next = &parent->set(parts[i], ConfigNode::map(loc), loc);
+        } else {
+          const std::string near = nearest_word(parts[i], keys_of(*parent));
+          throw ConfigError(loc, "no key '" + parts[i] + "'" +
+                                     (walked.empty() ? "" : " in '" + walked + "'") +
+                                     (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+        }
+      }
+      if (!next->is_map() && !next->is_null())
+        throw ConfigError(loc, "'" + walked + (walked.empty() ? "" : ".") + parts[i] + "' is " +
+                                   next->type_name() + ", not a map");
+      walked += (walked.empty() ? "" : ".") + parts[i];
+      parent = next;
+    }
+    const std::string& leaf = parts.back();
+    ConfigNode* existing = parent->find(leaf);
+    switch (o.op) {
+      case Override::Op::Set:
+        if (!existing) {
+          const std::string near = nearest_word(leaf, keys_of(*parent));
+          throw ConfigError(
+              loc, "no key '" + o.path + "' to override" +
+                       (near.empty() ? ""
+                                     : " (did you mean '" + (walked.empty() ? "" : walked + ".") +
+                                           near + "'?)") +
+                       "; write +" + o.path + "=... to add it");
+        }
+        *existing = ConfigNode::parse_value(o.value, loc);
+        break;
+      case Override::Op::Add:
+        if (existing)
+          throw ConfigError(loc, "key '" + o.path + "' already exists; write " + o.path +
+                                     "=... to change it (or ++" + o.path + "=...)");
+        parent->set(leaf, ConfigNode::parse_value(o.value, loc), loc);
+        break;
+      case Override::Op::Upsert:
+        parent->set(leaf, ConfigNode::parse_value(o.value, loc), loc);
+        break;
+      case Override::Op::Delete:
+        if (!existing) throw ConfigError(loc, "no key '" + o.path + "' to delete");
+        if (o.has_value) {
+          const ConfigNode want = ConfigNode::parse_value(o.value, loc);
+          if (want.to_yaml() != existing->to_yaml())
+            throw ConfigError(loc, "key '" + o.path + "' is not " + o.value + "; not deleted");
+        }
+        parent->erase(leaf);
+        break;
+    }
+  }
+}
+
+ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::string>& overrides) {
+  ResolvedConfig out;
+  out.source = file;
+  out.overrides = overrides;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    throw ConfigError(SourceLoc{file.string(), 0, 0, ""}, "config file does not exist");
+  ConfigNode root = ConfigNode::load_file(file.string());
+  if (root.is_null()) root = ConfigNode::map(SourceLoc{file.string(), 1, 1, ""});
+  if (!root.is_map())
+    throw ConfigError(root.loc(),
+                      "a config file must be a map of sections, got " + root.type_name());
+
+  std::vector<Override> parsed;
+  for (const auto& t : overrides) parsed.push_back(parse_override(t));
+
+  // Group choices: `defaults: {simulator: bullet}`, a scalar `simulator: bullet`, or an override
+  // `simulator=grid`.
+  struct Choice {
+    std::string group, name;
+    SourceLoc where;
+  };
+  std::vector<Choice> choices;
+  auto set_choice = [&](const std::string& g, const std::string& n, const SourceLoc& w) {
+    for (auto& c : choices)
+      if (c.group == g) {
+        c.name = n;
+        c.where = w;
+        return;
+      }
+    choices.push_back({g, n, w});
+  };
+  if (const ConfigNode* defaults = root.find("defaults")) {
+    if (!defaults->is_map())
+      throw ConfigError(defaults->loc(), "'defaults' must be a map of group: choice");
+    for (const auto& e : defaults->entries()) {
+      if (!e.value.is_scalar())
+        throw ConfigError(e.value.loc(), "defaults." + e.key + " must name a " + e.key + " config");
+      set_choice(e.key, e.value.text(), e.value.loc());
+    }
+  }
+  const auto& groups = plugin_sections();
+  for (const auto& e : root.entries())
+    if (std::find(groups.begin(), groups.end(), e.key) != groups.end() && e.value.is_scalar())
+      set_choice(e.key, e.value.text(), e.value.loc());
+  std::vector<Override> rest;
+  for (const auto& o : parsed) {
+    const bool is_group = o.path.find('.') == std::string::npos &&
+                          std::find(groups.begin(), groups.end(), o.path) != groups.end();
+    if (is_group && o.op != Override::Op::Delete) {
+      const ConfigNode v = ConfigNode::parse_value(o.value, override_loc(o.text));
+      if (v.is_scalar()) {
+        set_choice(o.path, v.text(), override_loc(o.text));
+        continue;
+      }
+    }
+    rest.push_back(o);
+  }
+
+  const std::vector<fs::path> dirs = config_search_dirs(file);
+  for (const auto& c : choices) {
+    const fs::path gf = find_group_file(dirs, c.group, c.name, c.where);
+    ConfigNode section = ConfigNode::load_file(gf.string());
+    if (section.is_null()) section = ConfigNode::map(SourceLoc{gf.string(), 1, 1, ""});
+    if (!section.is_map())
+      throw ConfigError(section.loc(), "a " + c.group + " config must be a map");
+    if (!section.find("plugin"))
+      section.set("plugin", ConfigNode::scalar(c.name, SourceLoc{gf.string(), 1, 1, ""}));
+    const ConfigNode* local = root.find(c.group);
+    if (local && local->is_map()) section.merge(*local);
+    const SourceLoc kl = root.key_loc(c.group);
+    root.set(c.group, std::move(section), kl);
+  }
+  root.erase("defaults");
+  if (!root.find("seed")) root.set("seed", ConfigNode::scalar("0"));
+  apply_overrides(root, rest);
+  out.root = std::move(root);
+  return out;
+}
+
+}  // namespace skillab

@@ -1,0 +1,136 @@
+// File helpers: whole-file atomic writes and the binary encoding of plugin states.
+#include "skillab/io.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <istream>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace skillab {
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+  namespace fs = std::filesystem;
+  if (path.has_parent_path()) fs::create_directories(path.parent_path());
+  const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0)
+    throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string err = std::strerror(errno);
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error("cannot write " + tmp.string() + ": " + err);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  ::fsync(fd);
+  ::close(fd);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " +
+                             ec.message());
+  }
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+namespace {
+void need(std::istream& in, const char* what) {
+  if (!in) throw std::runtime_error(std::string("truncated state: could not read ") + what);
+}
+}  // namespace
+
+void write_u64(std::ostream& out, std::uint64_t v) {
+  unsigned char b[8];
+  for (int i = 0; i < 8; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
+  out.write(reinterpret_cast<const char*>(b), 8);
+}
+std::uint64_t read_u64(std::istream& in) {
+  unsigned char b[8];
+  in.read(reinterpret_cast<char*>(b), 8);
+  need(in, "an integer");
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(b[i]) << (8 * i);
+  return v;
+}
+void write_f64(std::ostream& out, double v) {
+  std::uint64_t u;
+  std::memcpy(&u, &v, 8);
+  write_u64(out, u);
+}
+double read_f64(std::istream& in) {
+  const std::uint64_t u = read_u64(in);
+  double v;
+  std::memcpy(&v, &u, 8);
+  return v;
+}
+void write_string(std::ostream& out, std::string_view s) {
+  write_u64(out, s.size());
+  out.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+std::string read_string(std::istream& in, std::size_t max_size) {
+  const std::uint64_t n = read_u64(in);
+  if (n > max_size)
+    throw std::runtime_error("corrupt state: string of " + std::to_string(n) + " bytes");
+  std::string s(n, '\0');
+  in.read(s.data(), static_cast<std::streamsize>(n));
+  need(in, "a string");
+  return s;
+}
+void write_doubles(std::ostream& out, const double* data, std::size_t n) {
+  write_u64(out, n);
+  for (std::size_t i = 0; i < n; ++i) write_f64(out, data[i]);
+}
+void read_doubles(std::istream& in, double* data, std::size_t n) {
+  const std::uint64_t m = read_u64(in);
+  if (m != n)
+    throw std::runtime_error("incompatible state: expected " + std::to_string(n) +
+                             " values, found " + std::to_string(m));
+  for (std::size_t i = 0; i < n; ++i) data[i] = read_f64(in);
+}
+void write_header(std::ostream& out, std::string_view tag, std::uint64_t version) {
+  write_string(out, tag);
+  write_u64(out, version);
+}
+void read_header(std::istream& in, std::string_view tag, std::uint64_t version) {
+  std::string t;
+  try {
+    t = read_string(in, 256);
+  } catch (const std::runtime_error&) {
+    throw std::runtime_error("not a " + std::string(tag) + " state (unreadable header)");
+  }
+  if (t != tag)
+    throw std::runtime_error("not a " + std::string(tag) + " state (found '" + t + "')");
+  const std::uint64_t v = read_u64(in);
+  if (v != version)
+    throw std::runtime_error(std::string(tag) + " state has version " + std::to_string(v) +
+                             ", expected " + std::to_string(version));
+}
+
+std::string hash_hex(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+}  // namespace skillab

@@ -1,0 +1,106 @@
+// Tests of config composition: group files, the defaults form, and every override form with its
+// errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "skillab/compose.hpp"
+
+using skillab::ConfigError;
+using skillab::resolve_config;
+
+namespace {
+const std::string kDir = std::string(TEST_DATA_DIR) + "/configs/experiment/";
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+}  // namespace
+
+// `encoder: test_good` is replaced by the contents of configs/encoder/test_good.yaml.
+TEST(Compose, ScalarGroupChoicePicksFile) {
+  const auto r = resolve_config(kDir + "good.yaml", {});
+  EXPECT_EQ(r.root.at_path("encoder.plugin")->text(), "test_good");
+  EXPECT_DOUBLE_EQ(r.root.at_path("encoder.gain")->as_double(), 1.0);
+  EXPECT_NE(r.root.at_path("encoder.gain")->loc().file.find("encoder/test_good.yaml"),
+            std::string::npos);
+  EXPECT_EQ(r.root.find("seed")->as_int(), 7);
+}
+
+// The defaults form picks the group and merges the experiment's own values over it.
+TEST(Compose, DefaultsFormMergesLocalValues) {
+  const auto r = resolve_config(kDir + "defaults_form.yaml", {});
+  EXPECT_EQ(r.root.at_path("encoder.plugin")->text(), "test_good");
+  EXPECT_DOUBLE_EQ(r.root.at_path("encoder.gain")->as_double(), 3.5);
+  EXPECT_EQ(r.root.find("defaults"), nullptr);
+  EXPECT_EQ(r.root.find("seed")->as_int(), 0);  // a missing seed defaults to 0
+}
+
+// A group override on the command line swaps the whole section.
+TEST(Compose, GroupOverrideSwapsSection) {
+  const auto r = resolve_config(kDir + "good.yaml", {"encoder=test_other"});
+  EXPECT_DOUBLE_EQ(r.root.at_path("encoder.gain")->as_double(), 2.0);
+}
+
+// key=value, +key=value, ++key=value, ~key and ~key=value each do what Hydra's syntax says.
+TEST(Compose, EveryOverrideForm) {
+  const auto r =
+      resolve_config(kDir + "good.yaml",
+                     {"encoder.gain=0.25", "+extra.added=[4, 5]", "++extra.nested.a=9",
+                      "++extra.fresh={k: v}", "~extra.list", "~extra.nested.b=two", "seed=11"});
+  EXPECT_DOUBLE_EQ(r.root.at_path("encoder.gain")->as_double(), 0.25);
+  EXPECT_EQ(r.root.at_path("extra.added")->items().size(), 2u);
+  EXPECT_EQ(r.root.at_path("extra.nested.a")->as_int(), 9);
+  EXPECT_EQ(r.root.at_path("extra.fresh.k")->text(), "v");
+  EXPECT_EQ(r.root.at_path("extra.list"), nullptr);
+  EXPECT_EQ(r.root.at_path("extra.nested.b"), nullptr);
+  EXPECT_EQ(r.root.find("seed")->as_int(), 11);
+  EXPECT_EQ(r.root.at_path("extra.added")->loc().describe(), "override `+extra.added=[4, 5]`");
+}
+
+// Setting a key that does not exist is an error that suggests the near key and the + form.
+TEST(Compose, SetMissingKeySuggests) {
+  const std::string e = error_of([] { resolve_config(kDir + "good.yaml", {"encoder.gian=2"}); });
+  EXPECT_NE(e.find("override `encoder.gian=2`"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'encoder.gain'"), std::string::npos) << e;
+  EXPECT_NE(e.find("+encoder.gian"), std::string::npos) << e;
+}
+
+// Adding an existing key, deleting a missing one, or deleting with the wrong value are errors.
+TEST(Compose, OverrideErrors) {
+  EXPECT_NE(
+      error_of([] { resolve_config(kDir + "good.yaml", {"+seed=3"}); }).find("already exists"),
+      std::string::npos);
+  EXPECT_NE(error_of([] { resolve_config(kDir + "good.yaml", {"~nothing"}); }).find("no key"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { resolve_config(kDir + "good.yaml", {"~seed=8"}); }).find("is not 8"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { resolve_config(kDir + "good.yaml", {"justaword"}); }).find("key=value"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { resolve_config(kDir + "good.yaml", {"a..b=1"}); }).find("not a key path"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { resolve_config(kDir + "good.yaml", {"seed.x=1"}); }).find("not a map"),
+            std::string::npos);
+}
+
+// An unknown group choice names the file and line it came from, the near choice and the available
+// ones.
+TEST(Compose, UnknownGroupChoice) {
+  const std::string e = error_of([] { resolve_config(kDir + "bad_group.yaml", {}); });
+  EXPECT_NE(e.find("bad_group.yaml:1:10"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'test_good'"), std::string::npos) << e;
+  EXPECT_NE(e.find("available:"), std::string::npos) << e;
+}
+
+// A config file that does not exist is an error naming it.
+TEST(Compose, MissingFile) {
+  const std::string e = error_of([] { resolve_config(kDir + "nope.yaml", {}); });
+  EXPECT_NE(e.find("nope.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
+}

@@ -1,0 +1,159 @@
+// Tests of the config tree and ConfigReader: values keep their file, line and column, and every
+// kind of bad value is reported at its location.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "skillab/config.hpp"
+
+using skillab::Bounds;
+using skillab::ConfigError;
+using skillab::ConfigNode;
+using skillab::ConfigReader;
+
+namespace {
+
+ConfigNode parse(const std::string& text) { return ConfigNode::parse(text, "exp.yaml"); }
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+// Parsed nodes remember the 1-based line and column of their value.
+TEST(ConfigNode, RemembersLocations) {
+  const ConfigNode n = parse("a: 1\nb:\n  c: [1, 2]\n  d: hello\n");
+  ASSERT_TRUE(n.is_map());
+  EXPECT_EQ(n.find("a")->loc().describe(), "exp.yaml:1:4");
+  EXPECT_EQ(n.at_path("b.d")->loc().describe(), "exp.yaml:4:6");
+  EXPECT_EQ(n.key_loc("b").describe(), "exp.yaml:2:1");
+  EXPECT_EQ(n.at_path("b.c")->items().size(), 2u);
+}
+
+// A YAML syntax error names the file and the line where the parser stopped.
+TEST(ConfigNode, SyntaxErrorHasLocation) {
+  const std::string e = error_of([] { parse("a: [1, 2\nb: 3\n"); });
+  EXPECT_NE(e.find("exp.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("YAML syntax error"), std::string::npos) << e;
+}
+
+// A key written twice in one map is an error at the second occurrence.
+TEST(ConfigNode, DuplicateKeyIsAnError) {
+  const std::string e = error_of([] { parse("a: 1\nb: 2\na: 3\n"); });
+  EXPECT_NE(e.find("exp.yaml:3:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("duplicate key 'a'"), std::string::npos) << e;
+}
+
+// Scalars convert to numbers, integers and booleans with YAML's spellings; quoted text stays a
+// string.
+TEST(ConfigNode, ScalarConversions) {
+  const ConfigNode n = parse("x: 1.5e-2\ni: -7\nb: yes\nq: \"3\"\ninf: .inf\n");
+  EXPECT_DOUBLE_EQ(n.find("x")->as_double(), 0.015);
+  EXPECT_EQ(n.find("i")->as_int(), -7);
+  EXPECT_TRUE(n.find("b")->as_bool());
+  EXPECT_THROW(n.find("q")->as_double(), ConfigError);
+  EXPECT_EQ(n.find("q")->as_string(), "3");
+  EXPECT_TRUE(std::isinf(n.find("inf")->as_double()));
+}
+
+// Emitting and re-parsing gives the same tree (the resolved config written to a run is
+// re-runnable).
+TEST(ConfigNode, YamlRoundTrip) {
+  const ConfigNode n = parse(
+      "seed: 3\nname: \"a: b\"\nlist: [1, 2.5, x]\nnested:\n  - {k: 1}\n  - {k: 2}\nempty: {}\n"
+      "quoted: \"7\"\n");
+  const ConfigNode again = ConfigNode::parse(n.to_yaml(), "again.yaml");
+  EXPECT_EQ(again.to_yaml(), n.to_yaml());
+  EXPECT_EQ(again.find("name")->as_string(), "a: b");
+  EXPECT_TRUE(again.find("quoted")->quoted());
+  EXPECT_EQ(again.at_path("list")->items()[1].as_double(), 2.5);
+}
+
+// Deep merge combines maps key by key and replaces everything else.
+TEST(ConfigNode, MergeIsDeepForMaps) {
+  ConfigNode base = parse("a: {x: 1, y: 2}\nb: [1, 2]\n");
+  base.merge(parse("a: {y: 3, z: 4}\nb: [9]\n"));
+  EXPECT_EQ(base.at_path("a.x")->as_int(), 1);
+  EXPECT_EQ(base.at_path("a.y")->as_int(), 3);
+  EXPECT_EQ(base.at_path("a.z")->as_int(), 4);
+  EXPECT_EQ(base.find("b")->items().size(), 1u);
+}
+
+// ConfigReader returns defaults for absent keys and the written values otherwise.
+TEST(ConfigReader, DefaultsAndValues) {
+  const ConfigNode n = parse("rate: 0.5\ncount: 4\non: false\nmode: fast\nv: [1, 2, 3]\n");
+  ConfigReader r(n, "encoder");
+  EXPECT_DOUBLE_EQ(r.number("rate", 0.1), 0.5);
+  EXPECT_DOUBLE_EQ(r.number("absent", 0.1), 0.1);
+  EXPECT_EQ(r.integer("count", 1), 4);
+  EXPECT_FALSE(r.flag("on", true));
+  EXPECT_EQ(r.text("mode", "slow", {"slow", "fast"}), "fast");
+  EXPECT_EQ(r.numbers("v", {}, 3), (std::vector<double>{1, 2, 3}));
+  EXPECT_NO_THROW(r.finish());
+}
+
+// An unknown key is reported at its own line and column, with the nearest known key suggested.
+TEST(ConfigReader, UnknownKeySuggestsNearest) {
+  const ConfigNode n = parse("learning_rate: 0.1\nlerning_rat: 2\n");
+  ConfigReader r(n, "encoder");
+  r.number("learning_rate", 0.1);
+  const std::string e = error_of([&] { r.finish(); });
+  EXPECT_NE(e.find("exp.yaml:2:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'lerning_rat'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'learning_rate'"), std::string::npos) << e;
+}
+
+// A value of the wrong type is reported at the value's location with what was expected.
+TEST(ConfigReader, WrongTypeHasLocation) {
+  const ConfigNode n = parse("a: 1\nrate: fast\n");
+  ConfigReader r(n, "encoder");
+  const std::string e = error_of([&] { r.number("rate", 0.1); });
+  EXPECT_NE(e.find("exp.yaml:2:7"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a number"), std::string::npos) << e;
+  EXPECT_NE(e.find("encoder.rate"), std::string::npos) << e;
+}
+
+// Out-of-range values name the allowed range; open bounds exclude the limit.
+TEST(ConfigReader, OutOfRangeNamesTheRange) {
+  const ConfigNode n = parse("p: 1.5\nq: 0\nk: 11\n");
+  ConfigReader r(n, "clusterer");
+  std::string e = error_of([&] { r.number("p", 0.5, Bounds::range(0, 1)); });
+  EXPECT_NE(e.find("exp.yaml:1:4"), std::string::npos) << e;
+  EXPECT_NE(e.find("[0, 1]"), std::string::npos) << e;
+  e = error_of([&] { r.number("q", 0.5, Bounds::positive()); });
+  EXPECT_NE(e.find("> 0"), std::string::npos) << e;
+  e = error_of([&] { r.integer("k", 3, Bounds::range(1, 10)); });
+  EXPECT_NE(e.find("exp.yaml:3:4"), std::string::npos) << e;
+}
+
+// A string outside the allowed choices lists them and suggests the nearest.
+TEST(ConfigReader, ChoiceSuggestsNearest) {
+  const ConfigNode n = parse("precision: dubble\n");
+  ConfigReader r(n, "encoder");
+  const std::string e = error_of([&] { r.text("precision", "float", {"float", "double"}); });
+  EXPECT_NE(e.find("did you mean 'double'"), std::string::npos) << e;
+}
+
+// A list of the wrong length is an error naming the expected count.
+TEST(ConfigReader, ListLength) {
+  const ConfigNode n = parse("cell: [1, 2, 3]\n");
+  ConfigReader r(n, "simulator");
+  const std::string e = error_of([&] { r.integers("cell", {2, 2}, 2); });
+  EXPECT_NE(e.find("expected 2 integers, got 3"), std::string::npos) << e;
+}
+
+// An absent section reads as all defaults; a section that is not a map is an error.
+TEST(ConfigReader, AbsentAndNonMapSections) {
+  ConfigReader absent(nullptr, "learner");
+  EXPECT_DOUBLE_EQ(absent.number("gamma", 0.9), 0.9);
+  EXPECT_NO_THROW(absent.finish());
+  const ConfigNode n = parse("learner: 3\n");
+  EXPECT_THROW(ConfigReader(*n.find("learner"), "learner"), ConfigError);
+}

@@ -1,0 +1,2 @@
+plugin: test_good
+gain: 2.0

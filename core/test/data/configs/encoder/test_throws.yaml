@@ -1,0 +1,2 @@
+plugin: test_throws
+gain: 1.0

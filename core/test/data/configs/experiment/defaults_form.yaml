@@ -1,0 +1,4 @@
+defaults:
+  encoder: test_good
+encoder:
+  gain: 3.5

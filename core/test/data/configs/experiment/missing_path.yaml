@@ -1,0 +1,2 @@
+encoder:
+  plugin: /nonexistent/dir/skillab_encoder_x.so

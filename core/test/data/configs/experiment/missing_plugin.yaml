@@ -1,0 +1,2 @@
+encoder:
+  plugin: no_such_encoder

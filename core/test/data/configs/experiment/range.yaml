@@ -1,0 +1,3 @@
+encoder:
+  plugin: test_good
+  gain: -1

@@ -1,0 +1,4 @@
+encoder:
+  plugin: test_good
+  gain: 1.0
+  gian: 2.0

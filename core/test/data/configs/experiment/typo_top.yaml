@@ -1,0 +1,2 @@
+encoder: test_good
+seeed: 3

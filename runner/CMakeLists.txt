@@ -1,0 +1,17 @@
+# The `skillab` program: main.cpp plus one self-registering file per subcommand (cmd_*.cpp).
+file(GLOB SKILLAB_RUNNER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(skillab ${SKILLAB_RUNNER_SOURCES})
+target_link_libraries(skillab PRIVATE skillab_core yaml-cpp)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(skillab PRIVATE CLI11::CLI11)
+endif()
+target_compile_definitions(skillab PRIVATE SKILLAB_VERSION="${PROJECT_VERSION}")
+# Dependencies a subcommand needs (OpenCV for images and video, ...) are added here.
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs videoio)
+if(OpenCV_FOUND)
+  target_link_libraries(skillab PRIVATE ${OpenCV_LIBS})
+  target_include_directories(skillab SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(skillab PRIVATE SKILLAB_HAVE_OPENCV=1)
+endif()
+set_target_properties(skillab PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS skillab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs the Debian packages skillab needs (when missing) and builds it into build/.
+# Usage: scripts/setup.sh [--test-deps] [extra cmake -D options...]
+#   --test-deps  also installs what the full test suite uses (Slurm and munge for the cluster backend test)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev libopencv-dev libbullet-dev libyaml-cpp-dev libosmesa6-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev
+  python3 python3-numpy python3-matplotlib
+)
+cmake_args=()
+for arg in "$@"; do
+  case "$arg" in
+    --test-deps) packages+=(slurm-wlm munge) ;;
+    *) cmake_args+=("$arg") ;;
+  esac
+done
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${#missing[@]} Debian packages: ${missing[*]}"
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+jobs=$(nproc 2>/dev/null || echo 2)
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "${cmake_args[@]}" >/dev/null
+cmake --build build -j "$jobs"
+echo "setup: built build/bin/skillab"
