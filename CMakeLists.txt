@@ -26,6 +26,11 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 if(SKILLAB_NATIVE)
   add_compile_options(-march=native)
 endif()
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 reports false positives from its own headers at -O3: -Wmaybe-uninitialized inside the AVX-512
+  # intrinsics Eigen inlines under -march=native, and -Wrestrict inside std::string (GCC bug 105329).
+  add_compile_options(-Wno-maybe-uninitialized -Wno-restrict)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

@@ -279,6 +279,14 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
     root.set(c.group, std::move(section), kl);
   }
   root.erase("defaults");
+  // Relative plugin_paths are relative to the file that wrote them, so the resolved config (written
+  // into a run directory) still finds them.
+  if (ConfigNode* pp = root.find("plugin_paths"); pp && pp->is_sequence())
+    for (auto& item : pp->items())
+      if (item.is_scalar() && !item.loc().file.empty() && fs::path(item.text()).is_relative())
+        item = ConfigNode::scalar(
+            (fs::absolute(item.loc().file).parent_path() / item.text()).lexically_normal().string(),
+            item.loc());
   if (!root.find("seed")) root.set("seed", ConfigNode::scalar("0"));
   apply_overrides(root, rest);
   out.root = std::move(root);

@@ -104,3 +104,14 @@ TEST(Compose, MissingFile) {
   EXPECT_NE(e.find("nope.yaml"), std::string::npos) << e;
   EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
 }
+
+// Relative plugin_paths are made absolute against the file that wrote them.
+TEST(Compose, RelativePluginPathsBecomeAbsolute) {
+  const auto r = resolve_config(kDir + "good.yaml", {"+plugin_paths=[rel/dir, /abs/dir]"});
+  // An override has no file: its paths stay as written (relative to the working directory).
+  EXPECT_EQ(r.root.find("plugin_paths")->items()[0].text(), "rel/dir");
+  const auto r2 = resolve_config(std::string(TEST_DATA_DIR) + "/configs/experiment/paths.yaml", {});
+  EXPECT_EQ(r2.root.find("plugin_paths")->items()[0].text(),
+            std::string(TEST_DATA_DIR) + "/configs/experiment/my_plugins");
+  EXPECT_EQ(r2.root.find("plugin_paths")->items()[1].text(), "/abs/plugins");
+}

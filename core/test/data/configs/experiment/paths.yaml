@@ -1,0 +1,2 @@
+encoder: test_good
+plugin_paths: [my_plugins, /abs/plugins]
