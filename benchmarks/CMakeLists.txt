@@ -7,5 +7,11 @@ foreach(_src ${_benches})
   add_executable(${_name} ${_src})
   target_link_libraries(${_name} PRIVATE skillab_core benchmark::benchmark)
 endforeach()
-# Plugins a benchmark needs at run time are built first.
-add_custom_target(benchmarks_all)
+# Benchmarks load plugins at run time: building a benchmark builds every plugin first.
+get_property(_plugins GLOBAL PROPERTY SKILLAB_PLUGIN_TARGETS)
+foreach(_src ${_benches})
+  get_filename_component(_name ${_src} NAME_WE)
+  if(_plugins)
+    add_dependencies(${_name} ${_plugins})
+  endif()
+endforeach()

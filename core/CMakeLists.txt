@@ -15,6 +15,12 @@ target_compile_definitions(skillab_core PRIVATE
   SKILLAB_INSTALL_CONFIG_DIR="${SKILLAB_INSTALL_CONFIG_DIR}"
   SKILLAB_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
   SKILLAB_VERSION="${PROJECT_VERSION}")
+# Eigen's alignment (and so the layout of SceneView, and which allocator frees Eigen's heap blocks) depends
+# on the target CPU flags: every plugin must be built with the same -march as the core. The exported target
+# passes it on, so out-of-tree plugins built against the installed package match.
+if(SKILLAB_NATIVE)
+  target_compile_options(skillab_core INTERFACE -march=native)
+endif()
 install(TARGETS skillab_core EXPORT skillabTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
