@@ -1,0 +1,430 @@
+// Running sweep jobs as child processes (see execute.hpp).
+#include "skillab/sweep/execute.hpp"
+
+#include <fcntl.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <spdlog/spdlog.h>
+
+#include "skillab/io.hpp"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace skillab::sweep {
+
+namespace {
+
+std::string hostname() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "";
+  return buf;
+}
+
+// Last non-empty line of a file (ANSI colour codes removed), at most 300
+// characters.
+std::string last_line(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return "";
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = size > 8192 ? size - 8192 : 0;
+  in.seekg(from);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string line;
+  std::istringstream ss(text);
+  for (std::string l; std::getline(ss, l);) {
+    std::string clean;
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      if (l[i] == '\033') {
+        while (i < l.size() && !std::isalpha(static_cast<unsigned char>(l[i]))) ++i;
+        continue;
+      }
+      if (l[i] != '\r') clean += l[i];
+    }
+    if (clean.find_first_not_of(" \t") != std::string::npos) line = clean;
+  }
+  if (line.size() > 300) line = line.substr(0, 297) + "...";
+  return line;
+}
+
+const char* signal_name(int sig) {
+  const char* d = ::sigabbrev_np(sig);
+  return d ? d : "?";
+}
+
+struct CArgv {
+  std::vector<std::string> store;
+  std::vector<char*> ptrs;
+  explicit CArgv(std::vector<std::string> a) : store(std::move(a)) {
+    for (auto& s : store) ptrs.push_back(s.data());
+    ptrs.push_back(nullptr);
+  }
+};
+
+// In the child after fork: only async-signal-safe calls.
+[[noreturn]] void exec_child(const CArgv& argv, int out_fd, const sigset_t& mask) {
+  ::setpgid(0, 0);
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT}) ::sigaction(s, &dfl, nullptr);
+  ::sigprocmask(SIG_SETMASK, &mask, nullptr);
+  const int in = ::open("/dev/null", O_RDONLY);
+  if (in >= 0) ::dup2(in, 0);
+  ::dup2(out_fd, 1);
+  ::dup2(out_fd, 2);
+  ::execvp(argv.ptrs[0], argv.ptrs.data());
+  const char* msg = "skillab sweep: cannot execute ";
+  [[maybe_unused]] ssize_t w = ::write(2, msg, std::strlen(msg));
+  w = ::write(2, argv.ptrs[0], std::strlen(argv.ptrs[0]));
+  w = ::write(2, ": ", 2);
+  const char* e = std::strerror(errno);
+  w = ::write(2, e, std::strlen(e));
+  w = ::write(2, "\n", 1);
+  ::_exit(127);
+}
+
+void noop_handler(int) {}
+
+// Blocks the signals the loop waits for and restores everything on destruction.
+class SignalScope {
+ public:
+  SignalScope() {
+    sigemptyset(&set_);
+    for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP}) sigaddset(&set_, s);
+    ::sigprocmask(SIG_BLOCK, &set_, &old_mask_);
+    struct sigaction sa {};
+    sa.sa_handler = noop_handler;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_NOCLDSTOP;
+    ::sigaction(SIGCHLD, &sa, &old_chld_);
+  }
+  ~SignalScope() {
+    ::sigaction(SIGCHLD, &old_chld_, nullptr);
+    ::sigprocmask(SIG_SETMASK, &old_mask_, nullptr);
+  }
+  const sigset_t& set() const { return set_; }
+  const sigset_t& old_mask() const { return old_mask_; }
+
+ private:
+  sigset_t set_{}, old_mask_{};
+  struct sigaction old_chld_ {};
+};
+
+struct Running {
+  std::size_t job;
+  Clock::time_point start;
+  RunStatus status;
+  bool killed = false;
+};
+
+}  // namespace
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string format_duration(double s) {
+  if (!(s >= 0)) return "?";
+  const long long t = static_cast<long long>(s + 0.5);
+  char buf[32];
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%lldh%02lldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60)
+    std::snprintf(buf, sizeof buf, "%lldm%02llds", t / 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%llds", t);
+  return buf;
+}
+
+Json RunStatus::to_json() const {
+  Json j = Json::object();
+  j.set("status", Json(status));
+  j.set("exit_code", exit_code >= 0 ? Json(exit_code) : Json());
+  j.set("signal", signal ? Json(signal) : Json());
+  j.set("wall_seconds", Json(wall_seconds));
+  j.set("started", Json(started));
+  j.set("finished", Json(finished));
+  j.set("host", Json(host));
+  if (!slurm_job.empty()) j.set("slurm_job", Json(slurm_job));
+  if (!error.empty()) j.set("error", Json(error));
+  return j;
+}
+
+RunStatus RunStatus::from_json(const Json& j) {
+  RunStatus s;
+  s.status = j.get_string("status", "missing");
+  s.exit_code = static_cast<int>(j.get_number("exit_code", -1));
+  s.signal = static_cast<int>(j.get_number("signal", 0));
+  s.wall_seconds = j.get_number("wall_seconds", 0);
+  s.started = j.get_string("started");
+  s.finished = j.get_string("finished");
+  s.host = j.get_string("host");
+  s.error = j.get_string("error");
+  s.slurm_job = j.get_string("slurm_job");
+  return s;
+}
+
+RunStatus read_status(const Sweep& sweep, std::size_t i) {
+  const fs::path f = sweep.job_dir(i) / kStatusFile;
+  std::error_code ec;
+  if (!fs::is_regular_file(f, ec)) return {};
+  try {
+    return RunStatus::from_json(Json::load(f.string()));
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+void write_status(const fs::path& job_dir, const RunStatus& status) {
+  write_file_atomic(job_dir / kStatusFile, status.to_json().dump());
+}
+
+std::vector<std::size_t> pending_jobs(const Sweep& sweep) {
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < sweep.jobs.size(); ++i)
+    if (read_status(sweep, i).status != "ok") out.push_back(i);
+  return out;
+}
+
+std::vector<std::string> job_argv(const Sweep& sweep, std::size_t i) {
+  std::vector<std::string> a = {sweep.runner.string(),     "run",           "--out",
+                                sweep.job_dir(i).string(), "--no-progress", sweep.base.string()};
+  for (const auto& o : sweep.jobs.at(i).overrides) a.push_back(o);
+  return a;
+}
+
+int available_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) == 0) {
+    const int n = CPU_COUNT(&set);
+    if (n > 0) return n;
+  }
+  const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
+  return n > 0 ? static_cast<int>(n) : 1;
+}
+
+fs::path self_exe() {
+  std::error_code ec;
+  fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot resolve /proc/self/exe: " + ec.message());
+  return p;
+}
+
+int run_capture(const std::vector<std::string>& argv, std::string* output) {
+  int pipefd[2];
+  if (::pipe2(pipefd, O_CLOEXEC) != 0) return 127;
+  const CArgv cargv(argv);
+  sigset_t empty;
+  sigemptyset(&empty);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(pipefd[0]);
+    ::close(pipefd[1]);
+    return 127;
+  }
+  if (pid == 0) {
+    ::close(pipefd[0]);
+    exec_child(cargv, pipefd[1], empty);
+  }
+  ::close(pipefd[1]);
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(pipefd[0], buf, sizeof buf);
+    if (n > 0) {
+      if (output) output->append(buf, static_cast<std::size_t>(n));
+    } else if (n == 0 || errno != EINTR) {
+      break;
+    }
+  }
+  ::close(pipefd[0]);
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(st)) return WEXITSTATUS(st);
+  if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
+  return 1;
+}
+
+RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
+                   const RunOptions& opt) {
+  RunReport rep;
+  const int workers = std::max(1, opt.workers);
+  const SignalScope signals;
+  const Clock::time_point t0 = Clock::now();
+  std::map<pid_t, Running> running;
+  std::size_t next = 0, finished = 0;
+  bool stopping = false;
+  Clock::time_point kill_deadline{};
+  const std::string host = hostname();
+  std::string slurm_job;
+  if (const char* a = std::getenv("SLURM_ARRAY_JOB_ID")) {
+    slurm_job = a;
+    if (const char* t = std::getenv("SLURM_ARRAY_TASK_ID")) slurm_job += std::string("_") + t;
+  } else if (const char* j = std::getenv("SLURM_JOB_ID")) {
+    slurm_job = j;
+  }
+  bool line_drawn = false;
+
+  auto clear_line = [&] {
+    if (line_drawn) std::fputs("\r\033[K", stderr);
+    line_drawn = false;
+  };
+  auto draw = [&] {
+    if (!opt.progress) return;
+    const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+    const std::size_t waiting = jobs.size() - next;
+    std::string eta = "?";
+    if (finished > 0)
+      eta = format_duration(el / static_cast<double>(finished) *
+                            static_cast<double>(jobs.size() - finished));
+    std::fprintf(stderr,
+                 "\r\033[Ksweep %s: %zu/%zu done, %zu running, %zu failed, %zu waiting, "
+                 "%s elapsed, ETA %s%s",
+                 sweep.name.c_str(), finished, jobs.size(), running.size(),
+                 rep.failed + rep.interrupted, waiting, format_duration(el).c_str(),
+                 stopping ? "stopping" : eta.c_str(), stopping ? "" : "");
+    std::fflush(stderr);
+    line_drawn = true;
+  };
+  auto start_job = [&](std::size_t i) {
+    const fs::path dir = sweep.job_dir(i);
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    fs::create_directories(dir);
+    RunStatus st;
+    st.status = "running";
+    st.started = utc_now();
+    st.host = host;
+    st.slurm_job = slurm_job;
+    write_status(dir, st);
+    const CArgv argv(job_argv(sweep, i));
+    const int fd =
+        ::open((dir / kConsoleFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw std::runtime_error("cannot write " + (dir / kConsoleFile).string());
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(fd);
+      throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+    }
+    if (pid == 0) exec_child(argv, fd, signals.old_mask());
+    ::setpgid(pid, pid);
+    ::close(fd);
+    running[pid] = Running{i, Clock::now(), st, false};
+  };
+  auto signal_all = [&](int sig) {
+    for (auto& [pid, r] : running) {
+      ::kill(-pid, sig);
+      r.killed = true;
+    }
+  };
+  auto reap = [&] {
+    for (;;) {
+      int st = 0;
+      const pid_t pid = ::waitpid(-1, &st, WNOHANG);
+      if (pid <= 0) break;
+      auto it = running.find(pid);
+      if (it == running.end()) continue;
+      Running r = it->second;
+      running.erase(it);
+      // The run may have left processes in its group behind.
+      ::kill(-pid, SIGKILL);
+      RunStatus s = r.status;
+      s.finished = utc_now();
+      s.wall_seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
+      if (WIFEXITED(st)) {
+        s.exit_code = WEXITSTATUS(st);
+        s.status = s.exit_code == 0 ? "ok" : "failed";
+        rep.last_exit_code = s.exit_code;
+      } else if (WIFSIGNALED(st)) {
+        s.signal = WTERMSIG(st);
+        s.status = "failed";
+        rep.last_exit_code = 128 + s.signal;
+      }
+      if (s.status != "ok" && stopping && r.killed) s.status = "interrupted";
+      const fs::path dir = sweep.job_dir(r.job);
+      if (s.status != "ok") {
+        s.error = last_line(dir / kConsoleFile);
+        if (s.status == "interrupted" && s.error.empty()) s.error = "stopped by the sweep";
+      }
+      write_status(dir, s);
+      ++finished;
+      if (s.status == "ok")
+        ++rep.ok;
+      else if (s.status == "interrupted")
+        ++rep.interrupted;
+      else
+        ++rep.failed;
+      std::string what = s.status;
+      if (s.status == "failed")
+        what += s.signal ? std::string(" (signal ") + signal_name(s.signal) + ")"
+                         : " (exit " + std::to_string(s.exit_code) + ")";
+      if (opt.progress) {
+        if (s.status != "ok") {
+          clear_line();
+          std::fprintf(stderr, "job %s %s after %s: %s\n", sweep.jobs[r.job].dir.c_str(),
+                       what.c_str(), format_duration(s.wall_seconds).c_str(), s.error.c_str());
+        }
+      } else if (opt.log_each) {
+        const std::string msg = fmt::format("job {} {} in {:.1f} s [{}/{}]{}{}",
+                                            sweep.jobs[r.job].dir, what, s.wall_seconds, finished,
+                                            jobs.size(), s.error.empty() ? "" : ": ", s.error);
+        if (s.status == "ok")
+          spdlog::info("{}", msg);
+        else
+          spdlog::warn("{}", msg);
+      }
+    }
+  };
+
+  while ((!stopping && next < jobs.size()) || !running.empty()) {
+    while (!stopping && next < jobs.size() && static_cast<int>(running.size()) < workers)
+      start_job(jobs[next++]);
+    draw();
+    timespec ts{0, 500'000'000};
+    if (!opt.progress && !stopping) ts = {5, 0};
+    siginfo_t info{};
+    const int sig = ::sigtimedwait(&signals.set(), &info, &ts);
+    if (sig == SIGINT || sig == SIGTERM || sig == SIGHUP) {
+      if (!stopping) {
+        stopping = true;
+        rep.stopped = true;
+        rep.stop_signal = sig;
+        kill_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(opt.kill_grace_seconds));
+        clear_line();
+        spdlog::warn("{} received: stopping {} running job(s); {} not started", signal_name(sig),
+                     running.size(), jobs.size() - next);
+        signal_all(SIGTERM);
+      } else {
+        signal_all(SIGKILL);
+      }
+    }
+    reap();
+    if (stopping && Clock::now() > kill_deadline) signal_all(SIGKILL);
+  }
+  clear_line();
+  rep.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return rep;
+}
+
+}  // namespace skillab::sweep

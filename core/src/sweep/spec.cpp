@@ -1,0 +1,770 @@
+// Sweep specs: parsing (command line and YAML), expansion, manifests.
+#include "skillab/sweep/spec.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <sstream>
+
+#include "skillab/compose.hpp"
+#include "skillab/config.hpp"
+#include "skillab/io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace skillab::sweep {
+
+namespace {
+
+SourceLoc at_override(const std::string& text) {
+  SourceLoc l;
+  l.override = text;
+  return l;
+}
+
+std::string trim(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+
+// Splits at commas outside brackets, braces, parentheses and quotes.
+std::vector<std::string> split_top_level(const std::string& s) {
+  std::vector<std::string> parts;
+  std::string cur;
+  int depth = 0;
+  char quote = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (quote) {
+      cur += c;
+      if (c == '\\' && quote == '"' && i + 1 < s.size()) {
+        cur += s[++i];
+      } else if (c == quote) {
+        quote = 0;
+      }
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{' || c == '(') {
+      ++depth;
+    } else if (c == ']' || c == '}' || c == ')') {
+      --depth;
+    } else if (c == ',' && depth == 0) {
+      parts.push_back(trim(cur));
+      cur.clear();
+      continue;
+    }
+    cur += c;
+  }
+  parts.push_back(trim(cur));
+  return parts;
+}
+
+bool parse_number(const std::string& s, double& out, bool& integral) {
+  const std::string t = trim(s);
+  if (t.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(t.c_str(), &end);
+  if (end != t.c_str() + t.size() || !std::isfinite(out)) return false;
+  integral = t.find_first_of(".eE") == std::string::npos;
+  return true;
+}
+
+// `name(args)` → args, when the text has that form.
+bool call_form(const std::string& v, const std::string& name, std::string& args) {
+  if (v.size() < name.size() + 2 || v.compare(0, name.size(), name) != 0) return false;
+  std::size_t i = name.size();
+  while (i < v.size() && v[i] == ' ') ++i;
+  if (i >= v.size() || v[i] != '(' || v.back() != ')') return false;
+  args = v.substr(i + 1, v.size() - i - 2);
+  return true;
+}
+
+std::vector<std::string> expand_range(const std::string& args, const std::string& where) {
+  const std::vector<std::string> a = split_top_level(args);
+  if (a.empty() || a.size() > 3 || (a.size() == 1 && a[0].empty()))
+    throw ConfigError(at_override(where),
+                      "range() takes 1 to 3 numbers: range(stop), "
+                      "range(start, stop) or range(start, stop, step)");
+  double n[3] = {0, 0, 1};
+  bool all_int = true;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    bool integral = false;
+    double v = 0;
+    if (!parse_number(a[i], v, integral))
+      throw ConfigError(at_override(where), "range(): '" + a[i] + "' is not a number");
+    all_int = all_int && integral;
+    n[a.size() == 1 ? 1 : i] = v;
+  }
+  const double start = n[0], stop = n[1], step = n[2];
+  if (step == 0) throw ConfigError(at_override(where), "range(): the step must not be 0");
+  const double span = (stop - start) / step;
+  const long long count = span <= 0 ? 0 : static_cast<long long>(std::ceil(span - 1e-9));
+  if (count <= 0)
+    throw ConfigError(at_override(where),
+                      "range() is empty (stop is excluded: range(0, 3) is 0, 1, 2)");
+  if (count > 100000) throw ConfigError(at_override(where), "range() has more than 100000 values");
+  std::vector<std::string> out;
+  for (long long i = 0; i < count; ++i) {
+    const double v = start + static_cast<double>(i) * step;
+    if (all_int) {
+      out.push_back(std::to_string(static_cast<long long>(std::llround(v))));
+    } else {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.12g", v);
+      std::string s = buf;
+      if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+// Escapes a string as a YAML double-quoted scalar.
+std::string yaml_quote(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string flow_text(const ConfigNode& n) {
+  switch (n.type()) {
+    case ConfigNode::Type::Null:
+      return "null";
+    case ConfigNode::Type::Scalar:
+      return n.quoted() || n.text().empty() ? yaml_quote(n.text()) : n.text();
+    case ConfigNode::Type::Sequence: {
+      std::string s = "[";
+      for (std::size_t i = 0; i < n.items().size(); ++i)
+        s += (i ? ", " : "") + flow_text(n.items()[i]);
+      return s + "]";
+    }
+    case ConfigNode::Type::Map: {
+      std::string s = "{";
+      for (std::size_t i = 0; i < n.entries().size(); ++i)
+        s += (i ? ", " : "") + n.entries()[i].key + ": " + flow_text(n.entries()[i].value);
+      return s + "}";
+    }
+  }
+  return "";
+}
+
+// Splits an override into prefix ("", "+", "++", "~"), key and (optional)
+// value.
+struct Parts {
+  std::string prefix, key, value;
+  bool has_value = false;
+};
+Parts split_override(const std::string& text) {
+  const Override o = parse_override(text);  // validates; throws ConfigError
+  Parts p;
+  switch (o.op) {
+    case Override::Op::Set:
+      break;
+    case Override::Op::Add:
+      p.prefix = "+";
+      break;
+    case Override::Op::Upsert:
+      p.prefix = "++";
+      break;
+    case Override::Op::Delete:
+      p.prefix = "~";
+      break;
+  }
+  p.key = o.path;
+  p.value = o.value;
+  p.has_value = o.has_value;
+  return p;
+}
+
+std::string key_of(const std::string& override_text) { return split_override(override_text).key; }
+
+// Values of a grid / zip entry in a YAML spec: a list, or a scalar sweep
+// expression.
+std::vector<std::string> node_values(const ConfigNode& n, const std::string& key) {
+  if (n.is_sequence()) {
+    if (n.items().empty()) throw ConfigError(n.loc(), "'" + key + "' has no values");
+    std::vector<std::string> out;
+    for (const auto& i : n.items()) out.push_back(flow_text(i));
+    return out;
+  }
+  if (n.is_scalar()) {
+    if (n.quoted()) return {flow_text(n)};
+    bool sweep = false;
+    try {
+      return sweep_values(n.text(), key + "=" + n.text(), &sweep);
+    } catch (const ConfigError& e) {
+      throw ConfigError(n.loc(), e.what());
+    }
+  }
+  throw ConfigError(n.loc(), "'" + key +
+                                 "' must be a list of values or a sweep such as "
+                                 "range(0, 5) or 0.1,0.2; got " +
+                                 n.type_name());
+}
+
+void check_keys(const ConfigNode& map, const std::vector<std::string>& known,
+                const std::string& what) {
+  for (const auto& e : map.entries())
+    if (std::find(known.begin(), known.end(), e.key) == known.end()) {
+      const std::string near = nearest_word(e.key, known);
+      throw ConfigError(e.key_loc, "unknown key '" + e.key + "' in " + what +
+                                       (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    }
+}
+
+Resources resources_from(const ConfigNode& n) {
+  if (!n.is_map()) throw ConfigError(n.loc(), "'resources' must be a map");
+  Resources r;
+  for (const auto& e : n.entries()) {
+    std::string k = e.key;
+    std::replace(k.begin(), k.end(), '-', '_');
+    const ConfigNode& v = e.value;
+    auto str = [&]() -> std::string {
+      if (!v.is_scalar()) throw ConfigError(v.loc(), "resources." + e.key + " must be a scalar");
+      return v.text();
+    };
+    auto positive = [&]() -> int {
+      const std::int64_t i = v.as_int();
+      if (i < 0 || i > 1000000)
+        throw ConfigError(v.loc(), "resources." + e.key + " must be a non-negative integer");
+      return static_cast<int>(i);
+    };
+    if (k == "partition")
+      r.partition = str();
+    else if (k == "time")
+      r.time = str();
+    else if (k == "mem")
+      r.mem = str();
+    else if (k == "account")
+      r.account = str();
+    else if (k == "qos")
+      r.qos = str();
+    else if (k == "gres")
+      r.gres = str();
+    else if (k == "constraint")
+      r.constraint = str();
+    else if (k == "cpus_per_task")
+      r.cpus_per_task = positive();
+    else if (k == "max_parallel")
+      r.max_parallel = positive();
+    else if (k == "extra") {
+      if (v.is_scalar())
+        r.extra.push_back(v.text());
+      else if (v.is_sequence())
+        for (const auto& i : v.items()) r.extra.push_back(i.as_string());
+      else
+        throw ConfigError(v.loc(), "resources.extra must be a list of sbatch options");
+    } else {
+      static const std::vector<std::string> known = {
+          "partition", "time",       "mem",           "account",      "qos",
+          "gres",      "constraint", "cpus_per_task", "max_parallel", "extra"};
+      const std::string near = nearest_word(k, known);
+      throw ConfigError(e.key_loc, "unknown key '" + e.key + "' in resources" +
+                                       (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    }
+  }
+  return r;
+}
+
+fs::path find_base(const std::string& text, const fs::path& spec_file, const SourceLoc& where) {
+  const fs::path p(text);
+  if (p.is_absolute()) {
+    if (fs::is_regular_file(p)) return p;
+    throw ConfigError(where, "base config " + text + " does not exist");
+  }
+  std::vector<fs::path> tried = {spec_file.parent_path() / p, fs::current_path() / p};
+  for (const auto& d : config_search_dirs(spec_file)) tried.push_back(d / p);
+  for (const auto& t : tried)
+    if (fs::is_regular_file(t)) return fs::weakly_canonical(t);
+  throw ConfigError(where, "base config '" + text +
+                               "' not found (looked beside the spec, in the "
+                               "working directory and in the config search path)");
+}
+
+std::string sanitize(const std::string& s) {
+  std::string o;
+  for (const char c : s)
+    o += std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' ? c : '_';
+  if (o.empty() || o == "." || o == "..") o = "sweep";
+  return o;
+}
+
+}  // namespace
+
+void Resources::merge(const Resources& o) {
+  auto s = [](std::string& a, const std::string& b) {
+    if (!b.empty()) a = b;
+  };
+  s(partition, o.partition);
+  s(time, o.time);
+  s(mem, o.mem);
+  s(account, o.account);
+  s(qos, o.qos);
+  s(gres, o.gres);
+  s(constraint, o.constraint);
+  if (o.cpus_per_task) cpus_per_task = o.cpus_per_task;
+  if (o.max_parallel) max_parallel = o.max_parallel;
+  for (const auto& e : o.extra) extra.push_back(e);
+}
+
+Json Resources::to_json() const {
+  Json j = Json::object();
+  auto s = [&](const char* k, const std::string& v) {
+    if (!v.empty()) j.set(k, Json(v));
+  };
+  s("partition", partition);
+  s("time", time);
+  s("mem", mem);
+  s("account", account);
+  s("qos", qos);
+  s("gres", gres);
+  s("constraint", constraint);
+  if (cpus_per_task) j.set("cpus_per_task", Json(cpus_per_task));
+  if (max_parallel) j.set("max_parallel", Json(max_parallel));
+  if (!extra.empty()) j.set("extra", Json::strings(extra));
+  return j;
+}
+
+Resources Resources::from_json(const Json& j) {
+  Resources r;
+  r.partition = j.get_string("partition");
+  r.time = j.get_string("time");
+  r.mem = j.get_string("mem");
+  r.account = j.get_string("account");
+  r.qos = j.get_string("qos");
+  r.gres = j.get_string("gres");
+  r.constraint = j.get_string("constraint");
+  r.cpus_per_task = static_cast<int>(j.get_number("cpus_per_task", 0));
+  r.max_parallel = static_cast<int>(j.get_number("max_parallel", 0));
+  if (const Json* e = j.find("extra"); e && e->is_array())
+    for (const auto& i : e->items()) r.extra.push_back(i.as_string());
+  return r;
+}
+
+std::vector<std::string> sweep_values(const std::string& value, const std::string& where,
+                                      bool* is_sweep) {
+  const std::string v = trim(value);
+  std::string args;
+  *is_sweep = true;
+  if (call_form(v, "range", args)) return expand_range(args, where);
+  if (call_form(v, "choice", args)) {
+    std::vector<std::string> parts = split_top_level(args);
+    for (const auto& p : parts)
+      if (p.empty()) throw ConfigError(at_override(where), "choice() has an empty value");
+    return parts;
+  }
+  for (const char* f : {"glob", "interval", "shuffle", "sort", "tag"})
+    if (call_form(v, f, args))
+      throw ConfigError(at_override(where), std::string(f) +
+                                                "() is not supported in sweeps; use "
+                                                "a list a,b,c, range() or choice()");
+  if (v.empty() || v.front() == '"' || v.front() == '\'') {
+    // A quoted value is one value even with commas inside ("a,b").
+    const std::vector<std::string> parts = split_top_level(v);
+    if (parts.size() == 1) {
+      *is_sweep = false;
+      return {v};
+    }
+  }
+  std::vector<std::string> parts = split_top_level(v);
+  if (parts.size() == 1) {
+    *is_sweep = false;
+    return parts;
+  }
+  for (const auto& p : parts)
+    if (p.empty())
+      throw ConfigError(at_override(where), "empty value in the sweep list '" + value + "'");
+  return parts;
+}
+
+bool is_spec_file(const fs::path& file) {
+  if (!fs::is_regular_file(file))
+    throw ConfigError(SourceLoc{file.string(), 0, 0, ""}, "file does not exist");
+  const ConfigNode root = ConfigNode::load_file(file.string());
+  return root.is_map() && (root.find("base") || root.find("grid") || root.find("zip"));
+}
+
+SweepSpec load_spec(const fs::path& file) {
+  const ConfigNode root = ConfigNode::load_file(file.string());
+  const SourceLoc top{file.string(), 1, 1, ""};
+  if (!root.is_map()) throw ConfigError(top, "a sweep spec must be a map");
+  check_keys(root,
+             {"name", "base", "overrides", "grid", "zip", "seeds", "resources", "plot_metrics"},
+             "a sweep spec");
+  SweepSpec s;
+  s.spec_file = fs::weakly_canonical(fs::absolute(file));
+  const ConfigNode* base = root.find("base");
+  if (!base || !base->is_scalar())
+    throw ConfigError(base ? base->loc() : top, "a sweep spec needs 'base: <experiment config>'");
+  s.base = find_base(base->text(), s.spec_file, base->loc());
+  if (const ConfigNode* n = root.find("name")) s.name = sanitize(n->as_string());
+
+  if (const ConfigNode* ov = root.find("overrides")) {
+    auto add = [&](const std::string& text, const SourceLoc& loc) {
+      try {
+        split_override(text);
+      } catch (const ConfigError& e) {
+        throw ConfigError(loc, e.what());
+      }
+      s.common.push_back(text);
+    };
+    if (ov->is_sequence()) {
+      for (const auto& i : ov->items()) {
+        if (!i.is_scalar()) throw ConfigError(i.loc(), "an override must be a string like a.b=1");
+        add(i.text(), i.loc());
+      }
+    } else if (ov->is_map()) {
+      for (const auto& e : ov->entries()) add(e.key + "=" + flow_text(e.value), e.key_loc);
+    } else if (!ov->is_null()) {
+      throw ConfigError(ov->loc(), "'overrides' must be a list (- a.b=1) or a map (a.b: 1)");
+    }
+  }
+
+  auto axis_key = [](Axis& a, const std::string& raw, const SourceLoc& loc) {
+    std::string prefix, key = raw;
+    if (key.rfind("++", 0) == 0)
+      prefix = "++";
+    else if (key.rfind("+", 0) == 0)
+      prefix = "+";
+    key = key.substr(prefix.size());
+    try {
+      parse_override(key + "=0");
+    } catch (const ConfigError& e) {
+      throw ConfigError(loc, "'" + raw + "' is not a key path (a.b.c)");
+    }
+    a.keys.push_back(key);
+    a.prefixes.push_back(prefix);
+  };
+  if (const ConfigNode* g = root.find("grid")) {
+    if (!g->is_map()) throw ConfigError(g->loc(), "'grid' must be a map of key: [values]");
+    for (const auto& e : g->entries()) {
+      Axis a;
+      axis_key(a, e.key, e.key_loc);
+      for (auto& v : node_values(e.value, e.key)) a.values.push_back({v});
+      s.axes.push_back(std::move(a));
+    }
+  }
+  if (const ConfigNode* z = root.find("zip")) {
+    std::vector<const ConfigNode*> groups;
+    if (z->is_map())
+      groups.push_back(z);
+    else if (z->is_sequence())
+      for (const auto& i : z->items()) groups.push_back(&i);
+    else
+      throw ConfigError(z->loc(), "'zip' must be a map of key: [values] (or a list of them)");
+    for (const ConfigNode* grp : groups) {
+      if (!grp->is_map() || grp->entries().empty())
+        throw ConfigError(grp->loc(), "a zip group must be a map of key: [values]");
+      Axis a;
+      std::vector<std::vector<std::string>> lists;
+      for (const auto& e : grp->entries()) {
+        axis_key(a, e.key, e.key_loc);
+        lists.push_back(node_values(e.value, e.key));
+        if (lists.back().size() != lists.front().size())
+          throw ConfigError(e.value.loc(), "zip: '" + e.key + "' has " +
+                                               std::to_string(lists.back().size()) +
+                                               " values but '" + grp->entries().front().key +
+                                               "' has " + std::to_string(lists.front().size()) +
+                                               "; zipped lists must have the same length");
+      }
+      for (std::size_t i = 0; i < lists.front().size(); ++i) {
+        std::vector<std::string> row;
+        for (const auto& l : lists) row.push_back(l[i]);
+        a.values.push_back(row);
+      }
+      s.axes.push_back(std::move(a));
+    }
+  }
+  if (const ConfigNode* sd = root.find("seeds")) {
+    Axis a;
+    a.keys = {"seed"};
+    a.prefixes = {""};
+    std::vector<std::string> vals;
+    if (sd->is_scalar() && !sd->quoted() &&
+        std::all_of(sd->text().begin(), sd->text().end(), [](char c) { return std::isdigit(c); }) &&
+        !sd->text().empty()) {
+      const std::int64_t n = sd->as_int();
+      if (n < 1 || n > 100000) throw ConfigError(sd->loc(), "seeds: a count must be 1 to 100000");
+      for (std::int64_t i = 0; i < n; ++i) vals.push_back(std::to_string(i));
+    } else {
+      vals = node_values(*sd, "seeds");
+    }
+    for (const auto& v : vals) a.values.push_back({v});
+    s.axes.push_back(std::move(a));
+  }
+  if (const ConfigNode* r = root.find("resources")) s.resources = resources_from(*r);
+  if (const ConfigNode* pm = root.find("plot_metrics")) {
+    if (pm->is_sequence())
+      for (const auto& i : pm->items()) s.plot_metrics.push_back(i.as_string());
+    else if (pm->is_scalar())
+      s.plot_metrics.push_back(pm->text());
+    else
+      throw ConfigError(pm->loc(), "'plot_metrics' must be a list of metric names or globs");
+  }
+  // A key may appear in one place only.
+  std::vector<std::string> seen;
+  for (const auto& c : s.common) seen.push_back(key_of(c));
+  for (const auto& a : s.axes)
+    for (const auto& k : a.keys) {
+      if (std::find(seen.begin(), seen.end(), k) != seen.end())
+        throw ConfigError(top, "key '" + k +
+                                   "' appears more than once in the sweep spec (overrides, "
+                                   "grid, zip, seeds)");
+      seen.push_back(k);
+    }
+  return s;
+}
+
+void apply_cli(SweepSpec& spec, const std::vector<std::string>& args) {
+  for (const auto& arg : args) {
+    const Parts p = split_override(arg);
+    bool sweep = false;
+    std::vector<std::string> vals;
+    if (p.has_value && p.prefix != "~") vals = sweep_values(p.value, arg, &sweep);
+    // Where does the key live now?
+    auto common_it = std::find_if(spec.common.begin(), spec.common.end(),
+                                  [&](const std::string& c) { return key_of(c) == p.key; });
+    auto axis_it = std::find_if(spec.axes.begin(), spec.axes.end(), [&](const Axis& a) {
+      return std::find(a.keys.begin(), a.keys.end(), p.key) != a.keys.end();
+    });
+    if (axis_it != spec.axes.end() && axis_it->keys.size() > 1)
+      throw ConfigError(at_override(arg), "'" + p.key +
+                                              "' is part of a zip group in the spec; "
+                                              "change the spec file to change it");
+    if (!sweep) {
+      if (axis_it != spec.axes.end()) spec.axes.erase(axis_it);
+      if (common_it != spec.common.end())
+        *common_it = arg;
+      else
+        spec.common.push_back(arg);
+      continue;
+    }
+    if (p.prefix == "~") throw ConfigError(at_override(arg), "a delete (~key) cannot be swept");
+    Axis a;
+    a.keys = {p.key};
+    a.prefixes = {p.prefix};
+    for (auto& v : vals) a.values.push_back({v});
+    if (common_it != spec.common.end()) spec.common.erase(common_it);
+    if (axis_it != spec.axes.end())
+      *axis_it = std::move(a);
+    else
+      spec.axes.push_back(std::move(a));
+  }
+}
+
+SweepSpec spec_from_args(const fs::path& target, const std::vector<std::string>& args) {
+  SweepSpec s;
+  if (is_spec_file(target)) {
+    s = load_spec(target);
+  } else {
+    s.base = fs::weakly_canonical(fs::absolute(target));
+  }
+  apply_cli(s, args);
+  return s;
+}
+
+std::string default_name(const SweepSpec& spec) {
+  if (!spec.name.empty()) return sanitize(spec.name);
+  if (!spec.spec_file.empty()) return sanitize(spec.spec_file.stem().string());
+  std::string key;
+  for (const auto& c : spec.common) key += c + '\n';
+  for (const auto& a : spec.axes) {
+    key += "|";
+    for (std::size_t k = 0; k < a.keys.size(); ++k) key += a.prefixes[k] + a.keys[k] + ";";
+    for (const auto& row : a.values)
+      for (const auto& v : row) key += v + ";";
+  }
+  return sanitize(spec.base.stem().string()) + "-" + hash_hex(key).substr(0, 8);
+}
+
+std::size_t job_count(const SweepSpec& spec) {
+  std::size_t n = 1;
+  for (const auto& a : spec.axes) n *= a.size();
+  return n;
+}
+
+std::string job_dir_name(std::size_t index, std::size_t count) {
+  std::size_t width = 4;
+  for (std::size_t c = count > 0 ? count - 1 : 0, d = 1; c >= 10; c /= 10)
+    width = std::max(width, ++d);
+  std::string s = std::to_string(index);
+  return std::string(s.size() < width ? width - s.size() : 0, '0') + s;
+}
+
+std::vector<Job> expand(const SweepSpec& spec) {
+  const std::size_t n = job_count(spec);
+  std::vector<Job> jobs(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Job& j = jobs[i];
+    j.index = i;
+    j.dir = job_dir_name(i, n);
+    j.overrides = spec.common;
+    // Mixed radix, last axis fastest.
+    std::vector<std::size_t> pos(spec.axes.size());
+    std::size_t rest = i;
+    for (std::size_t a = spec.axes.size(); a-- > 0;) {
+      pos[a] = rest % spec.axes[a].size();
+      rest /= spec.axes[a].size();
+    }
+    for (std::size_t a = 0; a < spec.axes.size(); ++a) {
+      const Axis& ax = spec.axes[a];
+      for (std::size_t k = 0; k < ax.keys.size(); ++k) {
+        const std::string& v = ax.values[pos[a]][k];
+        j.overrides.push_back(ax.prefixes[k] + ax.keys[k] + "=" + v);
+        j.values.emplace_back(ax.keys[k], v);
+      }
+    }
+  }
+  return jobs;
+}
+
+Sweep make_sweep(const SweepSpec& spec, const fs::path& out_dir, const fs::path& runner) {
+  Sweep s;
+  s.name = default_name(spec);
+  s.root = fs::weakly_canonical(fs::absolute(out_dir)) / s.name;
+  s.base = spec.base;
+  s.spec_file = spec.spec_file;
+  s.runner = runner;
+  s.common = spec.common;
+  for (const auto& a : spec.axes) {
+    for (const auto& k : a.keys) {
+      s.params.push_back(k);
+      if (k == "seed") s.seed_param = "seed";
+    }
+    s.axes.push_back({a.keys, a.size()});
+  }
+  s.jobs = expand(spec);
+  s.resources = spec.resources;
+  s.plot_metrics = spec.plot_metrics;
+  return s;
+}
+
+Json Sweep::to_json() const {
+  Json j = Json::object();
+  j.set("format", Json("skillab-sweep/1"));
+  j.set("name", Json(name));
+  j.set("base", Json(base.string()));
+  j.set("spec_file", spec_file.empty() ? Json() : Json(spec_file.string()));
+  j.set("runner", Json(runner.string()));
+  j.set("common", Json::strings(common));
+  j.set("params", Json::strings(params));
+  Json ax = Json::array();
+  for (const auto& a : axes) {
+    Json o = Json::object();
+    o.set("keys", Json::strings(a.keys));
+    o.set("size", Json(a.size));
+    ax.push_back(o);
+  }
+  j.set("axes", ax);
+  j.set("seed_param", seed_param.empty() ? Json() : Json(seed_param));
+  j.set("resources", resources.to_json());
+  j.set("plot_metrics", Json::strings(plot_metrics));
+  Json js = Json::array();
+  for (const auto& job : jobs) {
+    Json o = Json::object();
+    o.set("job", Json(job.index));
+    o.set("dir", Json(job.dir));
+    o.set("overrides", Json::strings(job.overrides));
+    Json vals = Json::object();
+    for (const auto& [k, v] : job.values) vals.set(k, Json(v));
+    o.set("values", vals);
+    js.push_back(o);
+  }
+  j.set("jobs", js);
+  return j;
+}
+
+Sweep Sweep::from_json(const Json& j, const fs::path& root) {
+  if (j.get_string("format") != "skillab-sweep/1")
+    throw std::runtime_error(root.string() + "/sweep.json is not a skillab sweep manifest");
+  Sweep s;
+  s.root = root;
+  s.name = j.get_string("name");
+  s.base = j.get_string("base");
+  s.spec_file = j.get_string("spec_file");
+  s.runner = j.get_string("runner");
+  auto strings = [&](const char* k) {
+    std::vector<std::string> v;
+    if (const Json* a = j.find(k); a && a->is_array())
+      for (const auto& i : a->items()) v.push_back(i.as_string());
+    return v;
+  };
+  s.common = strings("common");
+  s.params = strings("params");
+  s.plot_metrics = strings("plot_metrics");
+  if (const Json* a = j.find("axes"); a && a->is_array())
+    for (const auto& i : a->items()) {
+      AxisInfo info;
+      if (const Json* k = i.find("keys"))
+        for (const auto& kk : k->items()) info.keys.push_back(kk.as_string());
+      info.size = static_cast<std::size_t>(i.get_number("size", 0));
+      s.axes.push_back(info);
+    }
+  s.seed_param = j.get_string("seed_param");
+  if (const Json* r = j.find("resources")) s.resources = Resources::from_json(*r);
+  const Json* js = j.find("jobs");
+  if (!js || !js->is_array()) throw std::runtime_error(root.string() + "/sweep.json has no jobs");
+  for (const auto& o : js->items()) {
+    Job job;
+    job.index = static_cast<std::size_t>(o.get_number("job", static_cast<double>(s.jobs.size())));
+    job.dir = o.get_string("dir");
+    if (const Json* ov = o.find("overrides"))
+      for (const auto& i : ov->items()) job.overrides.push_back(i.as_string());
+    if (const Json* v = o.find("values"); v && v->is_object())
+      for (const auto& [k, val] : v->members()) job.values.emplace_back(k, val.as_string());
+    if (job.index != s.jobs.size() || job.dir.empty() || job.dir.find('/') != std::string::npos)
+      throw std::runtime_error(root.string() + "/sweep.json: job " + std::to_string(s.jobs.size()) +
+                               " is malformed");
+    s.jobs.push_back(std::move(job));
+  }
+  return s;
+}
+
+Sweep Sweep::load(const fs::path& root) {
+  const fs::path m = root / "sweep.json";
+  if (!fs::is_regular_file(m))
+    throw std::runtime_error(root.string() + " is not a sweep directory (no sweep.json)");
+  return from_json(Json::load(m.string()), fs::weakly_canonical(fs::absolute(root)));
+}
+
+std::string describe(const Sweep& s) {
+  std::ostringstream o;
+  o << "sweep " << s.name << ": " << s.jobs.size() << (s.jobs.size() == 1 ? " run" : " runs");
+  if (!s.axes.empty()) {
+    o << " (";
+    for (std::size_t a = 0; a < s.axes.size(); ++a) {
+      o << (a ? " x " : "");
+      for (std::size_t k = 0; k < s.axes[a].keys.size(); ++k)
+        o << (k ? "+" : "") << s.axes[a].keys[k];
+      o << " " << s.axes[a].size;
+    }
+    o << ")";
+  }
+  o << "\n  base:     " << s.base.string() << "\n";
+  if (!s.spec_file.empty()) o << "  spec:     " << s.spec_file.string() << "\n";
+  o << "  out:      " << s.root.string() << "\n";
+  if (!s.common.empty()) {
+    o << "  common:  ";
+    for (const auto& c : s.common) o << " " << c;
+    o << "\n";
+  }
+  for (const auto& j : s.jobs) {
+    o << j.dir;
+    for (std::size_t i = s.common.size(); i < j.overrides.size(); ++i) o << "  " << j.overrides[i];
+    o << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace skillab::sweep
