@@ -1,0 +1,72 @@
+# Beyond the paper: everything from nothing in one run. Three exploratory options -- the random walk,
+# "biased-init & explore" near the cup, and a stream of seeded noise (the robot "watching static") --
+# and no abstraction to start with. Curiosity should learn the easier abstraction (toppling) first, then
+# the harder one (grasping), and learn to ignore the noise, which is unlearnable.
+defaults:
+  simulator: bullet
+  renderer: osmesa
+  roadmap: nes_trm
+  encoder: incsfa
+  clusterer: roc
+  learner: lspi
+seed: 0
+name: curious
+
+options:
+  - name: random_walk
+    kind: random_walk
+    timeout: 20
+  - name: explore_cup
+    kind: biased_explore
+    center: [2, 2]
+    radius: 1
+    timeout: 20
+  - name: static
+    kind: noise          # uniform noise observations; the robot does not move
+    timeout: 20
+
+curiosity:
+  delta: 0.3
+  gate_delta: 0.6
+  eta: 0.2
+  epsilon: 1.0
+  epsilon_decay: 0.995
+  gamma: 0.9
+  error_smoothing: 0.01
+  min_samples: 2000
+  structure_window: 1000
+  min_share: 0.03
+  min_separation: 1.0
+  min_contrast: 5.0
+  min_option_share: 0.8
+  max_flip_rate: 0.05
+  restart_samples: 10000 # a module that trained this long without freezing is replaced (the noise can spoil it)
+  max_samples: 120000
+  target_modules: 2      # toppling and grasping
+  extra_iterations: 200  # keep running after the second freeze, to see where curiosity goes
+  start: null
+
+skills:
+  build: true
+  quantizer: threshold
+  hysteresis: 0.5
+  reward: change
+  terminal: true
+  logged_samples: 500
+  extra_samples: 5000
+  gamma: 0.9
+  timeout: 30
+
+evaluation:
+  enabled: true
+  samples: 4000
+  episodes: 100
+  horizon: 0
+  min_minority: 0.005
+
+abstractions:
+  load: null
+
+output:
+  samples_csv: true
+  figures: true

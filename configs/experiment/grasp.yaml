@@ -1,0 +1,76 @@
+# Experiment 2 (paper, sec. IV-B): the robot learns to grasp the cup.
+# Two exploratory options: the random walk and "biased-init & explore" (start near the cup at (2, 2),
+# random-walk within one cell of it). The topple abstraction is in the abstraction set from the start, so
+# gating keeps toppling from being learned again; the new module encodes the grasp.
+#
+# Start from a topple run (recommended, the paper's set-up):
+#   skillab run configs/experiment/topple.yaml --out runs/topple
+#   skillab run configs/experiment/grasp.yaml abstractions.load=runs/topple --out runs/grasp
+# Without abstractions.load the run learns the topple abstraction first from the random walk alone (the
+# biased option joins the internal state set once one module is frozen: after_modules: 1), then the grasp.
+defaults:
+  simulator: bullet
+  renderer: osmesa
+  roadmap: nes_trm
+  encoder: incsfa
+  clusterer: roc
+  learner: lspi
+seed: 0
+name: grasp
+
+options:
+  - name: random_walk
+    kind: random_walk
+    timeout: 20
+  - name: explore_cup
+    kind: biased_explore # walk (unobserved) into the region, then random-walk inside it
+    center: [2, 2]       # the cup's home cell
+    radius: 1            # Chebyshev radius: the 3 x 3 cells around the cup
+    timeout: 20
+    after_modules: 1     # available once the abstraction set holds one module (the topple abstraction)
+
+curiosity:
+  delta: 0.3
+  gate_delta: 0.6
+  eta: 0.2
+  epsilon: 1.0
+  epsilon_decay: 0.995
+  gamma: 0.9
+  error_smoothing: 0.01
+  min_samples: 2000
+  structure_window: 1000
+  min_share: 0.03
+  min_separation: 1.0
+  min_contrast: 5.0
+  min_option_share: 0.8
+  max_flip_rate: 0.05
+  restart_samples: 0     # replace an adaptive module that trained this long without freezing (0: never)
+  max_samples: 80000
+  target_modules: 1      # one new module: the grasp (two when the topple module is learned here first)
+  extra_iterations: 0
+  start: null
+
+skills:
+  build: true
+  quantizer: threshold
+  hysteresis: 0.5
+  reward: change
+  terminal: true
+  logged_samples: 500
+  extra_samples: 5000
+  gamma: 0.9
+  timeout: 30
+
+evaluation:
+  enabled: true
+  samples: 4000
+  episodes: 100
+  horizon: 0
+  min_minority: 0.005
+
+abstractions:
+  load: null             # e.g. runs/topple (a topple run directory)
+
+output:
+  samples_csv: true
+  figures: true

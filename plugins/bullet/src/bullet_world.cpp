@@ -1,0 +1,809 @@
+// Simulator `bullet`: a Bullet 3 humanoid upper body (btMultiBody with joint motors) at a table
+// with a light cup, and an interactor that puts a toppled cup back.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyFixedConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+
+#include "humanoid.hpp"
+#include "skillab/config.hpp"
+#include "skillab/plugin.hpp"
+#include "skillab/rng.hpp"
+#include "skillab/simulator.hpp"
+
+namespace skillab::bullet {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kGroupRobot = 1 << 6;
+constexpr int kGroupCup = 1 << 7;
+constexpr int kGroupStatic = 1 << 8;
+constexpr int kGroupInteractor = 1 << 9;
+
+/// Everything the config sets; immutable after construction.
+struct Config {
+  HumanoidGeometry geometry;
+  double physics_hz = 240.0;
+  int move_substeps = 16;
+  int hand_substeps = 10;
+  int settle_substeps = 2;
+  double gravity = 9.81;
+  int solver_iterations = 10;
+  double motor_gain = 1.0;
+  double effort_scale = 1.0;
+  bool joint_limits = true;
+  double inertia_floor = 3e-3;
+  double cup_mass = 0.05, cup_radius = 0.03, cup_height = 0.10;
+  double cup_friction = 1.0, cup_rolling_friction = 0.02, cup_spinning_friction = 0.002;
+  double cup_damping = 0.3;
+  double table_friction = 1.2, finger_friction = 1.0;
+  std::vector<int> cup_home_cell{2, 2};
+  double cup_home_jitter = 0.002;
+  double topple_deg = 60.0;
+  bool grasp = true;
+  double grasp_contact_distance = 0.002;
+  int grasp_stable_substeps = 2;
+  double grasp_max_tilt_deg = 30.0;
+  double grasp_lift = 0.015;
+  bool interactor = true;
+  std::vector<int> interactor_delay{100, 300};
+  std::vector<int> interactor_hand_cells{5, 0, 9, 4};
+  int interactor_reach_steps = 4, interactor_carry_steps = 4, interactor_retract_steps = 4;
+  double eye_fov_deg = 55.0;
+  float cup_shade = 0.95f, table_shade = 0.3f, interactor_shade = 0.75f, background = 0.1f;
+};
+
+Config read_config(const PluginArgs& args) {
+  Config c;
+  ConfigReader r(args.config, args.section);
+  auto& g = c.geometry;
+  g.follow_pose = r.text("gaze", "fixed", {"fixed", "follow_pose"}) == "follow_pose";
+  c.physics_hz = r.number("physics_hz", c.physics_hz, Bounds::range(60, 2000));
+  c.move_substeps =
+      static_cast<int>(r.integer("move_substeps", c.move_substeps, Bounds::range(1, 200)));
+  c.hand_substeps =
+      static_cast<int>(r.integer("hand_substeps", c.hand_substeps, Bounds::range(1, 200)));
+  if (c.hand_substeps > c.move_substeps) r.fail("hand_substeps", "must not exceed move_substeps");
+  c.settle_substeps =
+      static_cast<int>(r.integer("settle_substeps", c.settle_substeps, Bounds::range(0, 100)));
+  if (c.settle_substeps >= c.move_substeps)
+    r.fail("settle_substeps", "must be less than move_substeps");
+  c.gravity = r.number("gravity", c.gravity, Bounds::range(0, 100));
+  c.solver_iterations =
+      static_cast<int>(r.integer("solver_iterations", c.solver_iterations, Bounds::range(1, 200)));
+  c.motor_gain = r.number("motor_gain", c.motor_gain, Bounds{0.0, 1.0, true, false});
+  c.effort_scale = r.number("effort_scale", c.effort_scale, Bounds::positive());
+  c.joint_limits = r.flag("joint_limits", c.joint_limits);
+  c.inertia_floor = r.number("inertia_floor", c.inertia_floor, Bounds::range(0, 0.1));
+  g.hand_height = r.number("hand_height", g.hand_height, Bounds::range(0.11, 0.3));
+  g.grip_yaw_deg = r.number("grip_yaw_deg", g.grip_yaw_deg, Bounds::range(-180, 180));
+  g.eye_separation = r.number("eye_separation", g.eye_separation, Bounds::range(0.0, 0.15));
+  g.left_hand_radius = r.number("left_hand_radius", g.left_hand_radius, Bounds::positive());
+  const auto gaze_target =
+      r.numbers("gaze_target", {g.gaze_target.x(), g.gaze_target.y(), g.gaze_target.z()}, 3);
+  g.gaze_target = {gaze_target[0], gaze_target[1], gaze_target[2]};
+  c.eye_fov_deg = r.number("eye_fov_deg", c.eye_fov_deg, Bounds::open(1, 170));
+  c.cup_mass = r.number("cup_mass", c.cup_mass, Bounds::range(0.005, 2.0));
+  c.cup_radius = r.number("cup_radius", c.cup_radius, Bounds::range(0.02, 0.04));
+  c.cup_height = r.number("cup_height", c.cup_height, Bounds::range(0.06, g.hand_height - 0.01));
+  c.cup_friction = r.number("cup_friction", c.cup_friction, Bounds::range(0, 5));
+  c.cup_rolling_friction =
+      r.number("cup_rolling_friction", c.cup_rolling_friction, Bounds::range(0, 1));
+  c.cup_spinning_friction =
+      r.number("cup_spinning_friction", c.cup_spinning_friction, Bounds::range(0, 1));
+  c.cup_damping = r.number("cup_damping", c.cup_damping, Bounds::range(0, 1));
+  c.table_friction = r.number("table_friction", c.table_friction, Bounds::range(0, 5));
+  c.finger_friction = r.number("finger_friction", c.finger_friction, Bounds::range(0, 5));
+  const auto home = r.integers("cup_home_cell", {2, 2}, 2, Bounds::at_least(0));
+  c.cup_home_cell = {static_cast<int>(home[0]), static_cast<int>(home[1])};
+  if (c.cup_home_cell[0] >= g.cols || c.cup_home_cell[1] >= g.rows)
+    r.fail("cup_home_cell", "is off the 10 x 5 grid");
+  c.cup_home_jitter = r.number("cup_home_jitter", c.cup_home_jitter, Bounds::range(0, 0.01));
+  c.topple_deg = r.number("topple_deg", c.topple_deg, Bounds::open(0, 90));
+  c.grasp = r.flag("grasp", c.grasp);
+  c.grasp_contact_distance =
+      r.number("grasp_contact_distance", c.grasp_contact_distance, Bounds::range(0, 0.02));
+  c.grasp_stable_substeps = static_cast<int>(
+      r.integer("grasp_stable_substeps", c.grasp_stable_substeps, Bounds::range(1, 100)));
+  c.grasp_max_tilt_deg = r.number("grasp_max_tilt_deg", c.grasp_max_tilt_deg, Bounds::range(0, 90));
+  c.grasp_lift = r.number("grasp_lift", c.grasp_lift, Bounds::range(0, 0.03));
+  c.interactor = r.flag("interactor", c.interactor);
+  const auto delay = r.integers("interactor_delay", {100, 300}, 2, Bounds::at_least(0));
+  if (delay[1] < delay[0]) r.fail("interactor_delay", "needs [min, max] with min <= max");
+  c.interactor_delay = {static_cast<int>(delay[0]), static_cast<int>(delay[1])};
+  const auto region = r.integers("interactor_hand_cells", {5, 0, 9, 4}, 4, Bounds::at_least(0));
+  if (region[2] < region[0] || region[3] < region[1])
+    r.fail("interactor_hand_cells", "needs [x_min, y_min, x_max, y_max] with min <= max");
+  c.interactor_hand_cells.assign(region.begin(), region.end());
+  c.interactor_reach_steps =
+      static_cast<int>(r.integer("interactor_reach_steps", 4, Bounds::range(1, 100)));
+  c.interactor_carry_steps =
+      static_cast<int>(r.integer("interactor_carry_steps", 4, Bounds::range(1, 100)));
+  c.interactor_retract_steps =
+      static_cast<int>(r.integer("interactor_retract_steps", 4, Bounds::range(1, 100)));
+  c.cup_shade = static_cast<float>(r.number("cup_shade", c.cup_shade, Bounds::range(0, 1)));
+  c.table_shade = static_cast<float>(r.number("table_shade", c.table_shade, Bounds::range(0, 1)));
+  c.interactor_shade =
+      static_cast<float>(r.number("interactor_shade", c.interactor_shade, Bounds::range(0, 1)));
+  c.background = static_cast<float>(r.number("background", c.background, Bounds::range(0, 1)));
+  r.finish();
+  g.table_top = 0.70;
+  return c;
+}
+
+btVector3 btv(const Eigen::Vector3d& v) {
+  return {btScalar(v.x()), btScalar(v.y()), btScalar(v.z())};
+}
+Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+btMatrix3x3 btm(const Eigen::Matrix3d& m) {
+  return btMatrix3x3(btScalar(m(0, 0)), btScalar(m(0, 1)), btScalar(m(0, 2)), btScalar(m(1, 0)),
+                     btScalar(m(1, 1)), btScalar(m(1, 2)), btScalar(m(2, 0)), btScalar(m(2, 1)),
+                     btScalar(m(2, 2)));
+}
+Eigen::Matrix3d eig(const btMatrix3x3& m) {
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = m[i][j];
+  return r;
+}
+
+std::unique_ptr<btCollisionShape> make_shape(Primitive::Shape s, const Eigen::Vector3d& size) {
+  switch (s) {
+    case Primitive::Shape::Box:
+      return std::make_unique<btBoxShape>(btv(size));
+    case Primitive::Shape::Cylinder:
+      return std::make_unique<btCylinderShapeZ>(btv(size));
+    case Primitive::Shape::Sphere:
+      return std::make_unique<btSphereShape>(btScalar(size.x()));
+  }
+  return nullptr;
+}
+
+/// The Bullet world of one episode. Rebuilt by every reset(), so an episode depends only on its
+/// inputs.
+struct Physics {
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::unique_ptr<btMultiBody> robot;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>>
+      motors;  ///< indexed by link; null for fixed links
+  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<std::unique_ptr<btRigidBody>> statics;
+  std::unique_ptr<btRigidBody> cup;
+  std::unique_ptr<btRigidBody> interactor_arm;
+  std::unique_ptr<btMultiBodyFixedConstraint> grasp;
+  bool cup_in_world = false;
+
+  ~Physics() {
+    if (!world) return;
+    if (grasp) world->removeMultiBodyConstraint(grasp.get());
+    for (auto& m : motors)
+      if (m) world->removeMultiBodyConstraint(m.get());
+    for (auto& l : limits) world->removeMultiBodyConstraint(l.get());
+    for (auto& c : colliders) world->removeCollisionObject(c.get());
+    if (robot) world->removeMultiBody(robot.get());
+    if (cup && cup_in_world) world->removeRigidBody(cup.get());
+    if (interactor_arm) world->removeRigidBody(interactor_arm.get());
+    for (auto& s : statics) world->removeRigidBody(s.get());
+    for (auto* b : {cup.get(), interactor_arm.get()})
+      if (b) delete b->getMotionState();
+    for (auto& s : statics) delete s->getMotionState();
+  }
+};
+
+enum class Phase { Idle, Waiting, Reach, Carry, Retract };
+
+class BulletWorld final : public Simulator {
+ public:
+  explicit BulletWorld(const PluginArgs& args)
+      : cfg_(read_config(args)),
+        model_(cfg_.geometry),
+        rng_(derive_seed(args.seed, "bullet.world")) {
+    dt_ = 1.0 / cfg_.physics_hz;
+    const RoadmapTask t = model_.task();
+    home_ = t.target({cfg_.cup_home_cell[0], cfg_.cup_home_cell[1]});
+    home_.z() = cfg_.geometry.table_top + 0.5 * cfg_.cup_height;
+  }
+
+  const KinematicModel& kinematics() const override { return model_; }
+
+  void set_roadmap(const Roadmap& roadmap) override {
+    if (roadmap.chain_id != model_.chain_id())
+      throw std::invalid_argument("bullet: roadmap was grown for chain '" + roadmap.chain_id +
+                                  "', this robot is '" + model_.chain_id() + "'");
+    const RoadmapTask t = model_.task();
+    if (roadmap.nodes.empty() || roadmap.cols != t.cols || roadmap.rows != t.rows ||
+        static_cast<int>(roadmap.nodes.size()) != roadmap.size())
+      throw std::invalid_argument("bullet: roadmap needs " + std::to_string(t.cols) + " x " +
+                                  std::to_string(t.rows) + " nodes");
+    std::vector<Eigen::VectorXd> full;
+    for (const auto& n : roadmap.nodes) {
+      if (n.posture.size() != static_cast<Eigen::Index>(model_.joints().size()))
+        throw std::invalid_argument("bullet: a roadmap node's posture has " +
+                                    std::to_string(n.posture.size()) + " joints, the chain has " +
+                                    std::to_string(model_.joints().size()));
+      full.push_back(model_.expand(n.posture, 0.0));
+    }
+    roadmap_ = roadmap;
+    node_full_ = std::move(full);
+    has_roadmap_ = true;
+  }
+
+  void reset(GridCell start) override {
+    if (!has_roadmap_) throw std::logic_error("bullet: reset() before set_roadmap()");
+    if (!roadmap_.contains(start))
+      throw std::out_of_range("bullet: start cell (" + std::to_string(start.x) + ", " +
+                              std::to_string(start.y) + ") is off the grid");
+    phys_.reset();
+    phys_ = std::make_unique<Physics>();
+    cell_ = start;
+    hand_closed_ = false;
+    finger_target_ = 0.0;
+    grasped_ = false;
+    restore_cup_mask_ = false;
+    contact_run_ = 0;
+    phase_ = Phase::Idle;
+    phase_step_ = 0;
+    delay_left_ = 0;
+    time_ = 0.0;
+    target_ = node_full_[static_cast<std::size_t>(roadmap_.index(start))];
+    build(target_, placement());
+    was_reset_ = true;
+  }
+
+  void step(Action action) override {
+    if (!was_reset_) throw std::logic_error("bullet: step() before reset()");
+    Physics& P = *phys_;
+    Eigen::VectorXd from = target_, to = target_;
+    const double finger_from = finger_target_;
+    bool closing = false;
+    switch (action) {
+      case Action::North:
+      case Action::East:
+      case Action::South:
+      case Action::West: {
+        const GridCell n = neighbour(cell_, action);
+        if (roadmap_.contains(n)) {
+          cell_ = n;
+          to = node_full_[static_cast<std::size_t>(roadmap_.index(n))];
+        }
+        break;
+      }
+      case Action::HandClose:
+        hand_closed_ = true;
+        if (!grasped_) finger_target_ = cfg_.geometry.finger_travel;
+        closing = !grasped_;
+        break;
+      case Action::HandOpen:
+        hand_closed_ = false;
+        finger_target_ = 0.0;
+        if (grasped_) release();
+        break;
+    }
+    contact_run_ = 0;
+    const int n = cfg_.move_substeps;
+    for (int k = 1; k <= n; ++k) {
+      const double a = std::min(1.0, static_cast<double>(k) / (n - cfg_.settle_substeps));
+      const double b = std::min(1.0, static_cast<double>(k) / cfg_.hand_substeps);
+      for (int i = 0; i < kNumLinks; ++i) {
+        if (!P.motors[static_cast<std::size_t>(i)]) continue;
+        double q = from[i] + (to[i] - from[i]) * a;
+        if (i == kRFingerA || i == kRFingerB)
+          q = grasped_ ? held_finger_[i - kRFingerA]
+                       : finger_from + (finger_target_ - finger_from) * b;
+        P.motors[static_cast<std::size_t>(i)]->setPositionTarget(btScalar(q),
+                                                                 btScalar(cfg_.motor_gain));
+      }
+      P.world->stepSimulation(btScalar(dt_), 0, btScalar(dt_));
+      time_ += dt_;
+      if (phase_ == Phase::Carry) carry_substep(k, n);
+      if (closing && !grasped_ && cfg_.grasp) try_grasp();
+    }
+    target_ = to;
+    if (restore_cup_mask_) {
+      set_cup_mask(kGroupRobot | kGroupStatic);
+      restore_cup_mask_ = false;
+    }
+    interactor_step();
+  }
+
+  GridCell hand_cell() const override { return cell_; }
+
+  void scene(SceneView& out) const override {
+    out.primitives.clear();
+    out.cameras.clear();
+    if (!phys_) return;
+    const Physics& P = *phys_;
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumLinks);
+    for (int i = 0; i < kNumLinks; ++i)
+      if (model_.links()[static_cast<std::size_t>(i)].joint != LinkSpec::Joint::Fixed)
+        q[i] = P.robot->getJointPos(i);
+    const auto f = model_.link_frames(q);
+    const LinkSpec base = model_.base_spec();
+    out.primitives.push_back(prim(base, model_.base_pose()));
+    for (int i = 0; i < kNumLinks; ++i) {
+      const LinkSpec& l = model_.links()[static_cast<std::size_t>(i)];
+      if (!l.visible) continue;
+      const btMultiBodyLinkCollider* c = P.robot->getLinkCollider(i);
+      if (c) {
+        const btTransform& tr = c->getWorldTransform();
+        out.primitives.push_back(prim(l, Pose{eig(tr.getBasis()), eig(tr.getOrigin())}, true));
+      } else {
+        out.primitives.push_back(prim(l, f[static_cast<std::size_t>(i)]));
+      }
+    }
+    Primitive table;
+    table.shape = Primitive::Shape::Box;
+    table.position = table_center();
+    table.size = table_half();
+    table.shade = cfg_.table_shade;
+    table.name = "table";
+    out.primitives.push_back(table);
+    Primitive cup;
+    cup.shape = Primitive::Shape::Cylinder;
+    const Pose cp = cup_pose();
+    cup.position = cp.p;
+    cup.orientation = Eigen::Quaterniond(cp.R);
+    cup.size = {cfg_.cup_radius, cfg_.cup_radius, 0.5 * cfg_.cup_height};
+    cup.shade = cfg_.cup_shade;
+    cup.name = "cup";
+    out.primitives.push_back(cup);
+    if (interactor_active()) {
+      const Eigen::Vector3d s = interactor_shoulder(), h = interactor_hand_;
+      Primitive arm;
+      arm.shape = Primitive::Shape::Box;
+      arm.position = 0.5 * (s + h);
+      arm.orientation =
+          Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitY(), (h - s).normalized());
+      arm.size = {0.035, 0.5 * (h - s).norm(), 0.035};
+      arm.shade = cfg_.interactor_shade;
+      arm.name = "interactor_arm";
+      out.primitives.push_back(arm);
+      Primitive hand = arm;
+      hand.position = h;
+      hand.size = {0.045, 0.05, 0.02};
+      hand.name = "interactor_hand";
+      out.primitives.push_back(hand);
+    }
+    Eigen::Vector3d le, re, fw, up;
+    model_.eyes(f, le, re, fw, up);
+    for (int e = 0; e < 2; ++e) {
+      Camera cam;
+      cam.name = e == 0 ? "left_eye" : "right_eye";
+      cam.position = e == 0 ? le : re;
+      cam.target = cam.position + fw;
+      cam.up = up;
+      cam.fov_y_deg = cfg_.eye_fov_deg;
+      out.cameras.push_back(cam);
+    }
+    out.background = cfg_.background;
+    out.time = time_;
+  }
+
+  GroundTruth ground_truth() const override {
+    GroundTruth g;
+    g.hand = cell_;
+    g.hand_closed = hand_closed_;
+    g.cup_grasped = grasped_;
+    g.interactor_active = interactor_active();
+    if (!phys_) return g;
+    const Pose cp = cup_pose();
+    g.cup_position = cp.p;
+    g.cup_tilt_deg = std::acos(std::clamp(cp.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
+    g.cup_toppled = toppled(cp);
+    return g;
+  }
+
+ private:
+  Eigen::Vector3d table_half() const { return {0.5, 0.36, 0.5 * cfg_.geometry.table_top}; }
+  Eigen::Vector3d table_center() const { return {0.15, 0.485, 0.5 * cfg_.geometry.table_top}; }
+  bool interactor_active() const {
+    return phase_ == Phase::Reach || phase_ == Phase::Carry || phase_ == Phase::Retract;
+  }
+  Eigen::Vector3d interactor_shoulder() const {
+    return {home_.x(), table_center().y() + table_half().y() + 0.3, cfg_.geometry.table_top + 0.45};
+  }
+  Eigen::Vector3d interactor_rest() const {
+    return interactor_shoulder() + Eigen::Vector3d(0, -0.25, -0.1);
+  }
+
+  Primitive prim(const LinkSpec& l, const Pose& frame, bool at_com = false) const {
+    Primitive p;
+    p.shape = l.shape;
+    p.position = at_com ? frame.p : frame * l.com;
+    p.orientation = Eigen::Quaterniond(frame.R);
+    p.size = l.size;
+    p.shade = l.shade;
+    p.name = l.name;
+    return p;
+  }
+
+  Pose cup_pose() const {
+    if (phase_ == Phase::Carry) return carried_;
+    const btTransform& tr = phys_->cup->getWorldTransform();
+    return {eig(tr.getBasis()), eig(tr.getOrigin())};
+  }
+
+  bool toppled(const Pose& cp) const {
+    const double tilt = std::acos(std::clamp(cp.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
+    return tilt > cfg_.topple_deg || cp.p.z() < cfg_.geometry.table_top - 0.02;
+  }
+
+  /// Cup home pose with the placement jitter.
+  Pose placement() {
+    Pose p;
+    p.p = home_;
+    if (cfg_.cup_home_jitter > 0) {
+      p.p.x() += rng_.uniform(-cfg_.cup_home_jitter, cfg_.cup_home_jitter);
+      p.p.y() += rng_.uniform(-cfg_.cup_home_jitter, cfg_.cup_home_jitter);
+    }
+    return p;
+  }
+
+  btCollisionShape* keep(std::unique_ptr<btCollisionShape> s) {
+    phys_->shapes.push_back(std::move(s));
+    return phys_->shapes.back().get();
+  }
+
+  void build(const Eigen::VectorXd& q0, const Pose& cup_at) {
+    Physics& P = *phys_;
+    P.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
+    P.dispatcher = std::make_unique<btCollisionDispatcher>(P.collision_config.get());
+    P.broadphase = std::make_unique<btDbvtBroadphase>();
+    P.solver = std::make_unique<btMultiBodyConstraintSolver>();
+    P.world = std::make_unique<btMultiBodyDynamicsWorld>(P.dispatcher.get(), P.broadphase.get(),
+                                                         P.solver.get(), P.collision_config.get());
+    P.world->setGravity(btVector3(0, 0, btScalar(-cfg_.gravity)));
+    P.world->getSolverInfo().m_numIterations = cfg_.solver_iterations;
+
+    // Robot: fixed-base multibody, one link per LinkSpec, motors on every joint.
+    const auto& links = model_.links();
+    P.robot =
+        std::make_unique<btMultiBody>(kNumLinks, btScalar(0), btVector3(0, 0, 0), true, false);
+    P.robot->setBaseWorldTransform(
+        btTransform(btQuaternion::getIdentity(), btv(model_.base_pose().p)));
+    for (int i = 0; i < kNumLinks; ++i) {
+      const LinkSpec& l = links[static_cast<std::size_t>(i)];
+      btVector3 inertia(0, 0, 0);
+      if (l.visible) {
+        make_shape(l.shape, l.size)->calculateLocalInertia(btScalar(l.mass), inertia);
+      } else {
+        btSphereShape(0.02f).calculateLocalInertia(btScalar(l.mass), inertia);
+      }
+      // A floor on the inertia keeps the light wrist links from making the motor rows
+      // ill-conditioned.
+      inertia.setMax(btVector3(1, 1, 1) * btScalar(cfg_.inertia_floor));
+      const Eigen::Vector3d parent_com =
+          l.parent < 0 ? Eigen::Vector3d::Zero() : links[static_cast<std::size_t>(l.parent)].com;
+      const btVector3 e = btv(l.pivot - parent_com), d = btv(l.com);
+      switch (l.joint) {
+        case LinkSpec::Joint::Revolute:
+          P.robot->setupRevolute(i, btScalar(l.mass), inertia, l.parent,
+                                 btQuaternion::getIdentity(), btv(l.axis), e, d, true);
+          break;
+        case LinkSpec::Joint::Prismatic:
+          P.robot->setupPrismatic(i, btScalar(l.mass), inertia, l.parent,
+                                  btQuaternion::getIdentity(), btv(l.axis), e, d, true);
+          break;
+        case LinkSpec::Joint::Fixed:
+          P.robot->setupFixed(i, btScalar(l.mass), inertia, l.parent, btQuaternion::getIdentity(),
+                              e, d, true);
+          break;
+      }
+    }
+    P.robot->finalizeMultiDof();
+    P.robot->setHasSelfCollision(false);
+    P.robot->setLinearDamping(0.01f);
+    P.robot->setAngularDamping(0.01f);
+    for (int i = 0; i < kNumLinks; ++i)
+      if (links[static_cast<std::size_t>(i)].joint != LinkSpec::Joint::Fixed)
+        P.robot->setJointPos(i, btScalar(q0[i]));
+    P.world->addMultiBody(P.robot.get());
+    btAlignedObjectArray<btQuaternion> scratch_q;
+    btAlignedObjectArray<btVector3> scratch_m;
+    P.robot->forwardKinematics(scratch_q, scratch_m);
+    P.robot->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+    // Every link gets a collider: Bullet solves a link's motor only when the link has one. Links
+    // that do not touch the cup get an empty collision mask.
+    for (int i = 0; i < kNumLinks; ++i) {
+      const LinkSpec& l = links[static_cast<std::size_t>(i)];
+      auto c = std::make_unique<btMultiBodyLinkCollider>(P.robot.get(), i);
+      c->setCollisionShape(
+          keep(l.visible ? make_shape(l.shape, l.size) : std::make_unique<btSphereShape>(0.01f)));
+      c->setFriction(btScalar(i == kRFingerA || i == kRFingerB ? cfg_.finger_friction : 0.5));
+      const btVector3 pos = P.robot->localPosToWorld(i, btVector3(0, 0, 0));
+      const btMatrix3x3 rot = P.robot->localFrameToWorld(i, btMatrix3x3::getIdentity());
+      c->setWorldTransform(btTransform(rot, pos));
+      P.world->addCollisionObject(c.get(), kGroupRobot, l.collides ? kGroupCup : 0);
+      P.robot->getLink(i).m_collider = c.get();
+      P.colliders.push_back(std::move(c));
+    }
+    P.motors.resize(kNumLinks);
+    const double finger_scale = 1.0;
+    for (int i = 0; i < kNumLinks; ++i) {
+      const LinkSpec& l = links[static_cast<std::size_t>(i)];
+      if (l.joint == LinkSpec::Joint::Fixed) continue;
+      const double effort =
+          l.max_effort * (i == kRFingerA || i == kRFingerB ? finger_scale : cfg_.effort_scale);
+      auto m = std::make_unique<btMultiBodyJointMotor>(P.robot.get(), i, btScalar(0),
+                                                       btScalar(effort * dt_));
+      m->setVelocityTarget(0, 1);
+      m->setPositionTarget(btScalar(q0[i]), btScalar(cfg_.motor_gain));
+      P.world->addMultiBodyConstraint(m.get());
+      P.motors[static_cast<std::size_t>(i)] = std::move(m);
+      if (cfg_.joint_limits) {
+        auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(
+            P.robot.get(), i, btScalar(l.lower), btScalar(l.upper));
+        P.world->addMultiBodyConstraint(lim.get());
+        P.limits.push_back(std::move(lim));
+      }
+    }
+
+    // Table (a block standing on the floor) and the floor.
+    auto add_static = [&](btCollisionShape* s, const btVector3& at) {
+      btRigidBody::btRigidBodyConstructionInfo info(
+          0, new btDefaultMotionState(btTransform(btQuaternion::getIdentity(), at)), s);
+      info.m_friction = btScalar(cfg_.table_friction);
+      auto b = std::make_unique<btRigidBody>(info);
+      P.world->addRigidBody(b.get(), kGroupStatic, kGroupCup);
+      P.statics.push_back(std::move(b));
+    };
+    add_static(keep(std::make_unique<btBoxShape>(btv(table_half()))), btv(table_center()));
+    add_static(keep(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0)),
+               btVector3(0, 0, 0));
+
+    // Cup: a light cylinder standing upright.
+    {
+      btCollisionShape* s = keep(std::make_unique<btCylinderShapeZ>(btVector3(
+          btScalar(cfg_.cup_radius), btScalar(cfg_.cup_radius), btScalar(0.5 * cfg_.cup_height))));
+      btVector3 inertia;
+      s->calculateLocalInertia(btScalar(cfg_.cup_mass), inertia);
+      btRigidBody::btRigidBodyConstructionInfo info(btScalar(cfg_.cup_mass),
+                                                    new btDefaultMotionState(), s, inertia);
+      info.m_friction = btScalar(cfg_.cup_friction);
+      info.m_rollingFriction = btScalar(cfg_.cup_rolling_friction);
+      info.m_spinningFriction = btScalar(cfg_.cup_spinning_friction);
+      info.m_linearDamping = btScalar(cfg_.cup_damping);
+      info.m_angularDamping = btScalar(cfg_.cup_damping);
+      P.cup = std::make_unique<btRigidBody>(info);
+      // It may sleep only when truly at rest (Bullet's default thresholds would freeze a slowly
+      // tipping cup).
+      P.cup->setSleepingThresholds(0.01f, 0.02f);
+      place_cup(cup_at);
+      P.world->addRigidBody(P.cup.get(), kGroupCup, kGroupRobot | kGroupStatic);
+      P.cup_in_world = true;
+    }
+
+    // Interactor's arm: a kinematic body that touches nothing (it moves the cup by placing it).
+    {
+      btCollisionShape* s = keep(std::make_unique<btBoxShape>(btVector3(0.035f, 0.15f, 0.035f)));
+      btRigidBody::btRigidBodyConstructionInfo info(
+          0,
+          new btDefaultMotionState(
+              btTransform(btQuaternion::getIdentity(), btv(interactor_rest()))),
+          s);
+      P.interactor_arm = std::make_unique<btRigidBody>(info);
+      P.interactor_arm->setCollisionFlags(P.interactor_arm->getCollisionFlags() |
+                                          btCollisionObject::CF_KINEMATIC_OBJECT);
+      P.interactor_arm->setActivationState(DISABLE_DEACTIVATION);
+      P.world->addRigidBody(P.interactor_arm.get(), kGroupInteractor, 0);
+    }
+    interactor_hand_ = interactor_rest();
+  }
+
+  void place_cup(const Pose& p) {
+    btRigidBody* c = phys_->cup.get();
+    const btTransform tr(btm(p.R), btv(p.p));
+    c->setWorldTransform(tr);
+    c->setInterpolationWorldTransform(tr);
+    c->getMotionState()->setWorldTransform(tr);
+    c->setLinearVelocity(btVector3(0, 0, 0));
+    c->setAngularVelocity(btVector3(0, 0, 0));
+    c->setInterpolationLinearVelocity(btVector3(0, 0, 0));
+    c->setInterpolationAngularVelocity(btVector3(0, 0, 0));
+    c->clearForces();
+    c->activate(true);
+  }
+
+  void set_cup_mask(int mask) {
+    Physics& P = *phys_;
+    if (!P.cup_in_world) return;
+    P.world->removeRigidBody(P.cup.get());
+    P.world->addRigidBody(P.cup.get(), kGroupCup, mask);
+    P.cup->activate(true);
+  }
+
+  /// Both fingers touching the cup (closer than grasp_contact_distance) for grasp_stable_substeps
+  /// substeps in a row, with the cup nearly upright: the cup is fixed to the palm.
+  void try_grasp() {
+    Physics& P = *phys_;
+    if (!P.cup_in_world || phase_ != Phase::Idle) return;
+    bool touch[2] = {false, false};
+    const btCollisionObject* fingers[2] = {P.robot->getLinkCollider(kRFingerA),
+                                           P.robot->getLinkCollider(kRFingerB)};
+    const int nm = P.dispatcher->getNumManifolds();
+    for (int m = 0; m < nm; ++m) {
+      const btPersistentManifold* man = P.dispatcher->getManifoldByIndexInternal(m);
+      const btCollisionObject* a = man->getBody0();
+      const btCollisionObject* b = man->getBody1();
+      const btCollisionObject* other = a == P.cup.get() ? b : (b == P.cup.get() ? a : nullptr);
+      if (!other) continue;
+      for (int k = 0; k < 2; ++k) {
+        if (other != fingers[k]) continue;
+        for (int c = 0; c < man->getNumContacts(); ++c)
+          if (man->getContactPoint(c).getDistance() < cfg_.grasp_contact_distance) touch[k] = true;
+      }
+    }
+    const Pose cp = cup_pose();
+    const double tilt = std::acos(std::clamp(cp.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
+    if (touch[0] && touch[1] && tilt < cfg_.grasp_max_tilt_deg) {
+      ++contact_run_;
+    } else {
+      contact_run_ = 0;
+    }
+    if (contact_run_ < cfg_.grasp_stable_substeps) return;
+    // The cup is held where it is, lifted by grasp_lift, and stops colliding with the hand.
+    const btVector3 link_pos = P.robot->localPosToWorld(kRHandRot, btVector3(0, 0, 0));
+    const btMatrix3x3 link_rot = P.robot->localFrameToWorld(kRHandRot, btMatrix3x3::getIdentity());
+    const btVector3 cup_target = btv(cp.p) + btVector3(0, 0, btScalar(cfg_.grasp_lift));
+    const btVector3 pivot_in_hand = link_rot.transpose() * (cup_target - link_pos);
+    const btMatrix3x3 frame_in_hand = link_rot.transpose() * btm(cp.R);
+    P.grasp = std::make_unique<btMultiBodyFixedConstraint>(
+        P.robot.get(), kRHandRot, P.cup.get(), pivot_in_hand, btVector3(0, 0, 0), frame_in_hand,
+        btMatrix3x3::getIdentity());
+    P.grasp->setMaxAppliedImpulse(btScalar(5.0 * cfg_.cup_mass));
+    P.world->addMultiBodyConstraint(P.grasp.get());
+    set_cup_mask(kGroupStatic);
+    held_finger_[0] = P.robot->getJointPos(kRFingerA);
+    held_finger_[1] = P.robot->getJointPos(kRFingerB);
+    grasped_ = true;
+  }
+
+  void release() {
+    Physics& P = *phys_;
+    if (P.grasp) {
+      P.world->removeMultiBodyConstraint(P.grasp.get());
+      P.grasp.reset();
+    }
+    grasped_ = false;
+    P.cup->activate(true);
+    restore_cup_mask_ = true;  // after this step, once the fingers have opened
+  }
+
+  // ---- the interactor (one decision per control step) ----
+  bool hand_in_interactor_region() const {
+    const auto& r = cfg_.interactor_hand_cells;
+    return cell_.x >= r[0] && cell_.y >= r[1] && cell_.x <= r[2] && cell_.y <= r[3];
+  }
+
+  void interactor_step() {
+    if (!cfg_.interactor) return;
+    Physics& P = *phys_;
+    const Pose cp = cup_pose();
+    switch (phase_) {
+      case Phase::Idle:
+        if (!grasped_ && toppled(cp)) {
+          phase_ = Phase::Waiting;
+          delay_left_ = rng_.integer(cfg_.interactor_delay[0], cfg_.interactor_delay[1]);
+        }
+        break;
+      case Phase::Waiting:
+        if (grasped_ || !toppled(cp)) {
+          phase_ = Phase::Idle;
+          break;
+        }
+        if (delay_left_ > 0) --delay_left_;
+        if (delay_left_ == 0 && hand_in_interactor_region()) {
+          phase_ = Phase::Reach;
+          phase_step_ = 0;
+          reach_from_ = interactor_rest();
+        }
+        break;
+      case Phase::Reach: {
+        ++phase_step_;
+        const double a = static_cast<double>(phase_step_) / cfg_.interactor_reach_steps;
+        interactor_hand_ = reach_from_ + a * (cp.p + Eigen::Vector3d(0, 0, 0.06) - reach_from_);
+        if (phase_step_ >= cfg_.interactor_reach_steps) {
+          // Picks the cup up: it leaves the physics world until it is set down at home.
+          phase_ = Phase::Carry;
+          phase_step_ = 0;
+          carry_from_ = cp;
+          carry_to_ = placement();
+          carried_ = cp;
+          P.world->removeRigidBody(P.cup.get());
+          P.cup_in_world = false;
+        }
+        break;
+      }
+      case Phase::Carry:
+        ++phase_step_;
+        if (phase_step_ >= cfg_.interactor_carry_steps) {
+          place_cup(carry_to_);
+          P.world->addRigidBody(P.cup.get(), kGroupCup, kGroupRobot | kGroupStatic);
+          P.cup_in_world = true;
+          phase_ = Phase::Retract;
+          phase_step_ = 0;
+          reach_from_ = interactor_hand_;
+        }
+        break;
+      case Phase::Retract: {
+        ++phase_step_;
+        const double a = static_cast<double>(phase_step_) / cfg_.interactor_retract_steps;
+        interactor_hand_ = reach_from_ + a * (interactor_rest() - reach_from_);
+        if (phase_step_ >= cfg_.interactor_retract_steps) {
+          phase_ = Phase::Idle;
+          interactor_hand_ = interactor_rest();
+        }
+        break;
+      }
+    }
+    const Eigen::Vector3d s = interactor_shoulder();
+    const Eigen::Quaterniond rot = Eigen::Quaterniond::FromTwoVectors(
+        Eigen::Vector3d::UnitY(), (interactor_hand_ - s).normalized());
+    const btTransform tr(
+        btQuaternion(btScalar(rot.x()), btScalar(rot.y()), btScalar(rot.z()), btScalar(rot.w())),
+        btv(0.5 * (s + interactor_hand_)));
+    P.interactor_arm->getMotionState()->setWorldTransform(tr);
+    P.interactor_arm->setWorldTransform(tr);
+  }
+
+  /// Carry phase, per substep: the cup moves with the interactor's hand from where it lay to home.
+  void carry_substep(int k, int n) {
+    const double a = (phase_step_ + static_cast<double>(k) / n) / cfg_.interactor_carry_steps;
+    carried_.p = carry_from_.p + a * (carry_to_.p - carry_from_.p);
+    const Eigen::Quaterniond q0(carry_from_.R), q1(carry_to_.R);
+    carried_.R = q0.slerp(std::min(1.0, a), q1).toRotationMatrix();
+    interactor_hand_ = carried_.p + Eigen::Vector3d(0, 0, 0.06);
+  }
+
+  const Config cfg_;
+  const Humanoid model_;
+  Rng rng_;
+  double dt_ = 1.0 / 240.0;
+  Eigen::Vector3d home_;
+
+  Roadmap roadmap_;
+  std::vector<Eigen::VectorXd> node_full_;
+  bool has_roadmap_ = false;
+
+  std::unique_ptr<Physics> phys_;
+  bool was_reset_ = false;
+  GridCell cell_;
+  Eigen::VectorXd target_;
+  bool hand_closed_ = false;
+  double finger_target_ = 0.0;
+  double held_finger_[2] = {0.0, 0.0};
+  bool grasped_ = false;
+  bool restore_cup_mask_ = false;
+  int contact_run_ = 0;
+  double time_ = 0.0;
+
+  Phase phase_ = Phase::Idle;
+  int phase_step_ = 0;
+  int delay_left_ = 0;
+  Eigen::Vector3d interactor_hand_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d reach_from_ = Eigen::Vector3d::Zero();
+  Pose carry_from_, carry_to_, carried_;
+};
+
+}  // namespace
+}  // namespace skillab::bullet
+
+SKILLAB_PLUGIN(skillab::Simulator, "bullet", "0.1.0", skillab::bullet::BulletWorld)

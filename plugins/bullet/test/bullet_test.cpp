@@ -1,0 +1,413 @@
+// Tests of simulator `bullet`: its forward kinematics against the physics, and the cup's physics
+// (topple, grasp, interactor, resting, determinism) through the real plugin loaded by the
+// PluginLoader.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <memory>
+
+#include "dls_ik.hpp"
+#include "humanoid.hpp"
+#include "skillab/config.hpp"
+#include "skillab/loader.hpp"
+#include "skillab/rng.hpp"
+#include "skillab/simulator.hpp"
+
+namespace skillab {
+namespace {
+
+/// A simulator instance with an IK roadmap installed (the roadmap is computed once per
+/// configuration).
+struct World {
+  std::shared_ptr<Simulator> sim;
+  Roadmap roadmap;
+};
+
+PluginLoader& loader() {
+  static PluginLoader l;
+  return l;
+}
+
+World make_world(const std::string& yaml = "", std::uint64_t seed = 1) {
+  static std::map<std::string, Roadmap> cache;
+  ConfigNode cfg = ConfigNode::parse(yaml.empty() ? "{}" : yaml, "test");
+  PluginArgs args;
+  args.config = &cfg;
+  args.section = "simulator";
+  args.seed = seed;
+  World w;
+  w.sim = loader().create<Simulator>("bullet", args);
+  const std::string id = w.sim->kinematics().chain_id();
+  if (!cache.count(id)) cache[id] = testing::ik_roadmap(w.sim->kinematics());
+  w.roadmap = cache[id];
+  w.sim->set_roadmap(w.roadmap);
+  return w;
+}
+
+void run(Simulator& s, std::initializer_list<Action> actions) {
+  for (Action a : actions) s.step(a);
+}
+
+void idle(Simulator& s, int steps) {
+  for (int i = 0; i < steps; ++i) s.step(Action::HandOpen);
+}
+
+const Primitive* find(const SceneView& v, const std::string& name) {
+  for (const auto& p : v.primitives)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+// The IK stand-in roadmap reaches every cell: a precondition for every physics test below.
+TEST(BulletKinematics, RoadmapCoversTheGrid) {
+  World w = make_world();
+  const auto& m = w.sim->kinematics();
+  ASSERT_EQ(w.roadmap.nodes.size(), 50u);
+  for (const auto& n : w.roadmap.nodes) {
+    EXPECT_LT(n.task_error, 0.002) << "cell " << n.cell.x << "," << n.cell.y;
+    EXPECT_LT(n.palm_tilt_deg, 2.0);
+    for (std::size_t j = 0; j < m.joints().size(); ++j) {
+      EXPECT_GE(n.posture[static_cast<Eigen::Index>(j)], m.joints()[j].lower);
+      EXPECT_LE(n.posture[static_cast<Eigen::Index>(j)], m.joints()[j].upper);
+    }
+  }
+  const RoadmapTask t = m.task();
+  EXPECT_EQ(t.cols, 10);
+  EXPECT_EQ(t.rows, 5);
+  EXPECT_DOUBLE_EQ(t.dx, 0.06);
+}
+
+// Forward kinematics by hand: at q = 0 the right arm hangs straight down from the shoulder, so the
+// palm lies straight below it by the summed link lengths, and a quarter turn of shoulder pitch
+// swings it forward.
+TEST(BulletKinematics, HandComputedPoses) {
+  bullet::HumanoidGeometry g;
+  bullet::Humanoid h(g);
+  Eigen::VectorXd full = Eigen::VectorXd::Zero(bullet::kNumLinks);
+  auto f = h.link_frames(full);
+  const Eigen::Vector3d shoulder =
+      g.base_position + Eigen::Vector3d(0.19, 0, g.base_half.z() + 0.35);
+  EXPECT_NEAR((f[bullet::kRShoulderPitch].p - shoulder).norm(), 0.0, 1e-12);
+  const Eigen::Vector3d palm = f[bullet::kRHandRot] * h.palm_point();
+  EXPECT_NEAR((palm - (shoulder - Eigen::Vector3d(0, 0, 0.30 + 0.32 + 0.02 + 0.04))).norm(), 0.0,
+              1e-12);
+  full[bullet::kRShoulderPitch] = M_PI / 2;
+  f = h.link_frames(full);
+  const Eigen::Vector3d palm2 = f[bullet::kRHandRot] * h.palm_point();
+  EXPECT_NEAR((palm2 - (shoulder + Eigen::Vector3d(0, 0.68, 0))).norm(), 0.0, 1e-12);
+  // The fixed gaze looks at the gaze target.
+  const PostureFeatures pf = h.forward(h.home_posture());
+  const Eigen::Vector3d to_target = (g.gaze_target - pf.head_position).normalized();
+  EXPECT_GT(pf.gaze_direction.dot(to_target), std::cos(0.5 * M_PI / 180));
+}
+
+// The chain id changes with the geometry and the gaze mode (a roadmap for another chain is stale),
+// and the simulator refuses a roadmap made for another chain.
+TEST(BulletKinematics, ChainIdAndStaleRoadmap) {
+  World a = make_world();
+  World b = make_world("gaze: follow_pose");
+  World c = make_world("hand_height: 0.14");
+  EXPECT_NE(a.sim->kinematics().chain_id(), b.sim->kinematics().chain_id());
+  EXPECT_NE(a.sim->kinematics().chain_id(), c.sim->kinematics().chain_id());
+  EXPECT_EQ(a.sim->kinematics().chain_id(), make_world().sim->kinematics().chain_id());
+  EXPECT_THROW(a.sim->set_roadmap(b.roadmap), std::invalid_argument);
+  World d = make_world();
+  EXPECT_THROW(d.sim->step(Action::East), std::logic_error);
+  EXPECT_THROW(d.sim->reset({10, 0}), std::out_of_range);
+}
+
+// Configuration errors name the key: an unknown key and an out-of-range value are rejected.
+TEST(BulletConfig, RejectsBadKeys) {
+  EXPECT_THROW(make_world("move_substep: 12"), ConfigError);
+  EXPECT_THROW(make_world("cup_mass: -1"), ConfigError);
+  EXPECT_THROW(make_world("gaze: wander"), ConfigError);
+}
+
+// The group file configs/simulator/bullet.yaml names every key the plugin reads (no unknown key)
+// with the plugin's own defaults (the same chain and the same trajectory as an empty section).
+TEST(BulletConfig, GroupFileMatchesDefaults) {
+  ConfigNode file = ConfigNode::load_file(SKILLAB_BULLET_GROUP_FILE);
+  ASSERT_NE(file.find("plugin"), nullptr);
+  EXPECT_EQ(file.find("plugin")->as_string(), "bullet");
+  file.erase("plugin");
+  PluginArgs args;
+  args.config = &file;
+  args.section = "simulator";
+  args.seed = 5;
+  auto from_file = loader().create<Simulator>("bullet", args);
+  World defaults = make_world("", 5);
+  EXPECT_EQ(from_file->kinematics().chain_id(), defaults.sim->kinematics().chain_id());
+  from_file->set_roadmap(defaults.roadmap);
+  from_file->reset({0, 2});
+  defaults.sim->reset({0, 2});
+  for (Action a : {Action::HandClose, Action::East, Action::East, Action::HandOpen}) {
+    from_file->step(a);
+    defaults.sim->step(a);
+  }
+  EXPECT_EQ(from_file->ground_truth().cup_position, defaults.sim->ground_truth().cup_position);
+}
+
+// Bullet's multibody puts the palm where the analytic forward kinematics says, at every node
+// visited.
+TEST(BulletPhysics, PalmFollowsTheRoadmap) {
+  World w = make_world();
+  Simulator& s = *w.sim;
+  s.reset({0, 0});
+  const Action path[] = {Action::East,  Action::East,  Action::North, Action::North,
+                         Action::East,  Action::East,  Action::East,  Action::North,
+                         Action::North, Action::East,  Action::East,  Action::East,
+                         Action::South, Action::South, Action::South, Action::South};
+  SceneView v;
+  double worst = 0.0;
+  for (Action a : path) {
+    s.step(a);
+    idle(s, 1);
+    s.scene(v);
+    const Primitive* palm = find(v, "r_hand_rotation");
+    ASSERT_NE(palm, nullptr);
+    const PostureFeatures f = s.kinematics().forward(w.roadmap.node(s.hand_cell()).posture);
+    const Eigen::Vector3d expected =
+        f.hand_position - 0.01 * f.palm_normal;  // the palm box's centre
+    worst = std::max(worst, (palm->position - expected).norm());
+  }
+  std::printf("worst palm position error: %.2f mm\n", worst * 1000);
+  EXPECT_LT(worst, 0.003);
+}
+
+// Two moves east with the closed hand run the fingers into the cup's upper half: it topples (> 60
+// deg).
+TEST(BulletPhysics, ClosedHandMovedIntoTheCupTopplesIt) {
+  World w = make_world("interactor: false");
+  Simulator& s = *w.sim;
+  s.reset({0, 2});
+  run(s, {Action::HandClose, Action::East, Action::East});
+  idle(s, 20);
+  const GroundTruth g = s.ground_truth();
+  std::printf("tilt after the push: %.1f deg, cup at %.3f %.3f %.3f\n", g.cup_tilt_deg,
+              g.cup_position.x(), g.cup_position.y(), g.cup_position.z());
+  EXPECT_TRUE(g.cup_toppled);
+  EXPECT_GT(g.cup_tilt_deg, 60.0);
+}
+
+// The same push from the other side, from the north and from the south also topple it, and the cup
+// comes to rest in one of a few places (the same place for the same push).
+TEST(BulletPhysics, ToppleIsRepeatable) {
+  struct Case {
+    GridCell start;
+    Action a;
+  };
+  for (Case c :
+       {Case{{4, 2}, Action::West}, Case{{2, 4}, Action::South}, Case{{2, 0}, Action::North}}) {
+    Eigen::Vector3d first = Eigen::Vector3d::Zero();
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      World w = make_world("interactor: false", seed);
+      Simulator& s = *w.sim;
+      s.reset(c.start);
+      run(s, {Action::HandClose, c.a, c.a});
+      idle(s, 30);
+      const GroundTruth g = s.ground_truth();
+      EXPECT_TRUE(g.cup_toppled) << "push " << action_name(c.a) << " seed " << seed;
+      if (seed == 1) first = g.cup_position;
+      std::printf("push %s seed %d: cup lies at %.3f %.3f (tilt %.0f)\n",
+                  std::string(action_name(c.a)).c_str(), static_cast<int>(seed), g.cup_position.x(),
+                  g.cup_position.y(), g.cup_tilt_deg);
+      EXPECT_LT((g.cup_position - first).norm(), 0.04);
+    }
+  }
+}
+
+// The open hand passes over the upright cup (the fingers are raised) without toppling it.
+TEST(BulletPhysics, OpenHandPassesOverTheCup) {
+  World w = make_world("interactor: false");
+  Simulator& s = *w.sim;
+  s.reset({0, 2});
+  run(s, {Action::East, Action::East, Action::East, Action::East});
+  idle(s, 20);
+  EXPECT_FALSE(s.ground_truth().cup_toppled);
+  EXPECT_LT(s.ground_truth().cup_tilt_deg, 5.0);
+}
+
+// A scripted grasp (approach from the south, close, then three moves) keeps the cup in the hand,
+// lifted and moving with it, in at least 9 of 10 seeds (the seed moves the cup's placement by up to
+// 2 mm).
+TEST(BulletPhysics, GraspHoldsTheCupInNineOfTenSeeds) {
+  int held = 0;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    World w = make_world("interactor: false", seed);
+    Simulator& s = *w.sim;
+    s.reset({2, 0});
+    run(s, {Action::North, Action::North, Action::HandClose});
+    const bool grasped_at_close = s.ground_truth().cup_grasped;
+    run(s, {Action::East, Action::East, Action::North});
+    idle(s, 0);
+    const GroundTruth g = s.ground_truth();
+    const Eigen::Vector3d target = w.roadmap.node(s.hand_cell()).target;
+    const double dxy = std::hypot(g.cup_position.x() - target.x(), g.cup_position.y() - target.y());
+    const double bottom = g.cup_position.z() - 0.05 - 0.70;
+    std::printf(
+        "seed %d: grasped %d/%d, cup %.1f mm from the hand, bottom %.1f mm above the table, tilt "
+        "%.1f\n",
+        static_cast<int>(seed), grasped_at_close, g.cup_grasped, dxy * 1000, bottom * 1000,
+        g.cup_tilt_deg);
+    if (g.cup_grasped && dxy < 0.015 && bottom > 0.005 && !g.cup_toppled) ++held;
+  }
+  EXPECT_GE(held, 9);
+}
+
+// Opening the hand lets the carried cup down upright where the hand is.
+TEST(BulletPhysics, ReleasedCupStandsWhereItWasLeft) {
+  World w = make_world("interactor: false");
+  Simulator& s = *w.sim;
+  s.reset({2, 0});
+  run(s, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
+          Action::HandOpen});
+  idle(s, 20);
+  const GroundTruth g = s.ground_truth();
+  EXPECT_FALSE(g.cup_grasped);
+  EXPECT_FALSE(g.cup_toppled);
+  EXPECT_LT(g.cup_tilt_deg, 5.0);
+  const Eigen::Vector3d target = w.roadmap.node({4, 2}).target;
+  EXPECT_LT(std::hypot(g.cup_position.x() - target.x(), g.cup_position.y() - target.y()), 0.02);
+  EXPECT_NEAR(g.cup_position.z(), 0.75, 0.003);
+}
+
+// The interactor waits while the hand is west, acts after its delay once the hand is east, is
+// visible in the scene while it acts, and leaves the cup upright at its home.
+TEST(BulletPhysics, InteractorRestoresTheCup) {
+  World w = make_world("interactor_delay: [30, 60]");
+  Simulator& s = *w.sim;
+  s.reset({0, 2});
+  run(s, {Action::HandClose, Action::East, Action::East, Action::West, Action::West});
+  idle(s, 100);  // longer than the longest delay, hand in the west: nothing happens
+  ASSERT_TRUE(s.ground_truth().cup_toppled);
+  EXPECT_FALSE(s.ground_truth().interactor_active);
+  for (int i = 0; i < 7; ++i) s.step(Action::East);  // a long way round, then east
+  SceneView v;
+  bool seen_active = false, seen_arm = false;
+  int steps = 0;
+  while (steps < 100 && (s.ground_truth().cup_toppled || s.ground_truth().interactor_active)) {
+    s.step(Action::HandOpen);
+    ++steps;
+    if (s.ground_truth().interactor_active) {
+      seen_active = true;
+      s.scene(v);
+      seen_arm = seen_arm || find(v, "interactor_arm") != nullptr;
+    }
+  }
+  idle(s, 20);
+  const GroundTruth g = s.ground_truth();
+  EXPECT_TRUE(seen_active);
+  EXPECT_TRUE(seen_arm);
+  EXPECT_FALSE(g.cup_toppled);
+  EXPECT_FALSE(g.interactor_active);
+  EXPECT_LT(g.cup_tilt_deg, 3.0);
+  const Eigen::Vector3d home = w.roadmap.node({2, 2}).target;
+  EXPECT_LT(std::hypot(g.cup_position.x() - home.x(), g.cup_position.y() - home.y()), 0.004);
+  s.scene(v);
+  EXPECT_EQ(find(v, "interactor_arm"), nullptr);
+}
+
+// Left alone, the cup stands still for 10,000 control steps.
+TEST(BulletPhysics, CupRestsForTenThousandSteps) {
+  World w = make_world("move_substeps: 8\nhand_substeps: 8");
+  Simulator& s = *w.sim;
+  s.reset({9, 4});
+  const Eigen::Vector3d start = s.ground_truth().cup_position;
+  idle(s, 10000);
+  const GroundTruth g = s.ground_truth();
+  EXPECT_FALSE(g.cup_toppled);
+  EXPECT_LT(g.cup_tilt_deg, 1.0);
+  EXPECT_LT((g.cup_position - start).norm(), 0.002);
+}
+
+// A move off the grid leaves the hand where it was; the hand cell follows the moves.
+TEST(BulletPhysics, MovesOffTheGridAreNoOps) {
+  World w = make_world();
+  Simulator& s = *w.sim;
+  s.reset({0, 0});
+  s.step(Action::West);
+  EXPECT_EQ(s.hand_cell(), (GridCell{0, 0}));
+  s.step(Action::South);
+  EXPECT_EQ(s.hand_cell(), (GridCell{0, 0}));
+  s.step(Action::North);
+  EXPECT_EQ(s.hand_cell(), (GridCell{0, 1}));
+  s.reset({9, 4});
+  s.step(Action::East);
+  s.step(Action::North);
+  EXPECT_EQ(s.hand_cell(), (GridCell{9, 4}));
+}
+
+std::vector<double> state_bits(const Simulator& s) {
+  SceneView v;
+  s.scene(v);
+  std::vector<double> out;
+  for (const auto& p : v.primitives) {
+    for (int i = 0; i < 3; ++i) out.push_back(p.position[i]);
+    for (int i = 0; i < 4; ++i) out.push_back(p.orientation.coeffs()[i]);
+  }
+  for (const auto& c : v.cameras)
+    for (int i = 0; i < 3; ++i) out.push_back(c.position[i]);
+  const GroundTruth g = s.ground_truth();
+  out.push_back(g.cup_tilt_deg);
+  out.push_back(g.cup_toppled + 2 * g.cup_grasped + 4 * g.interactor_active);
+  return out;
+}
+
+// The same seed and actions give bit-identical states (also after a reset); another seed differs.
+TEST(BulletPhysics, SeededAndDeterministic) {
+  auto trajectory = [](std::uint64_t seed) {
+    World w = make_world("interactor_delay: [5, 20]", seed);
+    Rng pick(7);
+    std::vector<double> all;
+    for (int episode = 0; episode < 2; ++episode) {
+      w.sim->reset({1, 2});
+      for (int i = 0; i < 250; ++i) {
+        w.sim->step(static_cast<Action>(pick.below(kNumActions)));
+        if (i % 10 == 0) {
+          const auto b = state_bits(*w.sim);
+          all.insert(all.end(), b.begin(), b.end());
+        }
+      }
+    }
+    return all;
+  };
+  const auto a = trajectory(11), b = trajectory(11), c = trajectory(12);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+  EXPECT_NE(a, c);
+}
+
+// Gaze: fixed by default (the eyes do not move with the arm), following the roadmap's head joints
+// in `follow_pose`; the eyes are 6.8 cm apart and the cup is much brighter than the table.
+TEST(BulletScene, GazeModesAndCameras) {
+  for (const bool follow : {false, true}) {
+    World w = make_world(follow ? "gaze: follow_pose" : "");
+    Simulator& s = *w.sim;
+    s.reset({0, 0});
+    SceneView v0, v1;
+    s.scene(v0);
+    run(s, {Action::East, Action::East, Action::East, Action::East, Action::North, Action::North});
+    idle(s, 2);
+    s.scene(v1);
+    ASSERT_EQ(v0.cameras.size(), 2u);
+    EXPECT_NEAR((v0.cameras[0].position - v0.cameras[1].position).norm(), 0.068, 1e-9);
+    const double moved = (v0.cameras[0].position - v1.cameras[0].position).norm() +
+                         (v0.cameras[0].target - v1.cameras[0].target).norm();
+    if (follow) {
+      EXPECT_GT(moved, 0.005);
+    } else {
+      EXPECT_LT(moved, 1e-3);  // only the motors' small give under the arm's reaction torques
+    }
+    const Primitive* cup = find(v1, "cup");
+    const Primitive* table = find(v1, "table");
+    ASSERT_TRUE(cup && table);
+    EXPECT_GT(cup->shade - table->shade, 0.3f);
+    EXPECT_GE(v1.primitives.size(), 15u);
+  }
+}
+
+}  // namespace
+}  // namespace skillab

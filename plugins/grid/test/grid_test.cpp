@@ -1,0 +1,395 @@
+// Shows that the grid world obeys its rules (topple on entry, grasp probability, the interactor's
+// delay and keep-out region, off-grid moves) and is deterministic for a seed, through the real
+// plugin .so.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "skillab/config.hpp"
+#include "skillab/loader.hpp"
+#include "skillab/rng.hpp"
+#include "skillab/roadmap.hpp"
+#include "skillab/simulator.hpp"
+
+namespace skillab {
+namespace {
+
+struct World {
+  ConfigNode cfg;
+  std::shared_ptr<PluginLoader> loader = std::make_shared<PluginLoader>();
+  std::shared_ptr<Simulator> sim;
+  Roadmap roadmap;
+};
+
+// A grid world with `yaml` as its config section, roadmap installed, reset at `start`.
+World make_world(const std::string& yaml, std::uint64_t seed = 1, GridCell start = {5, 2}) {
+  World w;
+  w.cfg = yaml.empty() ? ConfigNode::map() : ConfigNode::parse(yaml, "test.yaml");
+  PluginArgs a;
+  a.config = &w.cfg;
+  a.section = "simulator";
+  a.seed = seed;
+  w.sim = w.loader->create<Simulator>("grid", a);
+  ConfigNode empty = ConfigNode::map();
+  PluginArgs ra;
+  ra.config = &empty;
+  ra.section = "roadmap";
+  auto builder = w.loader->create<RoadmapBuilder>("grid_trm", ra);
+  w.roadmap = builder->build(w.sim->kinematics(), "");
+  w.sim->set_roadmap(w.roadmap);
+  w.sim->reset(start);
+  return w;
+}
+
+void steps(Simulator& s, Action a, int n) {
+  for (int i = 0; i < n; ++i) s.step(a);
+}
+
+// Moving the hand into the cup's cell topples it (probability 1 by default); the cup lies on its
+// side.
+TEST(GridWorld, ToppleOnEntry) {
+  World w = make_world("");
+  Simulator& s = *w.sim;
+  steps(s, Action::West, 2);  // (5,2) → (3,2): next to the cup at (2,2)
+  EXPECT_FALSE(s.ground_truth().cup_toppled);
+  EXPECT_DOUBLE_EQ(s.ground_truth().cup_tilt_deg, 0.0);
+  s.step(Action::West);
+  const GroundTruth g = s.ground_truth();
+  EXPECT_EQ(g.hand, (GridCell{2, 2}));
+  EXPECT_TRUE(g.cup_toppled);
+  EXPECT_FALSE(g.cup_grasped);
+  EXPECT_DOUBLE_EQ(g.cup_tilt_deg, 90.0);
+  // Lying on its side: centre at the cup's radius above the table, shifted west (the default fall).
+  const Eigen::Vector3d home = w.roadmap.node({2, 2}).target;
+  EXPECT_NEAR(g.cup_position.z(), 0.03, 1e-12);
+  EXPECT_NEAR(g.cup_position.x(), home.x() - 0.05, 1e-12);
+  EXPECT_NEAR(g.cup_position.y(), home.y(), 1e-12);
+  // Entering again does nothing more; a move out and back in leaves it lying.
+  s.step(Action::East);
+  s.step(Action::West);
+  EXPECT_TRUE(s.ground_truth().cup_toppled);
+}
+
+// With topple_direction: push the cup falls the way the hand was moving.
+TEST(GridWorld, PushDirection) {
+  World w = make_world("cup: {topple_direction: push}", 1, {2, 4});
+  steps(*w.sim, Action::South, 2);  // enters (2,2) from the north, moving south
+  const GroundTruth g = w.sim->ground_truth();
+  ASSERT_TRUE(g.cup_toppled);
+  EXPECT_NEAR(g.cup_position.y(), w.roadmap.node({2, 2}).target.y() - 0.05, 1e-12);
+}
+
+// The topple probability is honoured: 0 never topples, 0.3 topples about 30 % of entries.
+TEST(GridWorld, ToppleProbability) {
+  {
+    World w = make_world("cup: {topple_probability: 0}", 3, {3, 2});
+    for (int i = 0; i < 200; ++i) {
+      w.sim->step(Action::West);
+      w.sim->step(Action::East);
+    }
+    EXPECT_FALSE(w.sim->ground_truth().cup_toppled);
+  }
+  World w = make_world("cup: {topple_probability: 0.3}", 4, {3, 2});
+  int topples = 0;
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) {
+    w.sim->reset({3, 2});
+    w.sim->step(Action::West);
+    topples += w.sim->ground_truth().cup_toppled ? 1 : 0;
+  }
+  // Binomial(2000, 0.3): sd ≈ 20.5; ±5 sd.
+  EXPECT_NEAR(topples, 600, 103);
+}
+
+// Hand-close in the upright cup's cell grasps with the configured probability; a failed grasp
+// topples.
+TEST(GridWorld, GraspProbability) {
+  World w = make_world("cup: {grasp_probability: 0.6}", 5, {2, 2});
+  int grasped = 0, toppled = 0;
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) {
+    w.sim->reset({2, 2});  // starting in the cup's cell does not topple it
+    ASSERT_FALSE(w.sim->ground_truth().cup_toppled);
+    w.sim->step(Action::HandClose);
+    const GroundTruth g = w.sim->ground_truth();
+    EXPECT_TRUE(g.hand_closed);
+    EXPECT_NE(g.cup_grasped, g.cup_toppled);  // failed_grasp_topples: true
+    grasped += g.cup_grasped ? 1 : 0;
+    toppled += g.cup_toppled ? 1 : 0;
+  }
+  EXPECT_NEAR(grasped, 1200, 110);  // Binomial(2000, 0.6): sd ≈ 21.9
+  EXPECT_EQ(grasped + toppled, n);
+
+  World v = make_world("cup: {grasp_probability: 0, failed_grasp_topples: false}", 5, {2, 2});
+  v.sim->step(Action::HandClose);
+  EXPECT_FALSE(v.sim->ground_truth().cup_grasped);
+  EXPECT_FALSE(v.sim->ground_truth().cup_toppled);
+}
+
+// A grasped cup moves with the hand, lifted; Hand-open puts it down upright in the hand's cell,
+// where the next entry topples it and the interactor later returns it to its home cell.
+TEST(GridWorld, GraspCarryRelease) {
+  World w = make_world("cup: {grasp_probability: 1}\ninteractor: {delay: [5, 5], arm_steps: 2}", 6,
+                       {2, 2});
+  Simulator& s = *w.sim;
+  s.step(Action::HandClose);
+  ASSERT_TRUE(s.ground_truth().cup_grasped);
+  steps(s, Action::East, 3);  // to (5,2), carrying the cup
+  GroundTruth g = s.ground_truth();
+  EXPECT_TRUE(g.cup_grasped);
+  const Eigen::Vector3d t = w.roadmap.node({5, 2}).target;
+  EXPECT_NEAR(g.cup_position.x(), t.x(), 1e-12);
+  EXPECT_NEAR(g.cup_position.y(), t.y(), 1e-12);
+  EXPECT_NEAR(g.cup_position.z(), 0.05 + 0.02, 1e-12);  // half height + lift
+  s.step(Action::HandClose);                            // already closed: nothing changes
+  EXPECT_TRUE(s.ground_truth().cup_grasped);
+  s.step(Action::HandOpen);
+  g = s.ground_truth();
+  EXPECT_FALSE(g.cup_grasped);
+  EXPECT_FALSE(g.cup_toppled);
+  EXPECT_FALSE(g.hand_closed);
+  EXPECT_NEAR(g.cup_position.z(), 0.05, 1e-12);
+  EXPECT_NEAR(g.cup_position.x(), t.x(), 1e-12);
+  // The cup now stands at (5,2): leaving and re-entering topples it there.
+  s.step(Action::East);
+  s.step(Action::West);
+  ASSERT_TRUE(s.ground_truth().cup_toppled);
+  s.step(Action::East);  // hand at (6,2): outside the keep-out region
+  steps(s, Action::North, 10);
+  g = s.ground_truth();
+  EXPECT_FALSE(g.cup_toppled);
+  EXPECT_NEAR(g.cup_position.x(), w.roadmap.node({2, 2}).target.x(), 1e-12);  // back home
+}
+
+// The interactor acts exactly `delay` steps after the topple, shows its arm for arm_steps steps,
+// and restores the cup half-way through.
+TEST(GridWorld, InteractorDelay) {
+  World w = make_world("interactor: {delay: [40, 40], arm_steps: 6}", 7, {3, 2});
+  Simulator& s = *w.sim;
+  s.step(Action::West);  // step 0: topple
+  ASSERT_TRUE(s.ground_truth().cup_toppled);
+  steps(s, Action::East, 3);  // hand at (5,2): east half
+  std::vector<GroundTruth> seq;
+  for (int t = 4; t <= 60; ++t) {
+    s.step(t % 2 ? Action::North : Action::South);
+    seq.push_back(s.ground_truth());
+  }
+  auto at = [&](int step) { return seq[static_cast<std::size_t>(step - 4)]; };
+  EXPECT_FALSE(at(39).interactor_active);
+  EXPECT_TRUE(at(40).interactor_active);
+  EXPECT_TRUE(at(40).cup_toppled);
+  EXPECT_TRUE(at(41).cup_toppled);
+  EXPECT_FALSE(at(42).cup_toppled);  // restored at arm step (6 - 1) / 2 = 2
+  EXPECT_TRUE(at(45).interactor_active);
+  EXPECT_FALSE(at(46).interactor_active);
+  EXPECT_FALSE(at(60).cup_toppled);
+  EXPECT_NEAR(at(60).cup_position.z(), 0.05, 1e-12);
+}
+
+// The interactor waits while the hand is in the keep-out region (the west half by default).
+TEST(GridWorld, InteractorRegion) {
+  World w = make_world("interactor: {delay: [10, 10]}", 8, {3, 2});
+  Simulator& s = *w.sim;
+  s.step(Action::West);
+  ASSERT_TRUE(s.ground_truth().cup_toppled);
+  steps(s, Action::East, 2);  // (4,2)
+  for (int i = 0; i < 300; ++i) {
+    s.step(i % 2 ? Action::East : Action::West);  // between x = 3 and 4: the west half
+    ASSERT_FALSE(s.ground_truth().interactor_active) << "step " << i;
+    ASSERT_TRUE(s.ground_truth().cup_toppled);
+  }
+  s.step(Action::East);  // x = 4 → 5: the east half; the interactor starts on that step
+  ASSERT_EQ(s.hand_cell().x, 5);
+  EXPECT_TRUE(s.ground_truth().interactor_active);
+  steps(s, Action::North, 6);
+  EXPECT_FALSE(s.ground_truth().cup_toppled);
+}
+
+// Random delays come from the configured range: observed delays lie in [min, max] and vary.
+TEST(GridWorld, InteractorDelayRange) {
+  World w = make_world("interactor: {delay: [20, 60]}", 9, {3, 2});
+  Simulator& s = *w.sim;
+  std::vector<int> delays;
+  for (int trial = 0; trial < 40; ++trial) {
+    s.reset({3, 2});
+    s.step(Action::West);
+    ASSERT_TRUE(s.ground_truth().cup_toppled);
+    steps(s, Action::East, 3);
+    int t = 4;
+    while (!s.ground_truth().interactor_active) {
+      s.step(t % 2 ? Action::North : Action::South);
+      ++t;
+      ASSERT_LT(t, 200);
+    }
+    delays.push_back(t - 1);  // the step index at which it started (topple at step 0)
+  }
+  int lo = 1000, hi = -1;
+  for (int d : delays) {
+    EXPECT_GE(d, 20);
+    EXPECT_LE(d, 60);
+    lo = std::min(lo, d);
+    hi = std::max(hi, d);
+  }
+  EXPECT_GT(hi - lo, 20);  // 40 draws from 41 values spread widely
+}
+
+// A move off the grid leaves the pose unchanged; every cell is reachable.
+TEST(GridWorld, OffGridMoves) {
+  World w = make_world("", 1, {0, 0});
+  Simulator& s = *w.sim;
+  s.step(Action::West);
+  s.step(Action::South);
+  EXPECT_EQ(s.hand_cell(), (GridCell{0, 0}));
+  steps(s, Action::North, 10);
+  EXPECT_EQ(s.hand_cell(), (GridCell{0, 4}));
+  steps(s, Action::East, 20);
+  EXPECT_EQ(s.hand_cell(), (GridCell{9, 4}));
+  s.step(Action::North);
+  EXPECT_EQ(s.hand_cell(), (GridCell{9, 4}));
+  EXPECT_EQ(s.ground_truth().hand, (GridCell{9, 4}));
+}
+
+// The same seed and actions give identical states and scenes; another seed gives another history.
+TEST(GridWorld, Deterministic) {
+  const std::string cfg =
+      "cup: {topple_probability: 0.5, grasp_probability: 0.5}\ninteractor: {delay: [5, 30]}";
+  auto run = [&](std::uint64_t seed) {
+    World w = make_world(cfg, seed, {4, 2});
+    Rng policy(123);
+    std::vector<double> trace;
+    SceneView sv;
+    for (int t = 0; t < 3000; ++t) {
+      w.sim->step(static_cast<Action>(policy.below(6)));
+      const GroundTruth g = w.sim->ground_truth();
+      trace.insert(trace.end(),
+                   {double(g.hand.x), double(g.hand.y), double(g.cup_toppled),
+                    double(g.cup_grasped), double(g.hand_closed), double(g.interactor_active),
+                    g.cup_position.x(), g.cup_position.y(), g.cup_position.z()});
+      w.sim->scene(sv);
+      for (const auto& p : sv.primitives)
+        trace.insert(trace.end(), {p.position.x(), p.position.y(), p.position.z(),
+                                   p.orientation.w(), p.size.z()});
+    }
+    return trace;
+  };
+  const auto a = run(11), b = run(11), c = run(12);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+}
+
+// Life under a random walk: topples and restorations both happen, labels stay consistent.
+TEST(GridWorld, RandomWalkEvents) {
+  World w = make_world("", 21, {5, 2});
+  Rng policy(5);
+  int topples = 0, restores = 0;
+  bool was = false;
+  for (int t = 0; t < 20000; ++t) {
+    w.sim->step(static_cast<Action>(policy.below(6)));
+    const GroundTruth g = w.sim->ground_truth();
+    if (g.cup_toppled && !was) ++topples;
+    if (!g.cup_toppled && was) ++restores;
+    was = g.cup_toppled;
+    ASSERT_FALSE(g.cup_toppled && g.cup_grasped);
+  }
+  EXPECT_GT(topples, 10);
+  EXPECT_GE(restores, topples - 1);
+}
+
+// The kinematic model has no joints and describes the grid in metres; grid_trm's nodes sit on it.
+TEST(GridWorld, KinematicsAndRoadmap) {
+  World w = make_world("");
+  const KinematicModel& k = w.sim->kinematics();
+  EXPECT_TRUE(k.joints().empty());
+  EXPECT_EQ(k.home_posture().size(), 0);
+  const RoadmapTask t = k.task();
+  EXPECT_EQ(t.cols, 10);
+  EXPECT_EQ(t.rows, 5);
+  EXPECT_DOUBLE_EQ(t.dx, 0.06);
+  EXPECT_NEAR((t.target({9, 4}) - t.target({0, 0})).norm(), std::hypot(0.54, 0.24), 1e-12);
+  ASSERT_EQ(w.roadmap.nodes.size(), 50u);
+  EXPECT_EQ(w.roadmap.chain_id, k.chain_id());
+  EXPECT_NO_THROW(k.forward(Eigen::VectorXd()));
+  EXPECT_THROW(k.forward(Eigen::VectorXd::Zero(3)), std::invalid_argument);
+}
+
+// Lifecycle errors: stale roadmap, reset before set_roadmap, step before reset, start off the grid.
+TEST(GridWorld, LifecycleErrors) {
+  World w = make_world("");
+  ConfigNode cfg = ConfigNode::parse("cols: 8", "t.yaml");
+  PluginArgs a;
+  a.config = &cfg;
+  a.section = "simulator";
+  auto other = w.loader->create<Simulator>("grid", a);
+  EXPECT_THROW(other->reset({0, 0}), std::logic_error);
+  EXPECT_THROW(other->step(Action::North), std::logic_error);
+  EXPECT_THROW(other->set_roadmap(w.roadmap), std::invalid_argument);  // made for 10 x 5
+  Roadmap empty;
+  EXPECT_THROW(w.sim->set_roadmap(empty), std::invalid_argument);
+  EXPECT_THROW(w.sim->reset({10, 0}), std::out_of_range);
+  EXPECT_THROW(w.sim->reset({0, -1}), std::out_of_range);
+}
+
+// Bad configuration is rejected with a ConfigError naming the key.
+TEST(GridWorld, ConfigErrors) {
+  PluginLoader loader;
+  auto make = [&](const std::string& yaml) {
+    ConfigNode cfg = ConfigNode::parse(yaml, "bad.yaml");
+    PluginArgs a;
+    a.config = &cfg;
+    a.section = "simulator";
+    return loader.create<Simulator>("grid", a);
+  };
+  try {
+    make("cup: {home: [12, 1]}");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("simulator.cup.home"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(make("cup: {topple_probabilty: 0.5}"), ConfigError);
+  EXPECT_THROW(make("interactor: {delay: [300, 100]}"), ConfigError);
+  EXPECT_THROW(make("eyes: {gaze: wander}"), ConfigError);
+}
+
+// The scene holds the table, cup, hand, arm and two eyes 6.8 cm apart; the closed hand is taller;
+// the interactor's arm appears only while it acts; a following gaze moves the eyes' view, a fixed
+// one not.
+TEST(GridWorld, Scene) {
+  World w = make_world("interactor: {delay: [0, 0], keep_out: [0, -1, 0, -1]}", 1, {3, 2});
+  Simulator& s = *w.sim;
+  SceneView sv;
+  s.scene(sv);
+  auto find = [&](const std::string& name) -> const Primitive* {
+    for (const auto& p : sv.primitives)
+      if (p.name == name) return &p;
+    return nullptr;
+  };
+  ASSERT_TRUE(find("table") && find("cup") && find("hand") && find("arm"));
+  EXPECT_FALSE(find("interactor_arm"));
+  EXPECT_NEAR(find("table")->position.z() + find("table")->size.z(), 0.0, 1e-12);  // top at z = 0
+  EXPECT_EQ(find("cup")->shape, Primitive::Shape::Cylinder);
+  const double open_h = find("hand")->size.z();
+  ASSERT_EQ(sv.cameras.size(), 2u);
+  EXPECT_NEAR((sv.cameras[0].position - sv.cameras[1].position).norm(), 0.068, 1e-12);
+  const Eigen::Vector3d fixed_target = sv.cameras[0].target;
+  s.step(Action::HandClose);
+  s.scene(sv);
+  EXPECT_GT(find("hand")->size.z(), open_h);
+  s.step(Action::West);  // topple, delay 0 → the interactor starts at once
+  s.scene(sv);
+  EXPECT_TRUE(s.ground_truth().interactor_active);
+  ASSERT_TRUE(find("interactor_arm"));
+  EXPECT_TRUE((sv.cameras[0].target - fixed_target).norm() < 1e-12);  // fixed gaze
+
+  World f = make_world("eyes: {gaze: follow_hand}", 1, {0, 0});
+  f.sim->scene(sv);
+  const Eigen::Vector3d west = sv.cameras[0].target;
+  steps(*f.sim, Action::East, 9);
+  f.sim->scene(sv);
+  EXPECT_GT(sv.cameras[0].target.x() - west.x(), 0.1);  // looks east with the hand
+}
+
+}  // namespace
+}  // namespace skillab
