@@ -54,13 +54,6 @@ struct RenderArgs {
   bool no_progress = false;
 };
 
-fs::path default_cache_dir() {
-  if (const char* d = std::getenv("SKILLAB_CACHE_DIR"); d && *d) return d;
-  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return fs::path(d) / "skillab";
-  if (const char* d = std::getenv("HOME"); d && *d) return fs::path(d) / ".cache" / "skillab";
-  return fs::temp_directory_path() / "skillab-cache";
-}
-
 // Action names as in logs ("north", "hand_close"), case-insensitive, '-' or ' ' for '_', and the
 // short forms n, e, s, w, close, open.
 bool parse_action(std::string word, Action& out) {
@@ -187,7 +180,7 @@ int run_render(const RenderArgs& a) {
   const long steps = a.steps >= 0 ? a.steps : (random ? 500 : static_cast<long>(script.size()));
 
   const std::uint64_t seed = config_seed(cfg.root);
-  Components comps(cfg.root, seed, default_cache_dir());
+  Components comps(cfg.root, seed, skillab::default_cache_dir());
   auto sim = comps.make<Simulator>("main");
   auto renderer = comps.make<Renderer>("main");
   auto builder = comps.make<RoadmapBuilder>("main");

@@ -33,15 +33,6 @@ struct RoadmapOptions {
   double tolerance_deg = 10.0;
 };
 
-// The cache directory the pipeline uses too: $SKILLAB_CACHE_DIR, else $XDG_CACHE_HOME/skillab, else
-// ~/.cache/skillab.
-fs::path cache_dir() {
-  if (const char* d = std::getenv("SKILLAB_CACHE_DIR"); d && *d) return d;
-  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return fs::path(d) / "skillab";
-  if (const char* d = std::getenv("HOME"); d && *d) return fs::path(d) / ".cache" / "skillab";
-  return fs::temp_directory_path() / "skillab-cache";
-}
-
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double na = a.norm(), nb = b.norm();
   if (na == 0.0 || nb == 0.0) return 0.0;
@@ -73,7 +64,7 @@ skillab::Roadmap build(skillab::RoadmapBuilder& builder, const skillab::Kinemati
 
 int run_roadmap(const RoadmapOptions& opt) {
   const auto resolved = opt.config.resolve();
-  const fs::path dir = cache_dir();
+  const fs::path dir = skillab::default_cache_dir();
   skillab::Components comps(resolved.root, skillab::config_seed(resolved.root), dir);
   const std::string sim_name = comps.plugin_name(skillab::PluginKind::Simulator);
   const std::string map_name = comps.plugin_name(skillab::PluginKind::Roadmap);

@@ -1,6 +1,8 @@
 // Components: plugin sections of a run config → validated plugin instances.
 #include "skillab/components.hpp"
 
+#include <cstdlib>
+
 namespace skillab {
 
 namespace {
@@ -20,6 +22,14 @@ std::vector<std::filesystem::path> read_plugin_paths(const ConfigNode& root) {
   return out;
 }
 }  // namespace
+
+std::filesystem::path default_cache_dir() {
+  namespace fs = std::filesystem;
+  if (const char* d = std::getenv("SKILLAB_CACHE_DIR"); d && *d) return d;
+  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return fs::path(d) / "skillab";
+  if (const char* d = std::getenv("HOME"); d && *d) return fs::path(d) / ".cache" / "skillab";
+  return fs::temp_directory_path() / "skillab-cache";
+}
 
 std::uint64_t config_seed(const ConfigNode& root) {
   const ConfigNode* s = root.find("seed");

@@ -48,6 +48,10 @@ class Components {
   std::unique_ptr<PluginLoader> loader_;
 };
 
+/// Where plugins cache expensive results (roadmaps): $SKILLAB_CACHE_DIR, else
+/// $XDG_CACHE_HOME/skillab, else ~/.cache/skillab, else <tmp>/skillab-cache.
+std::filesystem::path default_cache_dir();
+
 /// The run seed of a resolved config (`seed:`, a non-negative integer). Throws ConfigError.
 std::uint64_t config_seed(const ConfigNode& root);
 
