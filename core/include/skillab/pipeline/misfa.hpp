@@ -1,0 +1,148 @@
+// Curious Dr. MISFA's parts (paper, sec. II): the internal stay/switch agent with the eq. (5)
+// transitions and the η-updated curiosity reward, abstraction modules (an encoder and a clusterer),
+// gating by frozen modules, and the rule that decides when the adaptive module may be frozen.
+//
+// Everything here works on the plugin interfaces only, so tests drive it with small fakes.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skillab/clusterer.hpp"
+#include "skillab/encoder.hpp"
+#include "skillab/learner.hpp"
+#include "skillab/rng.hpp"
+
+namespace skillab::pipeline {
+
+/// Internal actions.
+inline constexpr int kStay = 0;
+inline constexpr int kSwitch = 1;
+
+/// The internal RL agent: states = the available exploratory options, actions = stay / switch.
+class InternalAgent {
+ public:
+  /// `states` ≥ 1. R^I starts at 0.
+  InternalAgent(int states, double eta, double gamma);
+
+  int states() const { return n_; }
+  /// Adds one internal state (an option that became available), with R^I = 0 for its transitions.
+  void add_state();
+
+  /// P^I of eq. (5): stay keeps the state; switch goes to each other state with 1 / (N − 1). With
+  /// one state, switch has nowhere to go and stays too.
+  double transition(int from, int action, int to) const;
+
+  /// R^I(s, s_−, a) ← (1 − η) R^I + η · reward, for the transition from `prev` by `action` into
+  /// `cur`.
+  void update_reward(int prev, int action, int cur, double reward);
+  double reward(int prev, int action, int cur) const;
+
+  /// The internal MDP (P^I, R(s, a) = Σ_s' P^I(s' | s, a) R^I(s', s, a), γ).
+  FiniteMdp model() const;
+
+  /// Solves model() with `learner` and keeps the greedy policy.
+  void solve(Learner& learner);
+  const std::vector<int>& policy() const { return policy_; }
+
+  /// ε-greedy: a uniformly random action with probability ε, else the policy's.
+  int choose(int state, double epsilon, Rng& rng) const;
+  /// Samples the next state for `action` from P^I.
+  int next_state(int state, int action, Rng& rng) const;
+
+ private:
+  std::size_t index(int prev, int action, int cur) const;
+  int n_;
+  double eta_;
+  double gamma_;
+  std::vector<double> r_;  ///< R^I at [(prev * 2 + action) * n + cur]
+  std::vector<int> policy_;
+};
+
+/// An abstraction module φ: encoder + clusterer (IncSFA + ROC in the paper).
+struct Module {
+  int id = 0;  ///< 1-based, in freezing order (loaded modules first)
+  std::shared_ptr<Encoder> encoder;
+  std::shared_ptr<Clusterer> clusterer;
+  // Bookkeeping of the adaptive module.
+  std::int64_t trained = 0;     ///< samples it trained on
+  double smoothed_error = 0.0;  ///< moving average of ξ(t)
+  bool smoothed_started = false;
+  std::deque<Eigen::VectorXd> recent;            ///< latest outputs (for the structure check)
+  std::vector<std::int64_t> trained_per_option;  ///< samples per option index
+  std::vector<std::int64_t> recent_per_option;   ///< samples per option in the latest iterations
+
+  /// Mean of clusterer.distance(encoder.encode(x)) over `window`; fills `outputs` when non-null.
+  double mean_error(const std::vector<Eigen::VectorXf>& window,
+                    std::vector<Eigen::VectorXd>* outputs = nullptr) const;
+};
+
+/// Result of gating one window.
+struct GateResult {
+  int module = -1;                  ///< index into the frozen list that takes the window; -1: none
+  std::vector<double> mean_errors;  ///< each frozen module's mean error on the window
+};
+
+/// Gating (paper, sec. II-E): the frozen module with the lowest mean estimation error on the window
+/// takes it if that error is below δ. `outputs[m]` receives module m's outputs on the window.
+GateResult gate_window(const std::vector<const Module*>& frozen,
+                       const std::vector<Eigen::VectorXf>& window, double delta,
+                       std::vector<std::vector<Eigen::VectorXd>>* outputs = nullptr);
+
+/// What one trained window did to the adaptive module.
+struct TrainResult {
+  double error_before = 0.0;  ///< ξ before the window
+  double error_after = 0.0;   ///< ξ after its last sample
+  double reward = 0.0;        ///< Σ_t −ξ̇(t) over the window = error_before − error_after
+  std::vector<Eigen::VectorXd> outputs;
+  std::vector<ClusterStep> steps;
+  std::vector<double> smoothed;  ///< the moving average after each sample
+};
+
+/// Trains `m` on a window. `continues` says whether the window's first sample follows the previous
+/// trained sample in time; later samples always do. Updates m's bookkeeping (trained count, moving
+/// average with rate `smoothing`, recent outputs kept up to `recent_capacity`).
+TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, bool continues,
+                         double smoothing, int recent_capacity);
+
+/// The freezing rule's settings.
+struct FreezeRule {
+  double delta = 0.3;
+  std::int64_t min_samples = 2000;
+  double min_share = 0.03;
+  double min_separation = 1.0;
+  double min_contrast = 0.0;  ///< separation / mean distance of the recent outputs to their centre
+  double max_flip_rate =
+      1.0;  ///< most share of consecutive recent outputs whose main cluster differs
+};
+
+/// Why a module may (or may not) be frozen.
+struct FreezeCheck {
+  bool ok = false;
+  std::string reason;       ///< when not ok
+  int low = -1, high = -1;  ///< the two main clusters (indices into centers()), ordered by y[0]
+  double low_share = 0.0, high_share = 0.0;
+  double separation = 0.0;
+  double spread =
+      0.0;  ///< mean distance of the recent outputs of the two main clusters to their centre
+  double contrast = 0.0;  ///< separation / spread
+  double flip_rate =
+      0.0;  ///< share of consecutive recent outputs (both in the main clusters) that switch
+};
+
+/// The two most occupied clusters of `recent` under `clusterer`'s assignment, their shares and the
+/// distance of their centres (low/high ordered by the first coordinate).
+FreezeCheck two_cluster_structure(const Clusterer& clusterer,
+                                  const std::deque<Eigen::VectorXd>& recent);
+
+/// The freezing rule: smoothed error below δ, at least min_samples trained, and a two-cluster
+/// structure (each of the two main clusters holds ≥ min_share of the recent outputs, centres ≥
+/// min_separation apart, separation ≥ min_contrast × spread). A module that has learned nothing
+/// (constant output) fails the structure test.
+FreezeCheck may_freeze(const Module& m, const FreezeRule& rule);
+
+}  // namespace skillab::pipeline

@@ -1,0 +1,115 @@
+// The pipeline's own configuration sections: `options`, `curiosity`, `skills`, `evaluation`,
+// `abstractions` and `output`, read into typed, immutable settings (every key with its default and
+// bounds).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "skillab/config.hpp"
+#include "skillab/types.hpp"
+
+namespace skillab::pipeline {
+
+/// The kinds of exploratory option.
+enum class OptionKind {
+  RandomWalk,     ///< the six actions uniformly at random over the whole pose grid
+  BiasedExplore,  ///< walk (unobserved) to a cell near `center`, then random-walk within `radius`
+  Noise,  ///< "watching static": observations of seeded uniform noise; the robot does not move
+};
+std::string_view option_kind_name(OptionKind k);
+
+/// One exploratory option O^e_i.
+struct OptionSpec {
+  std::string name;
+  OptionKind kind = OptionKind::RandomWalk;
+  int timeout = 20;       ///< τ: steps per execution (the curiosity reward's window)
+  GridCell center{2, 2};  ///< BiasedExplore: the cell it starts near
+  int radius = 1;         ///< BiasedExplore: Chebyshev radius of the region it explores
+  int after_modules =
+      0;  ///< the option joins the internal state set once Φ holds this many modules
+  /// Whether `c` is in the option's region (its initiation set over S†).
+  bool in_region(GridCell c) const;
+};
+
+/// Curious Dr. MISFA's parameters.
+struct CuriositySettings {
+  double delta = 0.3;       ///< δ: freeze threshold on the smoothed estimation error
+  double gate_delta = 0.6;  ///< a frozen module takes a window when its mean error is below this
+  double eta = 0.2;         ///< η of R^I ← (1 − η) R^I + η · reward
+  double epsilon = 1.0;     ///< initial ε of the ε-greedy internal policy (reset on a freeze)
+  double epsilon_decay = 0.995;   ///< ε ← ε · decay per iteration
+  double gamma = 0.9;             ///< discount of the internal MDP
+  double error_smoothing = 0.01;  ///< rate of the moving average of ξ compared with δ
+  std::int64_t min_samples =
+      2000;  ///< a module trains on at least this many samples before it can freeze
+  int structure_window = 1000;  ///< recent outputs the two-cluster check looks at
+  double min_share = 0.03;      ///< each of the two main clusters holds at least this share of them
+  double min_separation = 1.0;  ///< and their centres are at least this far apart (feature units)
+  double min_option_share = 0.8;  ///< and at least this share of them came from one option
+  double max_flip_rate =
+      0.05;                   ///< and consecutive outputs switch between the two at most this often
+  double min_contrast = 5.0;  ///< and that far apart relative to the outputs' mean distance to them
+  std::int64_t restart_samples =
+      0;  ///< an adaptive module that trained this long unfrozen is replaced (0: never)
+  std::int64_t max_samples = 100000;  ///< stop after this many curiosity samples
+  int target_modules = 1;    ///< stop once this many new modules are frozen (0: run to max_samples)
+  int extra_iterations = 0;  ///< iterations to keep running after the target is reached
+  std::optional<GridCell> start;  ///< the hand's start cell (absent: drawn from the run seed)
+};
+
+/// Target-option (skill) construction.
+struct SkillSettings {
+  bool build = true;
+  std::string quantizer = "threshold";  ///< "threshold" (between the two main centres) or "sign"
+  double hysteresis =
+      0.5;  ///< threshold quantizer: band kept around the midpoint (share of half the gap)
+  std::string reward = "change";  ///< eq. (6) on the "raw" output, the "quantized" (−1/+1) output,
+                                  ///< or the raw output at feature-state "change"s only
+  bool terminal = true;  ///< model the termination: feature-state changes end the option
+  int logged_samples =
+      2000;  ///< the option's latest logged (s, a, s', y) samples used for the model
+  int extra_samples = 2000;  ///< further samples of the option under the frozen abstraction
+  double gamma = 0.9;        ///< discount of the skill MDP
+  int timeout = 30;  ///< the skill terminates after this many steps without a feature change
+};
+
+/// Evaluation against ground truth (after learning; never fed back).
+struct EvaluationSettings {
+  bool enabled = true;
+  int samples = 3000;  ///< length of the fresh exploration run each abstraction is scored on
+  int episodes = 100;  ///< skill episodes from random initiation cells
+  int horizon = 0;     ///< steps per episode (0: the skill's timeout)
+  double min_minority =
+      0.005;  ///< labels rarer than this in the run are not candidates for a match
+};
+
+/// Abstractions and skills loaded at the start.
+struct LoadSettings {
+  std::vector<std::string> paths;
+  std::vector<SourceLoc> locs;
+};
+
+struct OutputSettings {
+  bool samples_csv = true;  ///< write samples.csv
+  bool figures = true;      ///< run scripts/plot_run.py at the end
+};
+
+struct PipelineSettings {
+  std::vector<OptionSpec> options;
+  CuriositySettings curiosity;
+  SkillSettings skills;
+  EvaluationSettings evaluation;
+  LoadSettings load;
+  OutputSettings output;
+};
+
+/// The top-level keys the pipeline reads (besides the plugin sections, seed and plugin_paths).
+const std::vector<std::string>& pipeline_sections();
+
+/// Reads and checks the pipeline's sections of a resolved config. Throws ConfigError.
+PipelineSettings read_settings(const ConfigNode& root);
+
+}  // namespace skillab::pipeline

@@ -1,0 +1,141 @@
+// Skills as target options (paper, sec. III): the quantizer that turns a frozen abstraction's
+// output into two feature states, the augmented state space S† × S^φ, the transition and eq. (6)
+// reward models estimated from (s, a, s', y) samples, and the skill itself (policy, initiation set,
+// termination).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skillab/learner.hpp"
+#include "skillab/types.hpp"
+
+namespace skillab::pipeline {
+
+/// ‖a − b‖² by a plain loop (short vectors; avoids Eigen's wide reductions).
+inline double squared_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double s = 0.0;
+  const Eigen::Index n = std::min(a.size(), b.size());
+  for (Eigen::Index i = 0; i < n; ++i) s += (a(i) - b(i)) * (a(i) - b(i));
+  return s;
+}
+
+/// Maps a feature output y to a feature state in {0, 1} (the paper's −1 / +1).
+struct Quantizer {
+  enum class Kind { Sign, Threshold };
+  Kind kind = Kind::Threshold;
+  Eigen::VectorXd low;   ///< Threshold: the centre of feature state 0 (lower first coordinate)
+  Eigen::VectorXd high;  ///< Threshold: the centre of feature state 1
+  /// Threshold: the band around the midpoint, as a share of half the centres' distance, inside
+  /// which the previous state is kept (0: none). A slow feature crosses the whole gap at an event;
+  /// a small wobble around the midpoint does not change the state.
+  double hysteresis = 0.0;
+  /// Sign: y[0] ≥ 0 → 1. Threshold: the nearer of the two centres (the midpoint plane between
+  /// them).
+  int state(const Eigen::VectorXd& y) const;
+  /// The state after `previous` (0 or 1; −1: none) for output y, with the hysteresis band.
+  int state(const Eigen::VectorXd& y, int previous) const;
+  std::string kind_name() const { return kind == Kind::Sign ? "sign" : "threshold"; }
+};
+
+/// One logged step of an option's stream, as the skill's models need it.
+struct Transition {
+  GridCell from;
+  Action action = Action::North;
+  GridCell to;
+  Eigen::VectorXd y_from;  ///< the abstraction's output before the action
+  Eigen::VectorXd y_to;    ///< and after it
+  bool chained =
+      false;  ///< follows the previous transition added to a model (its feature state carries on)
+};
+
+/// The augmented state space S† × S^φ with two feature states: index = feature_state * cells +
+/// cell.
+struct AugmentedSpace {
+  int cols = 10;
+  int rows = 5;
+  int cells() const { return cols * rows; }
+  int states() const { return 2 * cells(); }
+  int index(GridCell c, int feature_state) const {
+    return feature_state * cells() + c.y * cols + c.x;
+  }
+  GridCell cell(int s) const { return {(s % cells()) % cols, (s % cells()) / cols}; }
+  int feature_state(int s) const { return s / cells(); }
+};
+
+/// Which output eq. (6), r = ‖y(t) − y(t−1)‖, is taken on.
+enum class SkillReward {
+  Quantized,  ///< the quantized output, −1 / +1 (the paper's skill learner): r = 2 on a
+              ///< feature-state change
+  Raw,        ///< the abstraction's raw output y, on every transition
+  Change,  ///< the raw output, counted only on transitions that change the feature state (else 0)
+};
+
+/// Counts of (s, a, s') and sums of the eq. (6) reward per (s, a).
+class SkillModel {
+ public:
+  SkillModel(AugmentedSpace space, Quantizer quantizer,
+             SkillReward reward = SkillReward::Quantized);
+  /// Adds a transition; a chained one starts in the feature state the previous one ended in.
+  /// Returns the feature state it ends in.
+  int add(const Transition& t);
+  /// The MDP: P(s' | s, a) = count / visits; R(s, a) = mean reward; rows of unvisited (s, a) are 0.
+  /// `terminal`: the option ends when the feature state changes, so every transition into the other
+  /// feature state goes to one extra absorbing, zero-reward state (index states()); the MDP then
+  /// has states() + 1 states.
+  FiniteMdp mdp(double gamma, bool terminal = false) const;
+  std::int64_t visits(int s, int a) const {
+    return visits_[static_cast<std::size_t>(s) * kNumActions + a];
+  }
+  double mean_reward(int s, int a) const;
+  std::int64_t samples() const { return samples_; }
+  const AugmentedSpace& space() const { return space_; }
+  const Quantizer& quantizer() const { return quantizer_; }
+
+ private:
+  AugmentedSpace space_;
+  Quantizer quantizer_;
+  SkillReward reward_;
+  std::vector<double> counts_;
+  std::vector<double> reward_sum_;
+  std::vector<std::int64_t> visits_;
+  std::int64_t samples_ = 0;
+  int last_state_ = -1;
+};
+
+/// A target option: the frozen abstraction (by module id), quantizer, policy over the augmented
+/// space, initiation set, termination (a change of feature state, or `timeout` steps).
+struct Skill {
+  int id = 0;
+  int abstraction = 0;  ///< the module id of its abstraction
+  std::string option;   ///< the exploratory option whose stream it was built from
+  AugmentedSpace space;
+  Quantizer quantizer;
+  std::vector<int> policy;       ///< action per augmented state
+  std::vector<char> initiation;  ///< 1 for augmented states in the initiation set
+  std::vector<double> rewards;   ///< R(s, a), states x actions (the model's mean eq. (6) reward)
+  std::vector<std::int64_t> visits;  ///< model samples per (s, a)
+  Eigen::MatrixXd q;                 ///< the learner's Q(s, a)
+  int timeout = 30;
+  std::int64_t model_samples = 0;
+
+  /// The skill's action in `cell` with feature state `fs`.
+  Action act(GridCell cell, int fs) const {
+    return static_cast<Action>(policy.at(static_cast<std::size_t>(space.index(cell, fs))));
+  }
+  /// The option's termination: the feature state differs from the one it started in, or time-out.
+  bool terminates(int start_state, int current_state, int steps) const {
+    return current_state != start_state || steps >= timeout;
+  }
+};
+
+/// Builds the skill from its model with `learner`. `initiation_cells` is the exploratory option's
+/// initiation set over S† (the skill's is that times both feature states).
+Skill build_skill(const SkillModel& model, Learner& learner, double gamma,
+                  const std::vector<char>& initiation_cells, int timeout, bool terminal = false);
+
+}  // namespace skillab::pipeline

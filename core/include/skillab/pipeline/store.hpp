@@ -1,0 +1,93 @@
+// Saving and loading abstractions and skills, and a small JSON writer for run outputs.
+//
+// Layout of a saved abstraction (a directory):  abstraction.json  encoder.bin  clusterer.bin
+// Layout of a saved skill (a directory):        skill.json        abstraction/ (the abstraction,
+// whole) A run directory holds abstractions/abstraction_<id>/ and skills/skill_<id>/. The JSON
+// files are read back with the config parser (JSON is YAML), so errors carry line and column.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skillab/config.hpp"
+#include "skillab/pipeline/skill.hpp"
+#include "skillab/renderer.hpp"
+
+namespace skillab::pipeline {
+
+/// A JSON value as text.
+struct Json {
+  std::string text = "null";
+  static Json number(double v);
+  static Json integer(std::int64_t v);
+  static Json string(std::string_view s);
+  static Json boolean(bool b);
+  static Json array(const std::vector<Json>& items);
+  static Json object(const std::vector<std::pair<std::string, Json>>& fields);
+  static Json vector(const Eigen::VectorXd& v);
+  template <class T>
+  static Json numbers(const std::vector<T>& v) {
+    std::vector<Json> items;
+    items.reserve(v.size());
+    for (const auto& x : v) items.push_back(number(static_cast<double>(x)));
+    return array(items);
+  }
+};
+
+/// What describes an abstraction besides its encoder and clusterer states.
+struct AbstractionMeta {
+  int id = 0;
+  std::string option;  ///< the option whose stream it encoded
+  std::string encoder_plugin;
+  std::string clusterer_plugin;
+  int input_dim = 0;
+  int output_dim = 0;
+  ImageSpec image;
+  Quantizer quantizer;
+  std::vector<Eigen::VectorXd> centers;
+  std::int64_t samples_until_frozen = 0;  ///< curiosity samples of the run when it froze
+  std::int64_t trained_samples = 0;       ///< samples it trained on
+  std::int64_t iteration_frozen = 0;
+  double smoothed_error = 0.0;
+  std::string source;  ///< where it was loaded from (empty when learned in this run)
+};
+
+/// An abstraction read from disk (states verified against the hashes in its metadata).
+struct StoredAbstraction {
+  AbstractionMeta meta;
+  std::filesystem::path dir;
+  std::string encoder_state;
+  std::string clusterer_state;
+};
+
+/// Writes an abstraction directory whole (each file atomically).
+void save_abstraction(const std::filesystem::path& dir, const AbstractionMeta& meta,
+                      const std::string& encoder_state, const std::string& clusterer_state);
+/// Reads one abstraction directory. Throws ConfigError (located at `where`) when it is missing, a
+/// file is unreadable, the metadata is malformed, or a state does not match its recorded hash.
+StoredAbstraction read_abstraction(const std::filesystem::path& dir, const SourceLoc& where);
+
+/// A skill read from disk.
+struct StoredSkill {
+  Skill skill;
+  StoredAbstraction abstraction;
+  std::filesystem::path dir;
+};
+void save_skill(const std::filesystem::path& dir, const Skill& skill, const AbstractionMeta& meta,
+                const std::string& encoder_state, const std::string& clusterer_state);
+StoredSkill read_skill(const std::filesystem::path& dir, const SourceLoc& where);
+
+/// What `abstractions.load` found at a path: a run directory (its abstractions/ and skills/), a
+/// directory of abstraction_* folders, one abstraction, or one skill. Throws ConfigError.
+struct LoadedSet {
+  std::vector<StoredAbstraction> abstractions;
+  std::vector<StoredSkill> skills;
+};
+LoadedSet load_path(const std::filesystem::path& path, const SourceLoc& where);
+
+}  // namespace skillab::pipeline

@@ -1,0 +1,63 @@
+// The robot's world as the pipeline uses it (a simulator, a renderer and the roadmap they share),
+// and the exploratory options' policies that act on it.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skillab/pipeline/settings.hpp"
+#include "skillab/renderer.hpp"
+#include "skillab/rng.hpp"
+#include "skillab/roadmap.hpp"
+#include "skillab/scene.hpp"
+#include "skillab/simulator.hpp"
+
+namespace skillab::pipeline {
+
+/// A simulator and a renderer; observe() renders the current scene into x().
+class World {
+ public:
+  World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer, int cols, int rows);
+  void reset(GridCell start) { sim_->reset(start); }
+  void step(Action a) { sim_->step(a); }
+  const Eigen::VectorXf& observe();
+  const Eigen::VectorXf& x() const { return x_; }
+  GridCell cell() const { return sim_->hand_cell(); }
+  GroundTruth truth() const { return sim_->ground_truth(); }
+  int cols() const { return cols_; }
+  int rows() const { return rows_; }
+  bool contains(GridCell c) const { return c.x >= 0 && c.y >= 0 && c.x < cols_ && c.y < rows_; }
+  ImageSpec spec() const { return spec_; }
+  Simulator& simulator() { return *sim_; }
+
+ private:
+  std::shared_ptr<Simulator> sim_;
+  std::shared_ptr<Renderer> renderer_;
+  ImageSpec spec_;
+  SceneView scene_;
+  Eigen::VectorXf x_;
+  int cols_, rows_;
+};
+
+/// The cells of `option`'s region (its initiation set over S†) on a cols x rows grid, as a 0/1
+/// mask.
+std::vector<char> option_cells(const OptionSpec& option, int cols, int rows);
+
+/// The next action of a random-walk or biased-explore option in `cell`. Random walk: the six
+/// actions uniformly. Biased explore: uniformly among the actions whose result stays in the region
+/// (a move off the grid leaves the pose unchanged, so it stays too).
+Action option_action(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng);
+
+/// Moves that walk the hand from `from` to `to` (east/west first, then north/south).
+std::vector<Action> path_between(GridCell from, GridCell to);
+
+/// Biased explore's start: if `cell` is outside the region, a uniformly drawn region cell to walk
+/// to; otherwise `cell` itself.
+GridCell option_start(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng);
+
+/// Fills `x` with seeded uniform noise in [0, 1) (the "watching static" stream).
+void fill_noise(Eigen::Ref<Eigen::VectorXf> x, Rng& rng);
+
+}  // namespace skillab::pipeline

@@ -1,0 +1,246 @@
+// Curious Dr. MISFA's parts: internal agent, gating, training windows, freezing rule.
+#include "skillab/pipeline/misfa.hpp"
+#include "skillab/pipeline/skill.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace skillab::pipeline {
+
+InternalAgent::InternalAgent(int states, double eta, double gamma)
+    : n_(states), eta_(eta), gamma_(gamma) {
+  if (states < 1) throw std::invalid_argument("the internal agent needs at least one state");
+  r_.assign(static_cast<std::size_t>(n_) * 2 * n_, 0.0);
+  policy_.assign(static_cast<std::size_t>(n_), kStay);
+}
+
+void InternalAgent::add_state() {
+  const int m = n_ + 1;
+  std::vector<double> r(static_cast<std::size_t>(m) * 2 * m, 0.0);
+  for (int p = 0; p < n_; ++p)
+    for (int a = 0; a < 2; ++a)
+      for (int c = 0; c < n_; ++c)
+        r[(static_cast<std::size_t>(p) * 2 + a) * m + c] = r_[index(p, a, c)];
+  n_ = m;
+  r_ = std::move(r);
+  policy_.push_back(kStay);
+}
+
+std::size_t InternalAgent::index(int prev, int action, int cur) const {
+  assert(prev >= 0 && prev < n_ && cur >= 0 && cur < n_ && (action == kStay || action == kSwitch));
+  return (static_cast<std::size_t>(prev) * 2 + action) * n_ + cur;
+}
+
+double InternalAgent::transition(int from, int action, int to) const {
+  if (action == kStay || n_ == 1) return from == to ? 1.0 : 0.0;
+  return from == to ? 0.0 : 1.0 / (n_ - 1);
+}
+
+void InternalAgent::update_reward(int prev, int action, int cur, double reward) {
+  double& r = r_[index(prev, action, cur)];
+  r = (1.0 - eta_) * r + eta_ * reward;
+}
+
+double InternalAgent::reward(int prev, int action, int cur) const {
+  return r_[index(prev, action, cur)];
+}
+
+FiniteMdp InternalAgent::model() const {
+  FiniteMdp m = FiniteMdp::zeros(n_, 2, gamma_);
+  for (int s = 0; s < n_; ++s)
+    for (int a = 0; a < 2; ++a) {
+      double r = 0.0;
+      for (int s2 = 0; s2 < n_; ++s2) {
+        const double p = transition(s, a, s2);
+        m.p(s, a, s2) = p;
+        r += p * reward(s, a, s2);
+      }
+      m.r(s, a) = r;
+    }
+  return m;
+}
+
+void InternalAgent::solve(Learner& learner) {
+  const Solution sol = learner.solve(model());
+  if (static_cast<int>(sol.policy.size()) != n_)
+    throw std::runtime_error("the learner returned a policy of " +
+                             std::to_string(sol.policy.size()) + " states for the " +
+                             std::to_string(n_) + "-state internal MDP");
+  policy_ = sol.policy;
+  for (int& a : policy_)
+    if (a != kStay && a != kSwitch) a = kStay;
+}
+
+int InternalAgent::choose(int state, double epsilon, Rng& rng) const {
+  if (rng.uniform() < epsilon) return static_cast<int>(rng.below(2));
+  return policy_.at(static_cast<std::size_t>(state));
+}
+
+int InternalAgent::next_state(int state, int action, Rng& rng) const {
+  if (action == kStay || n_ == 1) return state;
+  int k = static_cast<int>(rng.below(static_cast<std::uint64_t>(n_ - 1)));
+  return k >= state ? k + 1 : k;
+}
+
+double Module::mean_error(const std::vector<Eigen::VectorXf>& window,
+                          std::vector<Eigen::VectorXd>* outputs) const {
+  if (outputs) outputs->clear();
+  if (window.empty()) return std::numeric_limits<double>::infinity();
+  double sum = 0.0;
+  for (const auto& x : window) {
+    Eigen::VectorXd y = encoder->encode(x);
+    const double d = clusterer->distance(y);
+    sum += std::isfinite(d) ? d : std::numeric_limits<double>::max() / 1e6;
+    if (outputs) outputs->push_back(std::move(y));
+  }
+  return sum / static_cast<double>(window.size());
+}
+
+GateResult gate_window(const std::vector<const Module*>& frozen,
+                       const std::vector<Eigen::VectorXf>& window, double delta,
+                       std::vector<std::vector<Eigen::VectorXd>>* outputs) {
+  GateResult g;
+  if (outputs) outputs->assign(frozen.size(), {});
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t m = 0; m < frozen.size(); ++m) {
+    const double e = frozen[m]->mean_error(window, outputs ? &(*outputs)[m] : nullptr);
+    g.mean_errors.push_back(e);
+    if (e < delta && e < best) {
+      best = e;
+      g.module = static_cast<int>(m);
+    }
+  }
+  return g;
+}
+
+TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, bool continues,
+                         double smoothing, int recent_capacity) {
+  TrainResult t;
+  t.error_before = m.clusterer->total_error();
+  t.error_after = t.error_before;
+  for (std::size_t i = 0; i < window.size(); ++i) {
+    Eigen::VectorXd y = m.encoder->update(window[i], i > 0 || continues);
+    const ClusterStep step = m.clusterer->update(y);
+    t.error_after = step.total_error;
+    if (!m.smoothed_started) {
+      m.smoothed_error = step.total_error;
+      m.smoothed_started = true;
+    } else {
+      m.smoothed_error = (1.0 - smoothing) * m.smoothed_error + smoothing * step.total_error;
+    }
+    ++m.trained;
+    m.recent.push_back(y);
+    while (static_cast<int>(m.recent.size()) > recent_capacity) m.recent.pop_front();
+    t.smoothed.push_back(m.smoothed_error);
+    t.steps.push_back(step);
+    t.outputs.push_back(std::move(y));
+  }
+  t.reward = t.error_before - t.error_after;
+  return t;
+}
+
+FreezeCheck two_cluster_structure(const Clusterer& clusterer,
+                                  const std::deque<Eigen::VectorXd>& recent) {
+  FreezeCheck c;
+  const std::vector<Eigen::VectorXd> centers = clusterer.centers();
+  if (centers.size() < 2) {
+    c.reason = "fewer than two cluster centres";
+    return c;
+  }
+  if (recent.empty()) {
+    c.reason = "no recent outputs";
+    return c;
+  }
+  std::vector<std::int64_t> count(centers.size(), 0);
+  std::vector<double> dist(centers.size(), 0.0);
+  for (const auto& y : recent) {
+    int best = 0;
+    double bd = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < centers.size(); ++k) {
+      const double d = squared_distance(y, centers[k]);
+      if (d < bd) {
+        bd = d;
+        best = static_cast<int>(k);
+      }
+    }
+    ++count[static_cast<std::size_t>(best)];
+    dist[static_cast<std::size_t>(best)] += std::sqrt(bd);
+  }
+  std::vector<int> order(centers.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return count[static_cast<std::size_t>(a)] > count[static_cast<std::size_t>(b)];
+  });
+  int a = order[0], b = order[1];
+  if (centers[static_cast<std::size_t>(a)](0) > centers[static_cast<std::size_t>(b)](0))
+    std::swap(a, b);
+  c.low = a;
+  c.high = b;
+  const double n = static_cast<double>(recent.size());
+  c.low_share = static_cast<double>(count[static_cast<std::size_t>(a)]) / n;
+  c.high_share = static_cast<double>(count[static_cast<std::size_t>(b)]) / n;
+  c.separation = std::sqrt(
+      squared_distance(centers[static_cast<std::size_t>(a)], centers[static_cast<std::size_t>(b)]));
+  const double in_two =
+      static_cast<double>(count[static_cast<std::size_t>(a)] + count[static_cast<std::size_t>(b)]);
+  c.spread = in_two > 0
+                 ? (dist[static_cast<std::size_t>(a)] + dist[static_cast<std::size_t>(b)]) / in_two
+                 : 0.0;
+  c.contrast = c.spread > 0 ? c.separation / c.spread : std::numeric_limits<double>::infinity();
+  // Slowness: how often consecutive outputs in the two main clusters switch between them.
+  std::int64_t pairs = 0, flips = 0;
+  int prev = -1;
+  for (const auto& y : recent) {
+    const double da = squared_distance(y, centers[static_cast<std::size_t>(a)]);
+    const double db = squared_distance(y, centers[static_cast<std::size_t>(b)]);
+    const int k = da <= db ? 0 : 1;
+    if (prev >= 0) {
+      ++pairs;
+      flips += k != prev;
+    }
+    prev = k;
+  }
+  c.flip_rate = pairs ? static_cast<double>(flips) / static_cast<double>(pairs) : 0.0;
+  c.ok = true;
+  return c;
+}
+
+FreezeCheck may_freeze(const Module& m, const FreezeRule& rule) {
+  FreezeCheck c;
+  if (!m.smoothed_started || !(m.smoothed_error < rule.delta)) {
+    c.reason = "smoothed error not below delta";
+    return c;
+  }
+  if (m.trained < rule.min_samples) {
+    c.reason = "fewer than min_samples trained samples";
+    return c;
+  }
+  c = two_cluster_structure(*m.clusterer, m.recent);
+  if (!c.ok) return c;
+  if (std::min(c.low_share, c.high_share) < rule.min_share) {
+    c.ok = false;
+    c.reason = "the second cluster holds too few recent outputs";
+    return c;
+  }
+  if (c.separation < rule.min_separation) {
+    c.ok = false;
+    c.reason = "the two main cluster centres are too close";
+    return c;
+  }
+  if (c.flip_rate > rule.max_flip_rate) {
+    c.ok = false;
+    c.reason = "the output switches between the two clusters too often to be a slow feature";
+    return c;
+  }
+  if (c.contrast < rule.min_contrast) {
+    c.ok = false;
+    c.reason = "the two main clusters are not separated well enough for their spread";
+    return c;
+  }
+  return c;
+}
+
+}  // namespace skillab::pipeline

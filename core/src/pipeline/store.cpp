@@ -1,0 +1,385 @@
+// Saving and loading abstractions and skills; the JSON writer.
+#include "skillab/pipeline/store.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "skillab/io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace skillab::pipeline {
+
+// ----------------------------------------------------------------------------------------------
+// JSON
+Json Json::number(double v) {
+  if (!std::isfinite(v)) return {};
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return {buf};
+}
+Json Json::integer(std::int64_t v) { return {std::to_string(v)}; }
+Json Json::string(std::string_view s) {
+  std::string o = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      case '\t':
+        o += "\\t";
+        break;
+      case '\r':
+        o += "\\r";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          o += buf;
+        } else {
+          o += c;
+        }
+    }
+  }
+  return {o + "\""};
+}
+Json Json::boolean(bool b) { return {b ? "true" : "false"}; }
+Json Json::array(const std::vector<Json>& items) {
+  std::string o = "[";
+  for (std::size_t i = 0; i < items.size(); ++i) o += (i ? ", " : "") + items[i].text;
+  return {o + "]"};
+}
+Json Json::object(const std::vector<std::pair<std::string, Json>>& fields) {
+  std::string o = "{\n";
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    std::string v = fields[i].second.text;
+    // Indent nested lines so the file stays readable.
+    std::string ind;
+    for (char c : v) {
+      ind += c;
+      if (c == '\n') ind += "  ";
+    }
+    o += "  " + string(fields[i].first).text + ": " + ind + (i + 1 < fields.size() ? ",\n" : "\n");
+  }
+  return {o + "}"};
+}
+Json Json::vector(const Eigen::VectorXd& v) {
+  std::vector<Json> items;
+  for (Eigen::Index i = 0; i < v.size(); ++i) items.push_back(number(v(i)));
+  return array(items);
+}
+
+// -------------------------------------------------------------------------------------------
+// helpers
+namespace {
+
+const char* kAbstractionFormat = "skillab-abstraction";
+const char* kSkillFormat = "skillab-skill";
+constexpr int kFormatVersion = 1;
+
+[[noreturn]] void bad(const SourceLoc& where, const fs::path& p, const std::string& what) {
+  throw ConfigError(where, "abstractions.load: " + p.string() + ": " + what);
+}
+
+ConfigNode load_json(const fs::path& file, const SourceLoc& where) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) bad(where, file, "missing");
+  try {
+    return ConfigNode::load_file(file.string());
+  } catch (const ConfigError& e) {
+    bad(where, file, std::string("corrupted: ") + e.what());
+  }
+}
+
+std::string read_bytes(const fs::path& file, const SourceLoc& where) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) bad(where, file, "missing");
+  try {
+    return skillab::read_file(file);
+  } catch (const std::exception& e) {
+    bad(where, file, e.what());
+  }
+}
+
+// Typed access to a JSON map read as a ConfigNode, with errors that name the file.
+struct Fields {
+  const ConfigNode& node;
+  fs::path file;
+  SourceLoc where;
+  const ConfigNode& get(std::string_view key) const {
+    if (!node.is_map()) bad(where, file, "corrupted: not a JSON object");
+    const ConfigNode* v = node.find(key);
+    if (!v) bad(where, file, "corrupted: no '" + std::string(key) + "' field");
+    return *v;
+  }
+  template <class F>
+  auto conv(std::string_view key, F f) const {
+    try {
+      return f(get(key));
+    } catch (const ConfigError& e) {
+      bad(where, file, "corrupted field '" + std::string(key) + "': " + e.what());
+    }
+  }
+  std::int64_t integer(std::string_view key) const {
+    return conv(key, [](const ConfigNode& n) { return n.as_int(); });
+  }
+  double number(std::string_view key) const {
+    return conv(key, [](const ConfigNode& n) { return n.as_double(); });
+  }
+  std::string text(std::string_view key) const {
+    return conv(key, [](const ConfigNode& n) { return n.as_string(); });
+  }
+  std::vector<double> numbers(std::string_view key) const {
+    return conv(key, [&](const ConfigNode& n) { return as_numbers(n, key); });
+  }
+  std::vector<double> as_numbers(const ConfigNode& n, std::string_view key) const {
+    if (!n.is_sequence())
+      bad(where, file, "corrupted field '" + std::string(key) + "': not a list");
+    std::vector<double> out;
+    out.reserve(n.items().size());
+    for (const auto& i : n.items()) out.push_back(i.is_null() ? NAN : i.as_double());
+    return out;
+  }
+  Eigen::VectorXd vec(const ConfigNode& n, std::string_view key) const {
+    const std::vector<double> v = as_numbers(n, key);
+    return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  }
+};
+
+Json quantizer_json(const Quantizer& q) {
+  return Json::object({{"kind", Json::string(q.kind_name())},
+                       {"low", Json::vector(q.low)},
+                       {"high", Json::vector(q.high)},
+                       {"hysteresis", Json::number(q.hysteresis)}});
+}
+
+Quantizer read_quantizer(const Fields& f) {
+  const ConfigNode& qn = f.get("quantizer");
+  Fields q{qn, f.file, f.where};
+  Quantizer out;
+  const std::string kind = q.text("kind");
+  if (kind == "sign")
+    out.kind = Quantizer::Kind::Sign;
+  else if (kind == "threshold")
+    out.kind = Quantizer::Kind::Threshold;
+  else
+    bad(f.where, f.file, "corrupted: unknown quantizer kind '" + kind + "'");
+  out.low = q.vec(q.get("low"), "quantizer.low");
+  out.high = q.vec(q.get("high"), "quantizer.high");
+  out.hysteresis = q.number("hysteresis");
+  if (!(out.hysteresis >= 0.0 && out.hysteresis < 1.0))
+    bad(f.where, f.file, "corrupted: quantizer hysteresis");
+  return out;
+}
+
+Json meta_json(const AbstractionMeta& m, const std::string& enc, const std::string& clu) {
+  std::vector<Json> centers;
+  for (const auto& c : m.centers) centers.push_back(Json::vector(c));
+  return Json::object({
+      {"format", Json::string(kAbstractionFormat)},
+      {"version", Json::integer(kFormatVersion)},
+      {"id", Json::integer(m.id)},
+      {"option", Json::string(m.option)},
+      {"encoder_plugin", Json::string(m.encoder_plugin)},
+      {"clusterer_plugin", Json::string(m.clusterer_plugin)},
+      {"input_dim", Json::integer(m.input_dim)},
+      {"output_dim", Json::integer(m.output_dim)},
+      {"image", Json::object({{"width", Json::integer(m.image.width)},
+                              {"height", Json::integer(m.image.height)},
+                              {"cameras", Json::integer(m.image.cameras)}})},
+      {"quantizer", quantizer_json(m.quantizer)},
+      {"centers", Json::array(centers)},
+      {"samples_until_frozen", Json::integer(m.samples_until_frozen)},
+      {"trained_samples", Json::integer(m.trained_samples)},
+      {"iteration_frozen", Json::integer(m.iteration_frozen)},
+      {"smoothed_error", Json::number(m.smoothed_error)},
+      {"encoder_hash", Json::string(hash_hex(enc))},
+      {"clusterer_hash", Json::string(hash_hex(clu))},
+      {"encoder_bytes", Json::integer(static_cast<std::int64_t>(enc.size()))},
+      {"clusterer_bytes", Json::integer(static_cast<std::int64_t>(clu.size()))},
+  });
+}
+
+}  // namespace
+
+// -------------------------------------------------------------------------------------
+// abstractions
+void save_abstraction(const fs::path& dir, const AbstractionMeta& meta, const std::string& enc,
+                      const std::string& clu) {
+  write_file_atomic(dir / "encoder.bin", enc);
+  write_file_atomic(dir / "clusterer.bin", clu);
+  write_file_atomic(dir / "abstraction.json", meta_json(meta, enc, clu).text + "\n");
+}
+
+StoredAbstraction read_abstraction(const fs::path& dir, const SourceLoc& where) {
+  StoredAbstraction s;
+  s.dir = dir;
+  const fs::path mf = dir / "abstraction.json";
+  const ConfigNode root = load_json(mf, where);
+  Fields f{root, mf, where};
+  if (f.text("format") != kAbstractionFormat) bad(where, mf, "not an abstraction file");
+  if (f.integer("version") != kFormatVersion)
+    bad(where, mf,
+        "format version " + std::to_string(f.integer("version")) + ", expected " +
+            std::to_string(kFormatVersion));
+  AbstractionMeta& m = s.meta;
+  m.id = static_cast<int>(f.integer("id"));
+  m.option = f.text("option");
+  m.encoder_plugin = f.text("encoder_plugin");
+  m.clusterer_plugin = f.text("clusterer_plugin");
+  m.input_dim = static_cast<int>(f.integer("input_dim"));
+  m.output_dim = static_cast<int>(f.integer("output_dim"));
+  {
+    Fields im{f.get("image"), mf, where};
+    m.image.width = static_cast<int>(im.integer("width"));
+    m.image.height = static_cast<int>(im.integer("height"));
+    m.image.cameras = static_cast<int>(im.integer("cameras"));
+  }
+  m.quantizer = read_quantizer(f);
+  const ConfigNode& cs = f.get("centers");
+  if (!cs.is_sequence()) bad(where, mf, "corrupted field 'centers'");
+  for (const auto& c : cs.items()) m.centers.push_back(f.vec(c, "centers"));
+  m.samples_until_frozen = f.integer("samples_until_frozen");
+  m.trained_samples = f.integer("trained_samples");
+  m.iteration_frozen = f.integer("iteration_frozen");
+  m.smoothed_error = f.number("smoothed_error");
+  m.source = fs::absolute(dir).lexically_normal().string();
+  s.encoder_state = read_bytes(dir / "encoder.bin", where);
+  s.clusterer_state = read_bytes(dir / "clusterer.bin", where);
+  if (hash_hex(s.encoder_state) != f.text("encoder_hash") ||
+      static_cast<std::int64_t>(s.encoder_state.size()) != f.integer("encoder_bytes"))
+    bad(where, dir / "encoder.bin",
+        "corrupted: its content does not match the hash in abstraction.json");
+  if (hash_hex(s.clusterer_state) != f.text("clusterer_hash") ||
+      static_cast<std::int64_t>(s.clusterer_state.size()) != f.integer("clusterer_bytes"))
+    bad(where, dir / "clusterer.bin",
+        "corrupted: its content does not match the hash in abstraction.json");
+  return s;
+}
+
+// ------------------------------------------------------------------------------------------ skills
+void save_skill(const fs::path& dir, const Skill& k, const AbstractionMeta& meta,
+                const std::string& enc, const std::string& clu) {
+  save_abstraction(dir / "abstraction", meta, enc, clu);
+  std::vector<double> q;
+  for (Eigen::Index s = 0; s < k.q.rows(); ++s)
+    for (Eigen::Index a = 0; a < k.q.cols(); ++a) q.push_back(k.q(s, a));
+  const Json j = Json::object({
+      {"format", Json::string(kSkillFormat)},
+      {"version", Json::integer(kFormatVersion)},
+      {"id", Json::integer(k.id)},
+      {"abstraction", Json::integer(k.abstraction)},
+      {"option", Json::string(k.option)},
+      {"cols", Json::integer(k.space.cols)},
+      {"rows", Json::integer(k.space.rows)},
+      {"feature_states", Json::integer(2)},
+      {"actions", Json::integer(kNumActions)},
+      {"state_index", Json::string("feature_state * cols * rows + y * cols + x")},
+      {"timeout", Json::integer(k.timeout)},
+      {"termination", Json::string("feature state changes, or timeout steps")},
+      {"model_samples", Json::integer(k.model_samples)},
+      {"quantizer", quantizer_json(k.quantizer)},
+      {"policy", Json::numbers(k.policy)},
+      {"initiation", Json::numbers(k.initiation)},
+      {"rewards", Json::numbers(k.rewards)},
+      {"visits", Json::numbers(k.visits)},
+      {"q", Json::numbers(q)},
+  });
+  write_file_atomic(dir / "skill.json", j.text + "\n");
+}
+
+StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
+  StoredSkill out;
+  out.dir = dir;
+  const fs::path mf = dir / "skill.json";
+  const ConfigNode root = load_json(mf, where);
+  Fields f{root, mf, where};
+  if (f.text("format") != kSkillFormat) bad(where, mf, "not a skill file");
+  if (f.integer("version") != kFormatVersion) bad(where, mf, "unsupported format version");
+  Skill& k = out.skill;
+  k.id = static_cast<int>(f.integer("id"));
+  k.abstraction = static_cast<int>(f.integer("abstraction"));
+  k.option = f.text("option");
+  k.space.cols = static_cast<int>(f.integer("cols"));
+  k.space.rows = static_cast<int>(f.integer("rows"));
+  if (k.space.cols < 1 || k.space.rows < 1 || k.space.cols * k.space.rows > 1000000)
+    bad(where, mf, "corrupted: bad grid size");
+  k.timeout = static_cast<int>(f.integer("timeout"));
+  k.model_samples = f.integer("model_samples");
+  k.quantizer = read_quantizer(f);
+  const std::size_t n = static_cast<std::size_t>(k.space.states());
+  const std::vector<double> pol = f.numbers("policy"), init = f.numbers("initiation"),
+                            rew = f.numbers("rewards"), vis = f.numbers("visits"),
+                            q = f.numbers("q");
+  if (pol.size() != n || init.size() != n || rew.size() != n * kNumActions ||
+      vis.size() != n * kNumActions)
+    bad(where, mf, "corrupted: policy, initiation, rewards or visits have the wrong size");
+  for (double a : pol) {
+    if (!(a >= 0 && a < kNumActions))
+      bad(where, mf, "corrupted: an action out of range in the policy");
+    k.policy.push_back(static_cast<int>(a));
+  }
+  for (double v : init) k.initiation.push_back(v != 0.0 ? 1 : 0);
+  k.rewards = rew;
+  for (double v : vis) k.visits.push_back(static_cast<std::int64_t>(v));
+  if (q.size() == n * kNumActions) {
+    k.q.resize(static_cast<Eigen::Index>(n), kNumActions);
+    for (std::size_t s = 0; s < n; ++s)
+      for (int a = 0; a < kNumActions; ++a)
+        k.q(static_cast<Eigen::Index>(s), a) = q[s * kNumActions + a];
+  }
+  out.abstraction = read_abstraction(dir / "abstraction", where);
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------
+// loading
+LoadedSet load_path(const fs::path& path, const SourceLoc& where) {
+  LoadedSet set;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) bad(where, path, "does not exist");
+  if (!fs::is_directory(path, ec))
+    bad(where, path, "is not a directory (expected a run directory, an abstraction or a skill)");
+  auto subdirs = [&](const fs::path& d, const std::string& prefix) {
+    std::vector<fs::path> out;
+    for (const auto& e : fs::directory_iterator(d, ec))
+      if (e.is_directory() && e.path().filename().string().rfind(prefix, 0) == 0)
+        out.push_back(e.path());
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  if (fs::exists(path / "abstraction.json")) {
+    set.abstractions.push_back(read_abstraction(path, where));
+  } else if (fs::exists(path / "skill.json")) {
+    StoredSkill s = read_skill(path, where);
+    set.abstractions.push_back(s.abstraction);
+    set.skills.push_back(std::move(s));
+  } else if (fs::is_directory(path / "abstractions")) {
+    for (const auto& d : subdirs(path / "abstractions", "abstraction_"))
+      set.abstractions.push_back(read_abstraction(d, where));
+    if (fs::is_directory(path / "skills"))
+      for (const auto& d : subdirs(path / "skills", "skill_"))
+        set.skills.push_back(read_skill(d, where));
+    if (set.abstractions.empty()) bad(where, path, "the run directory holds no abstraction");
+  } else {
+    for (const auto& d : subdirs(path, "abstraction_"))
+      set.abstractions.push_back(read_abstraction(d, where));
+    if (set.abstractions.empty())
+      bad(where, path,
+          "holds no abstraction (expected a run directory with abstractions/, an abstraction "
+          "directory "
+          "with abstraction.json, or a skill directory with skill.json)");
+  }
+  return set;
+}
+
+}  // namespace skillab::pipeline

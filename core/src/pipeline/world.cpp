@@ -1,0 +1,68 @@
+// The world wrapper and the exploratory options' policies.
+#include "skillab/pipeline/world.hpp"
+
+#include <cstdlib>
+#include <stdexcept>
+
+namespace skillab::pipeline {
+
+World::World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer, int cols, int rows)
+    : sim_(std::move(sim)), renderer_(std::move(renderer)), cols_(cols), rows_(rows) {
+  spec_ = renderer_->spec();
+  x_.setZero(spec_.size());
+}
+
+const Eigen::VectorXf& World::observe() {
+  sim_->scene(scene_);
+  renderer_->render(scene_, x_);
+  return x_;
+}
+
+std::vector<char> option_cells(const OptionSpec& option, int cols, int rows) {
+  std::vector<char> m(static_cast<std::size_t>(cols * rows), 0);
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x)
+      m[static_cast<std::size_t>(y * cols + x)] = option.in_region({x, y});
+  return m;
+}
+
+Action option_action(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng) {
+  if (option.kind != OptionKind::BiasedExplore || !option.in_region(cell))
+    return static_cast<Action>(rng.below(kNumActions));
+  Action allowed[kNumActions];
+  int n = 0;
+  for (int a = 0; a < kNumActions; ++a) {
+    GridCell to = neighbour(cell, static_cast<Action>(a));
+    if (to.x < 0 || to.y < 0 || to.x >= cols || to.y >= rows) to = cell;
+    if (option.in_region(to)) allowed[n++] = static_cast<Action>(a);
+  }
+  return allowed[rng.below(static_cast<std::uint64_t>(n))];
+}
+
+std::vector<Action> path_between(GridCell from, GridCell to) {
+  std::vector<Action> p;
+  for (int x = from.x; x < to.x; ++x) p.push_back(Action::East);
+  for (int x = from.x; x > to.x; --x) p.push_back(Action::West);
+  for (int y = from.y; y < to.y; ++y) p.push_back(Action::North);
+  for (int y = from.y; y > to.y; --y) p.push_back(Action::South);
+  return p;
+}
+
+GridCell option_start(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng) {
+  if (option.kind != OptionKind::BiasedExplore || option.in_region(cell)) return cell;
+  const std::vector<char> m = option_cells(option, cols, rows);
+  std::vector<int> idx;
+  for (std::size_t i = 0; i < m.size(); ++i)
+    if (m[i]) idx.push_back(static_cast<int>(i));
+  if (idx.empty())
+    throw std::invalid_argument("option '" + option.name +
+                                "' has no cell of its region on the grid");
+  const int k = idx[rng.below(idx.size())];
+  return {k % cols, k / cols};
+}
+
+void fill_noise(Eigen::Ref<Eigen::VectorXf> x, Rng& rng) {
+  for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = static_cast<float>(rng.uniform());
+}
+
+}  // namespace skillab::pipeline

@@ -1,0 +1,223 @@
+#!/usr/bin/python3
+"""Draws the figures of a skillab run directory (the paper's Fig. 7 / Fig. 8 panels).
+
+    /usr/bin/python3 scripts/plot_run.py RUN_DIR
+
+Writes RUN_DIR/figures/:
+  abstraction_<id>.png  feature output over a stream with the event marked, feature output over execution
+                        time, estimation error with delta, cluster centres
+  skill_<id>.png        state-reward map and policy arrows on the pose grid, one map per feature state
+  options.png           how often each exploratory option was chosen over time
+Needs numpy and matplotlib (Debian: python3-numpy, python3-matplotlib). Reads summary.json, metrics.csv,
+samples.csv, abstractions/*/evaluation.csv and skills/*/skill.json.
+"""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+ACTIONS = ["north", "east", "south", "west", "hand_close", "hand_open"]
+ARROW = {0: (0, 0.35), 1: (0.35, 0), 2: (0, -0.35), 3: (-0.35, 0)}
+
+
+def read_csv(path):
+    if not os.path.exists(path):
+        return None
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return rows
+
+
+def col(rows, name, cast=float):
+    out = []
+    for r in rows:
+        v = r.get(name, "")
+        try:
+            out.append(cast(v))
+        except ValueError:
+            out.append(np.nan)
+    return np.array(out)
+
+
+def plot_abstraction(run, a, samples, delta, figdir):
+    aid = a["id"]
+    label = a.get("matched_label", "none")
+    fig, ax = plt.subplots(2, 2, figsize=(13, 8))
+    fig.suptitle(f"Abstraction {aid} (option '{a['option']}'): encodes {label}, agreement "
+                 f"{a.get('agreement') or float('nan'):.3f} (chance {a.get('chance') or float('nan'):.3f}, "
+                 f"pose only {a.get('pose_only') or float('nan'):.3f})")
+    q = a.get("quantizer", {})
+    mid = None
+    if q.get("low") and q.get("high"):
+        mid = 0.5 * (q["low"][0] + q["high"][0])
+
+    # (a) feature output over a stream with the event marked (fresh evaluation run).
+    ev = read_csv(os.path.join(run, "abstractions", f"abstraction_{aid}", "evaluation.csv"))
+    p = ax[0, 0]
+    if ev:
+        y = col(ev, "y0")
+        lab = col(ev, label) if label in ev[0] else np.zeros(len(y))
+        changes = np.nonzero(np.diff(lab) != 0)[0]
+        lo = max(0, (changes[0] - 150) if len(changes) else 0)
+        hi = min(len(y), lo + 600)
+        t = np.arange(lo, hi)
+        p.plot(t, y[lo:hi], lw=1, color="tab:blue", label="feature output y")
+        ymin, ymax = np.nanmin(y[lo:hi]), np.nanmax(y[lo:hi])
+        p.fill_between(t, ymin, ymax, where=lab[lo:hi] > 0.5, color="tab:orange", alpha=0.25,
+                       step="mid", label=f"{label} (ground truth)")
+        if mid is not None:
+            p.axhline(mid, color="gray", ls=":", lw=1, label="quantizer threshold")
+        p.legend(loc="upper right", fontsize=8)
+    p.set_title("(a) feature output over a stream, the event shaded")
+    p.set_xlabel("step of a fresh exploration run")
+
+    # (b) feature output over execution time; (c) estimation error with delta.
+    mine = [r for r in samples if r["module"] == str(aid) and r["trained"] == "1"] if samples else []
+    p = ax[0, 1]
+    if mine:
+        st = col(mine, "step")
+        p.plot(st, col(mine, "y0"), ",", color="tab:blue")
+        if a.get("samples_until_frozen"):
+            p.axvline(a["samples_until_frozen"], color="k", ls="--", lw=1, label="frozen")
+            p.legend(loc="upper right", fontsize=8)
+    elif a.get("loaded"):
+        p.text(0.5, 0.5, "loaded from\n" + a.get("source", ""), ha="center", va="center", transform=p.transAxes)
+    p.set_title("(b) feature output over execution time (training samples)")
+    p.set_xlabel("sample")
+    p = ax[1, 0]
+    if mine:
+        st = col(mine, "step")
+        p.plot(st, col(mine, "xi"), lw=0.6, color="tab:blue", label="ROC estimation error")
+        p.plot(st, col(mine, "xi_smoothed"), lw=1.5, ls="--", color="tab:green", label="moving average")
+        p.axhline(delta, color="tab:red", lw=1, label=f"threshold delta = {delta:g}")
+        p.set_ylim(0, max(3 * delta, float(np.nanpercentile(col(mine, "xi"), 99)) if len(mine) else 1))
+        p.legend(loc="upper right", fontsize=8)
+    p.set_title("(c) estimation error")
+    p.set_xlabel("sample")
+
+    # (d) cluster centres over the outputs.
+    p = ax[1, 1]
+    centers = a.get("centers", [])
+    if ev:
+        y = col(ev, "y0")
+        p.hist(y[np.isfinite(y)], bins=60, color="lightsteelblue", label="outputs (evaluation run)")
+    for i, c in enumerate(centers):
+        p.axvline(c[0], color="tab:red", lw=2, label="cluster centres" if i == 0 else None)
+    if mid is not None:
+        p.axvline(mid, color="gray", ls=":", label="quantizer threshold")
+    p.set_title("(d) ROC cluster centres")
+    p.set_xlabel("feature output y")
+    p.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figdir, f"abstraction_{aid}.png"), dpi=90)
+    plt.close(fig)
+
+
+def plot_skill(run, k, figdir):
+    path = os.path.join(run, "skills", f"skill_{k['id']}", "skill.json")
+    if not os.path.exists(path):
+        return
+    with open(path) as f:
+        s = json.load(f)
+    cols, rows = s["cols"], s["rows"]
+    cells = cols * rows
+    rew = np.array(s["rewards"], dtype=float).reshape(2 * cells, 6)
+    vis = np.array(s["visits"], dtype=float).reshape(2 * cells, 6)
+    pol = np.array(s["policy"], dtype=int)
+    fig, ax = plt.subplots(1, 2, figsize=(13, 4.2))
+    sr = k.get("success_rate")
+    rw = k.get("random_walk_success_rate")
+    fig.suptitle(f"Skill {k['id']} on abstraction {k['abstraction']} ({k.get('event', '')}): success "
+                 f"{(sr or 0) * 100:.0f} % vs random walk {(rw or 0) * 100:.0f} % in {k.get('horizon')} steps")
+    vmax = max(1e-9, rew.mean(axis=1).max())
+    for fs in (0, 1):
+        p = ax[fs]
+        block = rew[fs * cells:(fs + 1) * cells].mean(axis=1).reshape(rows, cols)
+        seen = vis[fs * cells:(fs + 1) * cells].sum(axis=1).reshape(rows, cols)
+        im = p.imshow(block, origin="lower", cmap="viridis", vmin=0, vmax=vmax, extent=(-0.5, cols - 0.5, -0.5, rows - 0.5))
+        for y in range(rows):
+            for x in range(cols):
+                if seen[y, x] == 0:
+                    p.text(x, y, "·", ha="center", va="center", color="w")
+                    continue
+                a = pol[fs * cells + y * cols + x]
+                if a in ARROW:
+                    dx, dy = ARROW[a]
+                    p.arrow(x - dx / 2, y - dy / 2, dx, dy, head_width=0.18, head_length=0.15, color="w",
+                            length_includes_head=True)
+                elif a == 4:
+                    p.add_patch(plt.Circle((x, y), 0.22, fill=False, color="w", lw=2))
+                else:
+                    p.add_patch(plt.Circle((x, y), 0.22, fill=False, color="w", lw=1, ls=":"))
+        p.set_xticks(range(cols))
+        p.set_yticks(range(rows))
+        p.set_title(f"feature state {fs}: reward (mean over actions) and policy")
+        p.set_xlabel("grid x (west → east)")
+        p.set_ylabel("grid y (south → north)")
+        fig.colorbar(im, ax=p, fraction=0.025)
+    fig.text(0.5, 0.01, "arrows: move; solid circle: hand-close; dotted circle: hand-open; dot: no data",
+             ha="center", fontsize=8)
+    fig.tight_layout(rect=(0, 0.03, 1, 0.95))
+    fig.savefig(os.path.join(figdir, f"skill_{k['id']}.png"), dpi=90)
+    plt.close(fig)
+
+
+def plot_options(metrics, summary, figdir):
+    if not metrics:
+        return
+    names = [o["name"] for o in summary.get("options", [])]
+    opt = col(metrics, "option", int)
+    n = len(opt)
+    win = max(5, n // 50)
+    fig, ax = plt.subplots(2, 1, figsize=(12, 6), sharex=True)
+    for i, name in enumerate(names):
+        chosen = (opt == i).astype(float)
+        sm = np.convolve(chosen, np.ones(win) / win, mode="same")
+        ax[0].plot(np.arange(n), sm, label=name)
+    mods = col(metrics, "modules", int)
+    for it in np.nonzero(np.diff(mods) > 0)[0]:
+        ax[0].axvline(it + 1, color="k", ls="--", lw=1)
+        ax[1].axvline(it + 1, color="k", ls="--", lw=1)
+    ax[0].set_ylabel(f"share chosen ({win}-iteration window)")
+    ax[0].set_ylim(-0.05, 1.05)
+    ax[0].legend(loc="upper right", fontsize=8)
+    ax[0].set_title("Which exploratory option curiosity chose (dashed: a module froze)")
+    ax[1].plot(np.arange(n), col(metrics, "reward"), lw=0.6, label="curiosity reward")
+    ax[1].plot(np.arange(n), col(metrics, "epsilon"), lw=1, label="epsilon")
+    ax[1].plot(np.arange(n), col(metrics, "xi_smoothed"), lw=1, label="adaptive module's error (smoothed)")
+    ax[1].axhline(summary.get("delta", 0.3), color="tab:red", lw=0.8, ls=":")
+    ax[1].set_xlabel("iteration")
+    ax[1].legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figdir, "options.png"), dpi=90)
+    plt.close(fig)
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__)
+        return 2
+    run = sys.argv[1]
+    with open(os.path.join(run, "summary.json")) as f:
+        summary = json.load(f)
+    figdir = os.path.join(run, "figures")
+    os.makedirs(figdir, exist_ok=True)
+    samples = read_csv(os.path.join(run, "samples.csv")) or []
+    metrics = read_csv(os.path.join(run, "metrics.csv"))
+    delta = summary.get("delta", 0.3)
+    for a in summary.get("abstractions", []):
+        plot_abstraction(run, a, samples, delta, figdir)
+    for k in summary.get("skills", []):
+        plot_skill(run, k, figdir)
+    plot_options(metrics, summary, figdir)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,16 @@
+# The pipeline's tests: unit tests of Curious Dr. MISFA's internals with fakes, and end-to-end runs of the
+# experiments on the grid world through the skillab program.
+skillab_add_test(pipeline_unit_test SOURCES misfa_test.cpp)
+
+if(EXISTS ${PROJECT_SOURCE_DIR}/plugins/grid/CMakeLists.txt AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.cpp)
+  skillab_add_test(pipeline_e2e_test SOURCES e2e_test.cpp)
+  target_compile_definitions(pipeline_e2e_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(pipeline_e2e_test skillab)
+  foreach(_p skillab_simulator_grid skillab_renderer_sketch skillab_roadmap_grid_trm skillab_encoder_incsfa
+             skillab_encoder_batch_sfa skillab_clusterer_roc skillab_clusterer_online_kmeans
+             skillab_learner_lspi skillab_learner_value_iteration)
+    if(TARGET ${_p})
+      add_dependencies(pipeline_e2e_test ${_p})
+    endif()
+  endforeach()
+endif()

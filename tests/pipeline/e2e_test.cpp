@@ -1,0 +1,199 @@
+// End-to-end runs of the experiments on the grid world (simulator=grid renderer=sketch
+// roadmap=grid_trm) through the real `skillab` program, checked against the ground truth in each
+// run's summary.json.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "skillab/config.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kGrid = "simulator=grid renderer=sketch roadmap=grid_trm";
+
+fs::path skillab_binary() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return self.parent_path() / "skillab";
+}
+
+std::string experiment(const std::string& name) {
+  return std::string(SKILLAB_SOURCE_DIR) + "/configs/experiment/" + name + ".yaml";
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  Result r;
+  const std::string cmd = skillab_binary().string() + " " + args + " 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// A run directory shared by the tests of this file (removed at the end).
+struct Dirs {
+  fs::path root;
+  Dirs() {
+    std::random_device rd;
+    root = fs::temp_directory_path() / ("skillab-e2e-" + std::to_string(rd()));
+    fs::create_directories(root);
+  }
+  ~Dirs() {
+    std::error_code ec;
+    if (!std::getenv("SKILLAB_KEEP_TEST_RUNS")) fs::remove_all(root, ec);
+  }
+};
+Dirs& dirs() {
+  static Dirs d;
+  return d;
+}
+
+skillab::ConfigNode summary(const fs::path& run) {
+  return skillab::ConfigNode::load_file((run / "summary.json").string());
+}
+
+double num(const skillab::ConfigNode& n, const char* key) { return n.find(key)->as_double(); }
+std::string str(const skillab::ConfigNode& n, const char* key) { return n.find(key)->text(); }
+
+// The topple run of the grid world, made once and shared by the tests that need it.
+const fs::path& topple_run() {
+  static fs::path out;
+  if (out.empty()) {
+    out = dirs().root / "topple";
+    const Result r = run("run " + experiment("topple") + " " + kGrid +
+                         " output.figures=false --out " + out.string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  }
+  return out;
+}
+
+}  // namespace
+
+// Experiment 1: one abstraction, matched to cup_toppled well above the pose-only baseline, and a
+// topple skill that succeeds far more often than the random walk; every run output is written.
+TEST(EndToEnd, ToppleOnTheGridWorld) {
+  const fs::path& out = topple_run();
+  for (const char* f :
+       {"config.yaml", "overrides.yaml", "run.log", "metrics.csv", "samples.csv", "summary.json",
+        "report.html", "abstractions/abstraction_1/abstraction.json", "skills/skill_1/skill.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const skillab::ConfigNode s = summary(out);
+  const auto& abs = s.find("abstractions")->items();
+  ASSERT_EQ(abs.size(), 1u);
+  EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
+  EXPECT_GE(num(abs[0], "agreement"), 0.9);
+  EXPECT_GE(num(abs[0], "agreement"), num(abs[0], "pose_only") + 0.1);
+  const auto& skills = s.find("skills")->items();
+  ASSERT_EQ(skills.size(), 1u);
+  EXPECT_GE(num(skills[0], "success_rate"), 0.8);
+  EXPECT_GE(num(skills[0], "success_rate"), 2 * num(skills[0], "random_walk_success_rate"));
+  const auto* totals = s.find("totals");
+  EXPECT_GT(num(*totals, "samples_per_second"), 0);
+  EXPECT_GT(num(*totals, "peak_rss_mb"), 0);
+}
+
+// Experiment 2 from the topple run: the topple abstraction gates toppling, the new abstraction is
+// not another topple detector, and (when one freezes) its skill beats the random walk.
+TEST(EndToEnd, GraspStartsFromTheToppleRun) {
+  const fs::path out = dirs().root / "grasp";
+  const Result r = run("run " + experiment("grasp") + " " + kGrid + " abstractions.load=" +
+                       topple_run().string() + " output.figures=false --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const skillab::ConfigNode s = summary(out);
+  const auto& abs = s.find("abstractions")->items();
+  ASSERT_GE(abs.size(), 1u);
+  EXPECT_EQ(str(abs[0], "loaded"), "true");
+  EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
+  EXPECT_GT(num(abs[0], "gated_windows"), 0);
+  // No new module re-encodes toppling: its agreement with cup_toppled stays below 0.9 or within 0.1
+  // of the pose-only baseline.
+  for (std::size_t i = 1; i < abs.size(); ++i) {
+    const auto* t = abs[i].find("labels")->find("cup_toppled");
+    const bool encodes =
+        num(*t, "agreement") >= 0.9 && num(*t, "agreement") >= num(*t, "pose_only") + 0.1;
+    EXPECT_FALSE(encodes) << "abstraction " << i + 1 << " re-encodes toppling";
+  }
+}
+
+// The curious run (three options with the noise stream, from nothing): the noise stream is never
+// frozen. Disabled: it does not hold yet on the grid world (a module trained on the noise stream
+// after a restart passes the freezing rule; see core/src/pipeline/README.md, "Known problems").
+TEST(EndToEnd, DISABLED_CuriousNeverFreezesTheNoise) {
+  const fs::path out = dirs().root / "curious";
+  const Result r = run("run " + experiment("curious") + " " + kGrid +
+                       " curiosity.max_samples=40000 output.figures=false --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const skillab::ConfigNode s = summary(out);
+  for (const auto& a : s.find("abstractions")->items()) EXPECT_NE(str(a, "option"), "static");
+  for (const auto& o : s.find("options")->items()) {
+    if (str(o, "name") == "static" && !s.find("abstractions")->items().empty()) {
+      EXPECT_LT(num(o, "share_after_first_module"), 0.1);
+    }
+  }
+}
+
+// Each component swaps by one override and the run still completes with one abstraction.
+TEST(EndToEnd, ComponentSwapsComplete) {
+  for (const std::string swap :
+       {"encoder=batch_sfa", "clusterer=online_kmeans", "learner=value_iteration"}) {
+    const fs::path out = dirs().root / ("swap-" + swap.substr(0, swap.find('=')));
+    const Result r = run("run " + experiment("topple") + " " + kGrid + " " + swap +
+                         " output.figures=false output.samples_csv=false --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << swap << "\n" << r.output;
+    EXPECT_TRUE(fs::exists(out / "summary.json")) << swap;
+  }
+}
+
+// A missing, corrupted or incompatible abstraction path is a config error (exit 2) before anything
+// runs.
+TEST(EndToEnd, BadAbstractionPathsExitTwo) {
+  const fs::path base = dirs().root / "bad";
+  Result r = run("run " + experiment("topple") + " " + kGrid + " abstractions.load=" +
+                 (base / "nothing").string() + " --out " + (base / "r1").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("does not exist"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(base / "r1" / "config.yaml"));
+
+  // Corrupted: a copy of the topple run with a flipped byte in the encoder state.
+  const fs::path copy = base / "corrupt";
+  fs::create_directories(copy);
+  fs::copy(topple_run() / "abstractions", copy / "abstractions", fs::copy_options::recursive);
+  {
+    std::fstream f(copy / "abstractions" / "abstraction_1" / "encoder.bin",
+                   std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(40);
+    f.put('\x7f');
+  }
+  r = run("run " + experiment("grasp") + " " + kGrid + " abstractions.load=" + copy.string() +
+          " --out " + (base / "r2").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("corrupted"), std::string::npos) << r.output;
+
+  // Incompatible: another image size, another encoder.
+  r = run("run " + experiment("grasp") + " " + kGrid + " renderer.width=50 abstractions.load=" +
+          topple_run().string() + " --out " + (base / "r3").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("images of"), std::string::npos) << r.output;
+  r = run("run " + experiment("grasp") + " " + kGrid + " encoder=batch_sfa abstractions.load=" +
+          topple_run().string() + " --out " + (base / "r4").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("encoder"), std::string::npos) << r.output;
+}

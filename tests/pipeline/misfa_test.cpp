@@ -1,0 +1,564 @@
+// Unit tests of the pipeline's internals (Curious Dr. MISFA, skills, evaluation, storage), driven
+// by small fakes of the plugin interfaces written here, against hand-computed cases.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "skillab/config.hpp"
+#include "skillab/io.hpp"
+#include "skillab/pipeline/evaluation.hpp"
+#include "skillab/pipeline/misfa.hpp"
+#include "skillab/pipeline/settings.hpp"
+#include "skillab/pipeline/skill.hpp"
+#include "skillab/pipeline/store.hpp"
+#include "skillab/pipeline/world.hpp"
+
+namespace fs = std::filesystem;
+using namespace skillab;
+using namespace skillab::pipeline;
+
+namespace {
+
+// y = x[0] * scale (J = 1); learning only counts updates.
+class FakeEncoder final : public Encoder {
+ public:
+  explicit FakeEncoder(double scale = 1.0) : scale_(scale) {}
+  void initialize(int d) override { dim_ = d; }
+  int input_dim() const override { return dim_; }
+  int output_dim() const override { return 1; }
+  Eigen::VectorXd update(const Eigen::Ref<const Eigen::VectorXf>& x, bool continues) override {
+    ++updates;
+    if (!continues) ++breaks;
+    return encode(x);
+  }
+  Eigen::VectorXd encode(const Eigen::Ref<const Eigen::VectorXf>& x) const override {
+    return Eigen::VectorXd::Constant(1, scale_ * x(0));
+  }
+  double progress() const override { return 0.0; }
+  void save(std::ostream& out) const override { write_f64(out, scale_); }
+  void load(std::istream& in) override { scale_ = read_f64(in); }
+  int updates = 0, breaks = 0;
+
+ private:
+  double scale_;
+  int dim_ = 1;
+};
+
+// Fixed centres; the error of an update is the distance to the nearest; total error = the last
+// error times a constant factor (enough to check the pipeline's bookkeeping).
+class FakeClusterer final : public Clusterer {
+ public:
+  explicit FakeClusterer(std::vector<double> centers) {
+    for (double c : centers) centers_.push_back(Eigen::VectorXd::Constant(1, c));
+  }
+  void initialize(int) override {}
+  ClusterStep update(const Eigen::VectorXd& y) override {
+    ClusterStep s;
+    s.winner = assign(y);
+    s.error = distance(y);
+    total_ = s.error;
+    s.total_error = total_;
+    return s;
+  }
+  int assign(const Eigen::VectorXd& y) const override {
+    int best = -1;
+    double bd = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < centers_.size(); ++k) {
+      const double d = std::abs(y(0) - centers_[k](0));
+      if (d < bd) {
+        bd = d;
+        best = static_cast<int>(k);
+      }
+    }
+    return best;
+  }
+  double distance(const Eigen::VectorXd& y) const override {
+    const int k = assign(y);
+    return k < 0 ? std::numeric_limits<double>::infinity()
+                 : std::abs(y(0) - centers_[static_cast<std::size_t>(k)](0));
+  }
+  double total_error() const override { return total_; }
+  std::vector<Eigen::VectorXd> centers() const override { return centers_; }
+  void save(std::ostream& out) const override { write_f64(out, total_); }
+  void load(std::istream& in) override { total_ = read_f64(in); }
+  double total_ = 0.0;
+
+ private:
+  std::vector<Eigen::VectorXd> centers_;
+};
+
+// Exact value iteration, an independent solver for the tests' small MDPs.
+class TestValueIteration final : public Learner {
+ public:
+  Solution solve(const FiniteMdp& m) override {
+    Solution s;
+    s.q = Eigen::MatrixXd::Zero(m.states, m.actions);
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(m.states);
+    for (int it = 0; it < 2000; ++it) {
+      for (int st = 0; st < m.states; ++st)
+        for (int a = 0; a < m.actions; ++a) {
+          double row = 0.0, ev = 0.0;
+          for (int s2 = 0; s2 < m.states; ++s2) {
+            row += m.p(st, a, s2);
+            ev += m.p(st, a, s2) * v(s2);
+          }
+          s.q(st, a) = row > 0 ? m.r(st, a) + m.gamma * ev : 0.0;
+        }
+      v = s.q.rowwise().maxCoeff();
+    }
+    s.policy.resize(static_cast<std::size_t>(m.states));
+    for (int st = 0; st < m.states; ++st) {
+      Eigen::Index a;
+      s.q.row(st).maxCoeff(&a);
+      s.policy[static_cast<std::size_t>(st)] = static_cast<int>(a);
+    }
+    s.converged = true;
+    return s;
+  }
+};
+
+Module fake_module(std::vector<double> centers, int id = 1) {
+  Module m;
+  m.id = id;
+  m.encoder = std::make_shared<FakeEncoder>();
+  m.clusterer = std::make_shared<FakeClusterer>(std::move(centers));
+  return m;
+}
+
+std::vector<Eigen::VectorXf> window_of(const std::vector<float>& values) {
+  std::vector<Eigen::VectorXf> w;
+  for (float v : values) w.push_back(Eigen::VectorXf::Constant(3, v));
+  return w;
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::random_device rd;
+    path = fs::temp_directory_path() / ("skillab-pipeline-test-" + std::to_string(rd()));
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+// Eq. (5): stay keeps the internal state; switch moves to each other state with probability 1 / (N
+// − 1).
+TEST(InternalAgent, TransitionsFollowEquationFive) {
+  InternalAgent a(3, 0.2, 0.9);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_DOUBLE_EQ(a.transition(i, kStay, j), i == j ? 1.0 : 0.0);
+      EXPECT_DOUBLE_EQ(a.transition(i, kSwitch, j), i == j ? 0.0 : 0.5);
+    }
+  const FiniteMdp m = a.model();
+  EXPECT_EQ(m.states, 3);
+  EXPECT_EQ(m.actions, 2);
+  for (int s = 0; s < 3; ++s)
+    for (int act = 0; act < 2; ++act) {
+      double row = 0;
+      for (int s2 = 0; s2 < 3; ++s2) row += m.p(s, act, s2);
+      EXPECT_DOUBLE_EQ(row, 1.0);
+    }
+}
+
+// With a single option, switching has nowhere to go: both actions keep the state.
+TEST(InternalAgent, OneStateSwitchStays) {
+  InternalAgent a(1, 0.2, 0.9);
+  EXPECT_DOUBLE_EQ(a.transition(0, kSwitch, 0), 1.0);
+  Rng rng(1);
+  EXPECT_EQ(a.next_state(0, kSwitch, rng), 0);
+}
+
+// A switch never stays and reaches the other states uniformly.
+TEST(InternalAgent, SwitchSamplesOtherStatesUniformly) {
+  InternalAgent a(4, 0.2, 0.9);
+  Rng rng(7);
+  std::vector<int> count(4, 0);
+  for (int i = 0; i < 30000; ++i) ++count[static_cast<std::size_t>(a.next_state(1, kSwitch, rng))];
+  EXPECT_EQ(count[1], 0);
+  for (int s : {0, 2, 3}) EXPECT_NEAR(count[static_cast<std::size_t>(s)] / 30000.0, 1.0 / 3, 0.015);
+}
+
+// R^I ← (1 − η) R^I + η · reward, and the MDP reward is R(s, a) = Σ_s' P(s' | s, a) R^I(s', s, a).
+TEST(InternalAgent, RewardUpdateAndModelReward) {
+  const double eta = 0.25;
+  InternalAgent a(3, eta, 0.9);
+  a.update_reward(0, kStay, 0, 2.0);
+  EXPECT_DOUBLE_EQ(a.reward(0, kStay, 0), 0.5);
+  a.update_reward(0, kStay, 0, 4.0);
+  EXPECT_DOUBLE_EQ(a.reward(0, kStay, 0), 0.75 * 0.5 + 0.25 * 4.0);
+  a.update_reward(0, kSwitch, 1, 8.0);   // 2.0
+  a.update_reward(0, kSwitch, 2, -4.0);  // -1.0
+  const FiniteMdp m = a.model();
+  EXPECT_DOUBLE_EQ(m.r(0, kStay), 1.375);
+  EXPECT_DOUBLE_EQ(m.r(0, kSwitch), 0.5 * 2.0 + 0.5 * -1.0);
+  EXPECT_DOUBLE_EQ(m.r(1, kStay), 0.0);
+}
+
+// The internal policy stays on the state whose stream pays and switches away from one that does
+// not.
+TEST(InternalAgent, PolicyPrefersTheRewardingStream) {
+  InternalAgent a(2, 0.5, 0.9);
+  for (int i = 0; i < 10; ++i) {
+    a.update_reward(0, kStay, 0, 1.0);   // staying on stream 0 pays
+    a.update_reward(1, kStay, 1, -1.0);  // staying on stream 1 costs
+    a.update_reward(1, kSwitch, 0, 1.0);
+  }
+  TestValueIteration vi;
+  a.solve(vi);
+  EXPECT_EQ(a.policy()[0], kStay);
+  EXPECT_EQ(a.policy()[1], kSwitch);
+  // ε = 0: greedy; ε = 1: both actions.
+  Rng rng(3);
+  EXPECT_EQ(a.choose(1, 0.0, rng), kSwitch);
+  int stays = 0;
+  for (int i = 0; i < 2000; ++i) stays += a.choose(1, 1.0, rng) == kStay;
+  EXPECT_NEAR(stays / 2000.0, 0.5, 0.05);
+}
+
+// A state added later starts with R^I = 0 and keeps the old states' rewards.
+TEST(InternalAgent, AddStateKeepsRewards) {
+  InternalAgent a(2, 0.5, 0.9);
+  a.update_reward(1, kSwitch, 0, 2.0);
+  a.add_state();
+  EXPECT_EQ(a.states(), 3);
+  EXPECT_DOUBLE_EQ(a.reward(1, kSwitch, 0), 1.0);
+  EXPECT_DOUBLE_EQ(a.reward(2, kStay, 2), 0.0);
+  EXPECT_DOUBLE_EQ(a.transition(0, kSwitch, 2), 0.5);
+}
+
+// Gating: the frozen module with the lowest mean error below δ takes the window; none when all are
+// above.
+TEST(Gating, LowestErrorBelowDeltaTakesTheWindow) {
+  Module a = fake_module({-1.0, 1.0}, 1);
+  Module b = fake_module({5.0}, 2);
+  std::vector<const Module*> frozen{&a, &b};
+  std::vector<std::vector<Eigen::VectorXd>> outs;
+  // Values near ±1: module a explains them (mean error 0.1).
+  GateResult g = gate_window(frozen, window_of({0.9f, 1.1f, -0.9f, -1.1f}), 0.3, &outs);
+  EXPECT_EQ(g.module, 0);
+  EXPECT_NEAR(g.mean_errors[0], 0.1, 1e-6);
+  EXPECT_NEAR(g.mean_errors[1], (4.1 + 3.9 + 5.9 + 6.1) / 4, 1e-5);
+  ASSERT_EQ(outs.size(), 2u);
+  EXPECT_EQ(outs[0].size(), 4u);
+  // Values near 5: module b.
+  g = gate_window(frozen, window_of({5.1f, 4.9f}), 0.3);
+  EXPECT_EQ(g.module, 1);
+  // Values in between: nobody (mean error 1.0 > δ).
+  g = gate_window(frozen, window_of({3.0f, 3.0f}), 0.3);
+  EXPECT_EQ(g.module, -1);
+  // No frozen modules: never gated.
+  EXPECT_EQ(gate_window({}, window_of({1.0f}), 0.3).module, -1);
+}
+
+// A trained window's reward is the window-summed decrease of ξ (ξ before − ξ after); the
+// bookkeeping counts samples, breaks the time difference only where told, and smooths ξ.
+TEST(Training, RewardIsTheDecreaseOfTheError) {
+  Module m = fake_module({0.0});
+  auto* clu = static_cast<FakeClusterer*>(m.clusterer.get());
+  auto* enc = static_cast<FakeEncoder*>(m.encoder.get());
+  clu->total_ = 2.0;
+  TrainResult t = train_window(m, window_of({1.5f, 1.0f, 0.5f}), false, 0.5, 100);
+  EXPECT_DOUBLE_EQ(t.error_before, 2.0);
+  EXPECT_DOUBLE_EQ(t.error_after, 0.5);
+  EXPECT_DOUBLE_EQ(t.reward, 1.5);
+  EXPECT_EQ(m.trained, 3);
+  EXPECT_EQ(enc->updates, 3);
+  EXPECT_EQ(enc->breaks, 1);  // only the first sample of a non-continuing window
+  // Smoothing: starts at the first ξ (1.5), then 0.5 · prev + 0.5 · ξ.
+  EXPECT_DOUBLE_EQ(t.smoothed[0], 1.5);
+  EXPECT_DOUBLE_EQ(t.smoothed[1], 1.25);
+  EXPECT_DOUBLE_EQ(t.smoothed[2], 0.875);
+  t = train_window(m, window_of({1.0f}), true, 0.5, 2);
+  EXPECT_DOUBLE_EQ(t.reward, -0.5);  // the error rose
+  EXPECT_EQ(enc->breaks, 1);
+  EXPECT_EQ(m.recent.size(), 2u);  // capacity
+}
+
+// Freezing needs a low smoothed error, enough samples and two occupied, separated clusters; a
+// module whose output sits in one cluster (it learned nothing) is never frozen.
+TEST(Freezing, RequiresTwoClusterStructure) {
+  FreezeRule rule{0.3, 100, 0.05, 1.0};
+  Module m = fake_module({-1.0, 1.0});
+  // Constant output at +1: error 0, but one cluster only.
+  std::vector<float> ones(200, 1.0f);
+  train_window(m, window_of(ones), false, 0.1, 1000);
+  FreezeCheck c = may_freeze(m, rule);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.reason.find("too few"), std::string::npos) << c.reason;
+  // 70 % at +1, 30 % at −1: two clusters, 2 apart.
+  Module m2 = fake_module({-1.0, 1.0});
+  std::vector<float> mix;
+  for (int i = 0; i < 200; ++i) mix.push_back(i % 10 < 7 ? 1.0f : -1.0f);
+  train_window(m2, window_of(mix), false, 0.1, 1000);
+  c = may_freeze(m2, rule);
+  EXPECT_TRUE(c.ok) << c.reason;
+  EXPECT_EQ(m2.clusterer->centers()[static_cast<std::size_t>(c.low)](0), -1.0);
+  EXPECT_NEAR(c.low_share, 0.3, 1e-9);
+  EXPECT_NEAR(c.high_share, 0.7, 1e-9);
+  EXPECT_NEAR(c.separation, 2.0, 1e-12);
+  // The same stream with too few samples.
+  FreezeRule strict = rule;
+  strict.min_samples = 1000;
+  EXPECT_FALSE(may_freeze(m2, strict).ok);
+  // Centres too close.
+  FreezeRule far = rule;
+  far.min_separation = 3.0;
+  EXPECT_FALSE(may_freeze(m2, far).ok);
+  // Outputs that switch cluster at every step are not a slow feature (flip rate 1).
+  Module fast = fake_module({-1.0, 1.0});
+  std::vector<float> alternating;
+  for (int i = 0; i < 200; ++i) alternating.push_back(i % 2 ? 1.0f : -1.0f);
+  train_window(fast, window_of(alternating), false, 0.1, 1000);
+  FreezeRule slow = rule;
+  slow.max_flip_rate = 0.05;
+  c = may_freeze(fast, slow);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NEAR(c.flip_rate, 1.0, 1e-12);
+  EXPECT_TRUE(may_freeze(m2, rule).ok);
+  // Error above δ.
+  Module m3 = fake_module({-1.0, 1.0});
+  std::vector<float> noisy;
+  for (int i = 0; i < 200; ++i) noisy.push_back(i % 2 ? 0.5f : -0.5f);
+  train_window(m3, window_of(noisy), false, 0.1, 1000);
+  EXPECT_FALSE(may_freeze(m3, rule).ok);
+}
+
+// The quantizer: sign of y[0], or the nearer of the two main cluster centres.
+TEST(Quantizer, SignAndThreshold) {
+  Quantizer s;
+  s.kind = Quantizer::Kind::Sign;
+  EXPECT_EQ(s.state(Eigen::VectorXd::Constant(1, 0.2)), 1);
+  EXPECT_EQ(s.state(Eigen::VectorXd::Constant(1, -0.2)), 0);
+  Quantizer t;
+  t.kind = Quantizer::Kind::Threshold;
+  t.low = Eigen::VectorXd::Constant(1, -0.5);
+  t.high = Eigen::VectorXd::Constant(1, 2.5);  // threshold at 1.0
+  EXPECT_EQ(t.state(Eigen::VectorXd::Constant(1, 0.9)), 0);
+  EXPECT_EQ(t.state(Eigen::VectorXd::Constant(1, 1.1)), 1);
+  // Hysteresis 0.5: from state 0 the output must pass 1.75 (halfway from the midpoint to the high
+  // centre) to switch; from state 1, fall below 0.25.
+  t.hysteresis = 0.5;
+  EXPECT_EQ(t.state(Eigen::VectorXd::Constant(1, 1.5), 0), 0);
+  EXPECT_EQ(t.state(Eigen::VectorXd::Constant(1, 1.8), 0), 1);
+  EXPECT_EQ(t.state(Eigen::VectorXd::Constant(1, 0.5), 1), 1);
+  EXPECT_EQ(t.state(Eigen::VectorXd::Constant(1, 0.2), 1), 0);
+  EXPECT_EQ(t.state(Eigen::VectorXd::Constant(1, 1.1), -1), 1);
+}
+
+// The skill MDP of a hand-computed case: a 2 x 1 grid, feature states by sign; counts become P, eq.
+// (6) rewards average per (s, a), unvisited pairs have empty rows.
+TEST(SkillModel, HandComputedCase) {
+  AugmentedSpace sp{2, 1};
+  Quantizer q;
+  q.kind = Quantizer::Kind::Sign;
+  SkillModel model(sp, q, SkillReward::Raw);
+  SkillModel quantized(sp, q, SkillReward::Quantized);
+  auto y = [](double v) { return Eigen::VectorXd::Constant(1, v); };
+  // From cell 0 (feature −) east: twice to cell 1 with the feature stepping to + (reward 2), once
+  // to cell 1 staying − (reward 0.2).
+  model.add({{0, 0}, Action::East, {1, 0}, y(-1.0), y(1.0)});
+  model.add({{0, 0}, Action::East, {1, 0}, y(-1.0), y(1.0)});
+  model.add({{0, 0}, Action::East, {1, 0}, y(-1.0), y(-0.8)});
+  // From cell 1 (feature +) west, back to cell 0, feature stays + (reward 0).
+  model.add({{1, 0}, Action::West, {0, 0}, y(1.0), y(1.0)});
+  quantized.add({{0, 0}, Action::East, {1, 0}, y(-1.0), y(1.0)});
+  quantized.add({{0, 0}, Action::East, {1, 0}, y(-1.0), y(-0.8)});
+  const FiniteMdp m = model.mdp(0.9);
+  ASSERT_EQ(m.states, 4);
+  ASSERT_EQ(m.actions, kNumActions);
+  const int s0m = sp.index({0, 0}, 0), s1m = sp.index({1, 0}, 0), s1p = sp.index({1, 0}, 1),
+            s0p = sp.index({0, 0}, 1);
+  EXPECT_EQ(s0m, 0);
+  EXPECT_EQ(s1p, 3);
+  const int east = static_cast<int>(Action::East), west = static_cast<int>(Action::West);
+  EXPECT_NEAR(m.p(s0m, east, s1p), 2.0 / 3, 1e-12);
+  EXPECT_NEAR(m.p(s0m, east, s1m), 1.0 / 3, 1e-12);
+  EXPECT_NEAR(m.r(s0m, east), (2.0 + 2.0 + 0.2) / 3, 1e-12);
+  EXPECT_NEAR(m.p(s1p, west, s0p), 1.0, 1e-12);
+  EXPECT_NEAR(m.r(s1p, west), 0.0, 1e-12);
+  double row = 0;
+  for (int s2 = 0; s2 < 4; ++s2) row += m.p(s0m, west, s2);
+  EXPECT_EQ(row, 0.0);  // unvisited
+  EXPECT_EQ(model.visits(s0m, east), 3);
+  // On the quantized output (−1 / +1) a feature-state change earns 2, anything else 0.
+  EXPECT_NEAR(quantized.mdp(0.9).r(s0m, east), (2.0 + 0.0) / 2, 1e-12);
+  EXPECT_EQ(model.samples(), 4);
+}
+
+// The skill's policy walks to the bottleneck: on a 5 x 1 corridor where only stepping east out of
+// cell 3 changes the feature, the policy in every feature-0 cell west of it is East.
+TEST(SkillModel, PolicyWalksToTheBottleneck) {
+  AugmentedSpace sp{5, 1};
+  Quantizer q;
+  q.kind = Quantizer::Kind::Sign;
+  SkillModel model(sp, q);
+  auto y = [](double v) { return Eigen::VectorXd::Constant(1, v); };
+  for (int rep = 0; rep < 5; ++rep)
+    for (int x = 0; x < 5; ++x)
+      for (int a = 0; a < kNumActions; ++a) {
+        GridCell to = neighbour({x, 0}, static_cast<Action>(a));
+        if (to.x < 0 || to.x >= 5 || to.y != 0) to = {x, 0};
+        const bool event = x == 3 && to.x == 4;
+        model.add({{x, 0}, static_cast<Action>(a), to, y(-1.0), y(event ? 1.0 : -1.0)});
+      }
+  TestValueIteration vi;
+  const Skill k = build_skill(model, vi, 0.9, std::vector<char>(5, 1), 30);
+  for (int x = 0; x <= 3; ++x) EXPECT_EQ(k.act({x, 0}, 0), Action::East) << "cell " << x;
+  EXPECT_EQ(k.initiation.size(), 10u);
+  EXPECT_TRUE(k.terminates(0, 1, 1));
+  EXPECT_FALSE(k.terminates(0, 0, 29));
+  EXPECT_TRUE(k.terminates(0, 0, 30));
+}
+
+// Label matching: agreement with the best sign, chance = majority share, pose-only = majority per
+// cell.
+TEST(Evaluation, AgreementAndBaselines) {
+  std::vector<EvalStep> steps;
+  // 10 steps; label 0 (cup_toppled) true on steps 6..9; the feature is the inverted label except on
+  // step 0.
+  for (int i = 0; i < 10; ++i) {
+    EvalStep s;
+    s.labels[0] = i >= 6;
+    s.feature_state = i >= 6 ? 0 : 1;
+    if (i == 0) s.feature_state = 0;
+    s.cell = i < 5 ? 0 : 1;    // cell 0: all false; cell 1: 1 false, 4 true
+    s.labels[2] = i % 2 == 0;  // hand_closed alternates
+    steps.push_back(s);
+  }
+  const LabelMatch m = match_label(steps, 2, 0.005);
+  EXPECT_EQ(m.name(), "cup_toppled");
+  EXPECT_TRUE(m.score.inverted);
+  EXPECT_DOUBLE_EQ(m.score.agreement, 0.9);
+  EXPECT_DOUBLE_EQ(m.score.chance, 0.6);
+  EXPECT_DOUBLE_EQ(m.score.pose_only, 0.9);  // cell 0 → false (5/5), cell 1 → true (4/5)
+  // Labels that never vary (cup_grasped, interactor_active) are not candidates.
+  EXPECT_DOUBLE_EQ(m.all[1].chance, 1.0);
+}
+
+// Biased explore stays in its region and walks there first; random walk uses all six actions.
+TEST(Options, BiasedExploreStaysInItsRegion) {
+  OptionSpec o;
+  o.kind = OptionKind::BiasedExplore;
+  o.center = {2, 2};
+  o.radius = 1;
+  Rng rng(5);
+  GridCell c{2, 2};
+  for (int i = 0; i < 2000; ++i) {
+    const Action a = option_action(o, c, 10, 5, rng);
+    GridCell to = neighbour(c, a);
+    if (to.x < 0 || to.y < 0 || to.x >= 10 || to.y >= 5) to = c;
+    ASSERT_TRUE(o.in_region(to));
+    c = to;
+  }
+  const GridCell s = option_start(o, {9, 4}, 10, 5, rng);
+  EXPECT_TRUE(o.in_region(s));
+  GridCell w{9, 4};
+  for (Action a : path_between(w, s)) w = neighbour(w, a);
+  EXPECT_EQ(w, s);
+  OptionSpec rw;
+  std::vector<int> count(kNumActions, 0);
+  for (int i = 0; i < 6000; ++i)
+    ++count[static_cast<std::size_t>(option_action(rw, {5, 2}, 10, 5, rng))];
+  for (int n : count) EXPECT_NEAR(n / 6000.0, 1.0 / 6, 0.02);
+  const std::vector<char> cells = option_cells(o, 10, 5);
+  EXPECT_EQ(std::count(cells.begin(), cells.end(), 1), 9);
+}
+
+// Settings: defaults, and unknown keys or bad values are config errors that name the key.
+TEST(Settings, DefaultsAndErrors) {
+  const ConfigNode root = ConfigNode::parse(
+      "options:\n  - {name: rw, kind: random_walk}\n  - {name: near, kind: biased_explore, center: "
+      "[3, 1], "
+      "radius: 2, after_modules: 1}\n  - {kind: noise}\ncuriosity: {delta: 0.25}\n",
+      "test.yaml");
+  const PipelineSettings s = read_settings(root);
+  ASSERT_EQ(s.options.size(), 3u);
+  EXPECT_EQ(s.options[1].center, (GridCell{3, 1}));
+  EXPECT_EQ(s.options[1].after_modules, 1);
+  EXPECT_EQ(s.options[2].name, "noise");
+  EXPECT_EQ(s.options[0].timeout, 20);
+  EXPECT_DOUBLE_EQ(s.curiosity.delta, 0.25);
+  EXPECT_DOUBLE_EQ(s.curiosity.epsilon_decay, 0.995);
+  EXPECT_THROW(read_settings(ConfigNode::parse("curiosity: {delt: 0.3}\n", "t.yaml")), ConfigError);
+  EXPECT_THROW(read_settings(ConfigNode::parse("options:\n  - {kind: walk}\n", "t.yaml")),
+               ConfigError);
+  EXPECT_THROW(read_settings(ConfigNode::parse("curiosity: {eta: 1.5}\n", "t.yaml")), ConfigError);
+  try {
+    read_settings(ConfigNode::parse("skills:\n  timeot: 3\n", "t.yaml"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("t.yaml:2"), std::string::npos) << e.what();
+  }
+}
+
+// An abstraction and a skill saved whole load back identically; a corrupted or missing file is a
+// ConfigError, never a crash.
+TEST(Store, RoundTripAndCorruption) {
+  TempDir tmp;
+  AbstractionMeta m;
+  m.id = 1;
+  m.option = "random_walk";
+  m.encoder_plugin = "incsfa";
+  m.clusterer_plugin = "roc";
+  m.input_dim = 300;
+  m.output_dim = 1;
+  m.image = ImageSpec{10, 15, 2};
+  m.quantizer.low = Eigen::VectorXd::Constant(1, -0.6);
+  m.quantizer.high = Eigen::VectorXd::Constant(1, 1.7);
+  m.centers = {m.quantizer.low, m.quantizer.high};
+  m.samples_until_frozen = 1234;
+  const std::string enc = std::string("encoder\0state", 13), clu = "clusterer state";
+  save_abstraction(tmp.path / "a", m, enc, clu);
+  const StoredAbstraction r = read_abstraction(tmp.path / "a", {});
+  EXPECT_EQ(r.meta.option, "random_walk");
+  EXPECT_EQ(r.meta.image, m.image);
+  EXPECT_EQ(r.meta.quantizer.high(0), 1.7);
+  EXPECT_EQ(r.meta.samples_until_frozen, 1234);
+  EXPECT_EQ(r.encoder_state, enc);
+
+  Skill k;
+  k.id = 1;
+  k.abstraction = 1;
+  k.option = "random_walk";
+  k.space = {10, 5};
+  k.quantizer = m.quantizer;
+  k.policy.assign(100, 3);
+  k.initiation.assign(100, 1);
+  k.rewards.assign(600, 0.25);
+  k.visits.assign(600, 2);
+  k.q = Eigen::MatrixXd::Constant(100, 6, 1.5);
+  save_skill(tmp.path / "run" / "skills" / "skill_1", k, m, enc, clu);
+  save_abstraction(tmp.path / "run" / "abstractions" / "abstraction_1", m, enc, clu);
+  const StoredSkill rk = read_skill(tmp.path / "run" / "skills" / "skill_1", {});
+  EXPECT_EQ(rk.skill.policy, k.policy);
+  EXPECT_EQ(rk.skill.act({4, 2}, 1), Action::West);
+  EXPECT_DOUBLE_EQ(rk.skill.q(7, 2), 1.5);
+  const LoadedSet set = load_path(tmp.path / "run", {});
+  EXPECT_EQ(set.abstractions.size(), 1u);
+  EXPECT_EQ(set.skills.size(), 1u);
+
+  EXPECT_THROW(load_path(tmp.path / "nothing", {}), ConfigError);
+  EXPECT_THROW(load_path(tmp.path, {}), ConfigError);  // no abstraction in it
+  // Flip a byte of the encoder state: the hash check catches it.
+  {
+    std::fstream f(tmp.path / "a" / "encoder.bin", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(2);
+    f.put('X');
+  }
+  EXPECT_THROW(read_abstraction(tmp.path / "a", {}), ConfigError);
+  // Truncated metadata.
+  write_file_atomic(tmp.path / "run" / "abstractions" / "abstraction_1" / "abstraction.json",
+                    "{\"format\": ");
+  EXPECT_THROW(load_path(tmp.path / "run", {}), ConfigError);
+}
