@@ -16,8 +16,15 @@ skillab::cli::Command reg("validate", 20, [](CLI::App& app) -> skillab::cli::Han
   args->add_to(sub);
   return [args] {
     const auto resolved = args->resolve();
-    skillab::validate_experiment(resolved);
-    std::cout << args->config << ": valid\n";
+    skillab::validate_experiment(resolved, /*complete=*/false);
+    const auto missing = skillab::missing_sections(resolved);
+    std::cout << args->config << ": valid";
+    if (!missing.empty()) {
+      std::cout << " (partial: no";
+      for (const auto& m : missing) std::cout << " " << m;
+      std::cout << " section; usable by apply/solve/render, not by run)";
+    }
+    std::cout << "\n";
     return 0;
   };
 });

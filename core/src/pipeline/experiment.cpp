@@ -1088,7 +1088,16 @@ int Experiment::run() {
 
 }  // namespace
 
-void validate_experiment(const ResolvedConfig& config) {
+std::vector<std::string> missing_sections(const ResolvedConfig& config) {
+  std::vector<std::string> out;
+  for (const auto& s : plugin_sections()) {
+    const ConfigNode* n = config.root.find(s);
+    if (!n || n->is_null()) out.push_back(s);
+  }
+  return out;
+}
+
+void validate_experiment(const ResolvedConfig& config, bool complete) {
   const ConfigNode& root = config.root;
   check_top_level(root);
   const PipelineSettings settings = read_settings(root);
@@ -1098,9 +1107,11 @@ void validate_experiment(const ResolvedConfig& config) {
   for (const auto& s : plugin_sections()) {
     PluginKind k;
     parse_kind(s, k);
-    if (!c.has(k))
+    if (!c.has(k)) {
+      if (!complete) continue;
       throw ConfigError(root.loc(),
                         "the config has no '" + s + "' section (add e.g. '" + s + ": <name>')");
+    }
     auto p = c.make_raw(k, "validate");
     if (k == PluginKind::Renderer) {
       spec = std::static_pointer_cast<Renderer>(p)->spec();
