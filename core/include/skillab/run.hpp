@@ -12,15 +12,20 @@ namespace skillab {
 /// What `skillab run` hands to the pipeline.
 struct RunRequest {
   ResolvedConfig config;  ///< composed, with overrides and --seed applied
-  std::filesystem::path
-      out_dir;            ///< exists; config.yaml and overrides.yaml are already written in it
-  bool progress = false;  ///< draw a progress line on stderr (only when it is a terminal)
+  /// Exists; config.yaml and overrides.yaml are already written in it.
+  std::filesystem::path out_dir;
+  /// Draw a progress line on stderr (only when it is a terminal).
+  bool progress = false;
 };
 
 /// Checks everything a run would use without running it: top-level keys, every plugin section (by
-/// creating the plugin), and the pipeline's own sections. Throws ConfigError (with file, line,
-/// column) or PluginError.
-void validate_experiment(const ResolvedConfig& config);
+/// creating the plugin), and the pipeline's own sections. With `complete`, every plugin section must
+/// be present (what `run` needs); without, absent sections are skipped (a config for `apply`, `solve`
+/// or `render` names only some). Throws ConfigError (with file, line, column) or PluginError.
+void validate_experiment(const ResolvedConfig& config, bool complete = true);
+
+/// The plugin sections (simulator, renderer, ...) that `config` lacks for a full run.
+std::vector<std::string> missing_sections(const ResolvedConfig& config);
 
 /// Runs the experiment and writes its outputs into request.out_dir. Returns the process exit code.
 /// Throws ConfigError before anything runs when the config is invalid; PluginError when a plugin
