@@ -134,8 +134,8 @@ TEST(EndToEnd, GraspStartsFromTheToppleRun) {
 }
 
 // The curious run (three options with the noise stream, from nothing): the noise stream is never
-// frozen. Disabled: it does not hold yet on the grid world (a module trained on the noise stream
-// after a restart passes the freezing rule; see core/src/pipeline/README.md, "Known problems").
+// frozen. Disabled: the noise stream is no longer frozen, but curiosity does not ignore it yet on the
+// grid world (no module freezes; see core/src/pipeline/README.md, "Known problems").
 TEST(EndToEnd, DISABLED_CuriousNeverFreezesTheNoise) {
   const fs::path out = dirs().root / "curious";
   const Result r = run("run " + experiment("curious") + " " + kGrid +

@@ -40,7 +40,6 @@ namespace {
 using namespace skillab::pipeline;
 using Clock = std::chrono::steady_clock;
 
-
 void check_top_level(const ConfigNode& root) {
   ConfigReader top(root, "<top level>");
   config_seed(root);
@@ -605,6 +604,22 @@ void Experiment::curiosity() {
                            static_cast<double>(recent_option_.size());
         if (top < cs.min_option_share)
           fc.ok = false;  // a mix of streams: not one option's abstraction
+        // The same two main clusters must also be the two main clusters of that option's own
+        // outputs, each holding min_share of them: on a mix of a featureless stream (noise) and
+        // another, the slowest feature is "which stream", whose two levels are the two streams
+        // (each visit lasts a whole window, so it is slow).
+        const int top_option =
+            static_cast<int>(std::max_element(cnt.begin(), cnt.end()) - cnt.begin());
+        if (fc.ok && recent_option_.size() == adaptive_.recent.size()) {
+          std::deque<Eigen::VectorXd> own;
+          for (std::size_t t = 0; t < recent_option_.size(); ++t)
+            if (recent_option_[t] == top_option) own.push_back(adaptive_.recent[t]);
+          const FreezeCheck oc = two_cluster_structure(*adaptive_.clusterer, own);
+          if (!oc.ok || oc.low != fc.low || oc.high != fc.high ||
+              std::min(oc.low_share, oc.high_share) < cs.min_share ||
+              oc.flip_rate > cs.max_flip_rate)
+            fc.ok = false;  // one level per stream: a stream-identity feature
+        }
       }
       if (fc.ok) {
         freeze(static_cast<int>(it));
