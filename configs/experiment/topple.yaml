@@ -6,6 +6,8 @@
 #   skillab run configs/experiment/topple.yaml                       # the Bullet humanoid (default)
 #   skillab run configs/experiment/topple.yaml simulator=grid renderer=sketch roadmap=grid_trm
 #
+# On the bullet world the view (gaze 3 cm east of the cup's home, 30 degrees), the table shade 0.55 and the
+# closed hand after reset come from configs/simulator/bullet.yaml (measured in core/src/pipeline/README.md).
 # The report is <out>/report.html. Every pipeline key is listed with its default; see
 # core/src/pipeline/README.md for what each one does and why the defaults are what they are.
 defaults:
@@ -31,14 +33,19 @@ curiosity:
   epsilon_decay: 0.995   # epsilon <- epsilon * decay per iteration (paper)
   gamma: 0.9             # discount of the internal stay/switch MDP
   error_smoothing: 0.01  # rate of the moving average of xi compared with delta (time constant 100 samples)
-  min_samples: 2000      # no module freezes before it trained on this many samples
+  min_samples: 5000      # no module freezes before it trained on this many samples (was 2000: on the bullet
+                         # world IncSFA's feature is still changing then; README, defaults)
   structure_window: 1000 # recent outputs the two-cluster check looks at
-  min_share: 0.03        # each of the two main clusters holds at least 3 % of them
+  min_share: 0.1         # each of the two main clusters holds at least 10 % of them (was 0.03: on the bullet
+                         # world a module froze on a 4 % / 95 % split that encoded nothing; the cup is
+                         # toppled 27 % (grid) to 40-60 % (bullet) of the time)
   min_separation: 1.0    # and their centres lie at least 1.0 apart (unit-variance feature)
   min_contrast: 5.0      # and 5 times as far apart as the outputs' mean distance to their centre
   min_option_share: 0.8  # and 80 % of them came from one option (the module encodes one stream)
   max_flip_rate: 0.05    # and consecutive outputs switch between the two clusters at most 5 % of the time
-  restart_samples: 0     # replace an adaptive module that trained this long without freezing (0: never)
+  restart_samples: 10000 # replace an adaptive module that trained this long without freezing (0: never). Was 0:
+                         # on the bullet world one early outlier left a ROC prototype with a stale error
+                         # of ~15, so the smoothed error never fell below delta (README, defaults)
   max_samples: 40000     # give up after this many curiosity samples
   target_modules: 1      # stop once one new module is frozen
   extra_iterations: 0

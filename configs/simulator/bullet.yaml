@@ -7,9 +7,13 @@ plugin: bullet
 gaze: fixed                    # fixed: torso and head hold a pose that looks at gaze_target, the view does not
                                # move with the arm (FINDINGS.md); follow_pose: torso and head joints come from
                                # the roadmap's postures, so the view moves with every pose
-gaze_target: [0.19, 0.32, 0.70]  # the point on the table the head looks at (grid centre), metres
+gaze_target: [0.07, 0.32, 0.70]  # the point on the table the head looks at, metres: 3 cm east of the cup's home
+                               # (was the grid centre [0.19, 0.32, 0.70]). With eye_fov_deg 30 the
+                               # cup (upright or lying) stays large in view and the arm is out of view when the
+                               # hand is east (pipeline README, defaults)
 eye_separation: 0.068          # distance between the two eye cameras, metres
-eye_fov_deg: 55.0              # vertical field of view written into the scene's cameras, degrees
+eye_fov_deg: 30.0              # vertical field of view written into the scene's cameras, degrees (was 55:
+                               # the cup was ~2 % of the image and the arm dominated its variance)
 physics_hz: 240                # physics steps per simulated second (1/240 s steps)
 move_substeps: 16              # physics steps per control step (every action); a move interpolates the joint
                                # targets from one roadmap node to the next over move_substeps - settle_substeps
@@ -53,6 +57,12 @@ interactor_reach_steps: 4      # control steps its arm takes to reach the lying 
 interactor_carry_steps: 4      # control steps it carries the cup to its home
 interactor_retract_steps: 4    # control steps its arm takes to withdraw (it is in the scene until then)
 cup_shade: 0.95                # gray level of the cup under full light (stands out from the table)
-table_shade: 0.3               # gray level of the table
+table_shade: 0.55              # gray level of the table (was 0.3). 0.55 is near the arm's shades
+                               # (0.45-0.7), so the arm adds little pixel variance and the white cup (0.95) the
+                               # most; with 0.3 the slow feature mixed arm pose and cup (pipeline README)
 interactor_shade: 0.75         # gray level of the interactor's arm and hand
-background: 0.1                # gray level of empty pixels
+background: 0.55               # gray level of empty pixels (was 0.1; as the table)
+reset_hand: closed             # hand state after reset(): closed (default) or open. The skill's state
+                               # (pose cell x feature state) does not hold the hand; only a closed hand topples
+                               # the cup, and the skill never closes it (a self-loop in its model), so topple
+                               # skills started with an open hand never succeed (pipeline README)

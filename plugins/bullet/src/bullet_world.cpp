@@ -61,8 +61,9 @@ struct Config {
   std::vector<int> interactor_delay{100, 300};
   std::vector<int> interactor_hand_cells{5, 0, 9, 4};
   int interactor_reach_steps = 4, interactor_carry_steps = 4, interactor_retract_steps = 4;
-  double eye_fov_deg = 55.0;
-  float cup_shade = 0.95f, table_shade = 0.3f, interactor_shade = 0.75f, background = 0.1f;
+  double eye_fov_deg = 30.0;
+  float cup_shade = 0.95f, table_shade = 0.55f, interactor_shade = 0.75f, background = 0.55f;
+  bool reset_hand_closed = true;
 };
 
 Config read_config(const PluginArgs& args) {
@@ -138,6 +139,7 @@ Config read_config(const PluginArgs& args) {
   c.interactor_shade =
       static_cast<float>(r.number("interactor_shade", c.interactor_shade, Bounds::range(0, 1)));
   c.background = static_cast<float>(r.number("background", c.background, Bounds::range(0, 1)));
+  c.reset_hand_closed = r.text("reset_hand", "closed", {"open", "closed"}) == "closed";
   r.finish();
   g.table_top = 0.70;
   return c;
@@ -254,8 +256,11 @@ class BulletWorld final : public Simulator {
     phys_.reset();
     phys_ = std::make_unique<Physics>();
     cell_ = start;
-    hand_closed_ = false;
-    finger_target_ = 0.0;
+    // reset_hand: closed starts with a closed hand; the fingers are built open and close during the
+    // first control step (as after a HandClose).
+    hand_closed_ = cfg_.reset_hand_closed;
+    finger_target_ = hand_closed_ ? cfg_.geometry.finger_travel : 0.0;
+    close_on_first_step_ = hand_closed_;
     grasped_ = false;
     restore_cup_mask_ = false;
     contact_run_ = 0;
@@ -272,8 +277,9 @@ class BulletWorld final : public Simulator {
     if (!was_reset_) throw std::logic_error("bullet: step() before reset()");
     Physics& P = *phys_;
     Eigen::VectorXd from = target_, to = target_;
-    const double finger_from = finger_target_;
-    bool closing = false;
+    const double finger_from = close_on_first_step_ ? 0.0 : finger_target_;
+    bool closing = close_on_first_step_ && finger_target_ > 0.0;
+    close_on_first_step_ = false;
     switch (action) {
       case Action::North:
       case Action::East:
@@ -789,6 +795,7 @@ class BulletWorld final : public Simulator {
   Eigen::VectorXd target_;
   bool hand_closed_ = false;
   double finger_target_ = 0.0;
+  bool close_on_first_step_ = false;
   double held_finger_[2] = {0.0, 0.0};
   bool grasped_ = false;
   bool restore_cup_mask_ = false;

@@ -82,7 +82,7 @@ struct HumanoidGeometry {
   int cols = 10, rows = 5;
   double cell = 0.06;
   Eigen::Vector3d grid_origin{-0.08, 0.20, 0.0};  ///< x, y of cell (0, 0); z is set from the table
-  Eigen::Vector3d gaze_target{0.19, 0.32, 0.70};
+  Eigen::Vector3d gaze_target{0.07, 0.32, 0.70};
   double left_hand_radius = 0.1;
 };
 
