@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+
 #include <string>
+#include "shell.hpp"
 
 namespace skillab::test {
 
@@ -32,23 +34,7 @@ struct TempDir {
   }
 };
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;  ///< stdout and stderr together
-};
-
-/// Runs a shell command line, capturing stdout and stderr.
-inline CommandResult run_shell(const std::string& command) {
-  CommandResult r;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using CommandResult = ShellResult;
 
 /// Runs build/bin/skillab with `args` (a shell-quoted string) and optional environment assignments.
 inline CommandResult run_skillab(const std::string& args, const std::string& env = "") {

@@ -2,8 +2,10 @@
 // roadmap=grid_trm) through the real `skillab` program, checked against the ground truth in each
 // run's summary.json.
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
+#include "shell.hpp"
 
 #include <array>
 #include <cstdio>
@@ -37,14 +39,10 @@ struct Result {
 
 Result run(const std::string& args) {
   Result r;
-  const std::string cmd = skillab_binary().string() + " " + args + " 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const std::string cmd = skillab_binary().string() + " " + args;
+  const auto sh = skillab::test::run_shell(cmd);
+  r.output = sh.output;
+  r.exit_code = sh.exit_code;
   return r;
 }
 
@@ -134,8 +132,8 @@ TEST(EndToEnd, GraspStartsFromTheToppleRun) {
 }
 
 // The curious run (three options with the noise stream, from nothing): the noise stream is never
-// frozen. Disabled: the noise stream is no longer frozen, but curiosity does not ignore it yet on the
-// grid world (no module freezes; see core/src/pipeline/README.md, "Known problems").
+// frozen. Disabled: the noise stream is no longer frozen, but curiosity does not ignore it yet on
+// the grid world (no module freezes; see core/src/pipeline/README.md, "Known problems").
 TEST(EndToEnd, DISABLED_CuriousNeverFreezesTheNoise) {
   const fs::path out = dirs().root / "curious";
   const Result r = run("run " + experiment("curious") + " " + kGrid +

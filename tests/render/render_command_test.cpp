@@ -4,6 +4,8 @@
 // (exit 2).
 #include <gtest/gtest.h>
 
+#include "shell.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -47,15 +49,11 @@ struct Result {
 
 Result run(const std::string& args, const TempDir& tmp) {
   const std::string cmd = "SKILLAB_CACHE_DIR='" + (tmp.path / "cache").string() + "' '" +
-                          skillab_binary().string() + "' " + args + " 2>&1";
+                          skillab_binary().string() + "' " + args;
   Result r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const auto sh = skillab::test::run_shell(cmd);
+  r.output = sh.output;
+  r.code = sh.exit_code;
   return r;
 }
 

@@ -3,6 +3,8 @@
 // with a warning.
 #include <gtest/gtest.h>
 
+#include "shell.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -51,14 +53,10 @@ class RoadmapCommand : public ::testing::Test {
   Result run(const std::string& args) const {
     Result r;
     const std::string cmd = "SKILLAB_CACHE_DIR='" + (dir_ / "cache").string() + "' '" +
-                            (bin_dir() / "skillab").string() + "' roadmap " + args + " 2>&1";
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    if (!pipe) return r;
-    std::array<char, 4096> buf{};
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-    const int status = ::pclose(pipe);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+                            (bin_dir() / "skillab").string() + "' roadmap " + args;
+    const auto sh = skillab::test::run_shell(cmd);
+    r.output = sh.output;
+    r.code = sh.exit_code;
     return r;
   }
   std::vector<fs::path> cache_entries() const {

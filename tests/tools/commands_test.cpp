@@ -3,6 +3,8 @@
 // values (solve); bad inputs exit 2 with a message naming the file and the row.
 #include <gtest/gtest.h>
 
+#include "shell.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -32,14 +34,10 @@ struct Result {
 
 Result run(const std::string& args) {
   Result r;
-  const std::string cmd = skillab_binary().string() + " " + args + " 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const std::string cmd = skillab_binary().string() + " " + args;
+  const auto sh = skillab::test::run_shell(cmd);
+  r.output = sh.output;
+  r.code = sh.exit_code;
   return r;
 }
 
