@@ -125,6 +125,30 @@ void read_header(std::istream& in, std::string_view tag, std::uint64_t version) 
                              ", expected " + std::to_string(version));
 }
 
+std::string html_escape(std::string_view s) {
+  std::string o;
+  o.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
+    }
+  }
+  return o;
+}
+
 std::string hash_hex(std::string_view bytes) {
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;

@@ -32,6 +32,9 @@ void read_doubles(std::istream& in, double* data, std::size_t n);
 void write_header(std::ostream& out, std::string_view tag, std::uint64_t version);
 void read_header(std::istream& in, std::string_view tag, std::uint64_t version);
 
+/// `s` with &, <, > and " escaped, for HTML text and attribute values.
+std::string html_escape(std::string_view s);
+
 /// FNV-1a 64-bit hash of bytes, as 16 hex digits (for cache keys).
 std::string hash_hex(std::string_view bytes);
 

@@ -43,29 +43,6 @@ fs::path find_script() {
   return {};
 }
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '&':
-        o += "&amp;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
-
 std::string text_of(const ConfigNode* n) {
   if (!n || n->is_null()) return "–";
   if (!n->is_scalar()) return "…";

@@ -64,29 +64,6 @@ bool as_double(const std::string& s, double& out) {
   return end == s.c_str() + s.size();
 }
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  for (const char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
-
 std::string html_table(const std::vector<std::string>& cols,
                        const std::vector<std::vector<std::string>>& rows, std::size_t status_col,
                        std::size_t link_col) {
