@@ -56,6 +56,7 @@ skills:
   hysteresis: 0.5
   reward: change
   terminal: true
+  persistence: 10
   logged_samples: 500
   extra_samples: 5000
   gamma: 0.9

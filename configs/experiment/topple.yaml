@@ -57,6 +57,8 @@ skills:
   hysteresis: 0.5        # the state changes only past halfway from the midpoint to the other centre
   reward: change         # eq. (6) ||y(t) - y(t-1)|| counted on feature-state changes (or: raw, quantized)
   terminal: true         # a feature-state change ends the option (modelled as an absorbing state)
+  persistence: 10        # a new feature state counts only after it held 10 steps: the arm passing over the
+                         # cup hides it for 1-8 steps, which reads as "toppled" (README, defaults)
   logged_samples: 500    # the option's latest logged (s, a, s', y) samples that enter the models
   extra_samples: 5000    # further samples of the option under the frozen abstraction
   gamma: 0.9             # discount of the skill MDP

@@ -421,6 +421,63 @@ TEST(SkillModel, PolicyWalksToTheBottleneck) {
   EXPECT_TRUE(k.terminates(0, 0, 30));
 }
 
+// Persistence: on a chained stream whose feature blips to + for two steps and later steps to + for
+// good, a persistence of 3 labels only the lasting step as a change (at the transition where it
+// starts), and the causal tracker confirms it 3 steps later; with persistence 1 the blip counts
+// too.
+TEST(SkillModel, PersistenceIgnoresBlips) {
+  AugmentedSpace sp{8, 1};
+  Quantizer q;
+  q.kind = Quantizer::Kind::Sign;
+  const std::vector<double> ys = {-1, -1, 1, 1, -1, -1, 1, 1, 1, 1};  // outputs at cells 0..9
+  auto y = [](double v) { return Eigen::VectorXd::Constant(1, v); };
+  auto fill = [&](SkillModel& m) {
+    // Transitions i -> i + 1 along a corridor (cells clamp to 0..7 so every step is inside).
+    for (std::size_t i = 0; i + 1 < ys.size(); ++i)
+      m.add({{static_cast<int>(std::min<std::size_t>(i, 7)), 0},
+             Action::East,
+             {static_cast<int>(std::min<std::size_t>(i + 1, 7)), 0},
+             y(ys[i]),
+             y(ys[i + 1]),
+             i > 0});
+    m.finish();
+  };
+  SkillModel slow(sp, q, SkillReward::Quantized, 3), quick(sp, q, SkillReward::Quantized, 1);
+  fill(slow);
+  fill(quick);
+  const int east = static_cast<int>(Action::East);
+  // Persistence 3: the blip at transitions 1->2, 2->3 stays in state 0; transition 5->6 changes.
+  EXPECT_EQ(slow.mean_reward(sp.index({1, 0}, 0), east), 0.0);
+  EXPECT_EQ(slow.visits(sp.index({2, 0}, 0), east), 1);
+  EXPECT_EQ(slow.visits(sp.index({2, 0}, 1), east), 0);
+  EXPECT_EQ(slow.mean_reward(sp.index({5, 0}, 0), east), 2.0);
+  EXPECT_EQ(slow.visits(sp.index({6, 0}, 1), east), 1);
+  EXPECT_EQ(slow.samples(), 9);
+  // Persistence 1: the blip is a change up and a change down.
+  EXPECT_EQ(quick.mean_reward(sp.index({1, 0}, 0), east), 2.0);
+  EXPECT_EQ(quick.mean_reward(sp.index({3, 0}, 1), east), 2.0);
+  // The causal tracker: state 0 through the blip; 1 from the third step of the lasting run on.
+  FeatureTracker tr(q, 3);
+  std::vector<int> states = {tr.reset(y(ys[0]))};
+  for (std::size_t i = 1; i < ys.size(); ++i) states.push_back(tr.update(y(ys[i])));
+  EXPECT_EQ(states, (std::vector<int>{0, 0, 0, 0, 0, 0, 0, 0, 1, 1}));
+}
+
+// A stream cut off before a new state held long enough is no change: finish() decides it.
+TEST(SkillModel, PersistenceRunCutShortIsNoChange) {
+  AugmentedSpace sp{3, 1};
+  Quantizer q;
+  q.kind = Quantizer::Kind::Sign;
+  auto y = [](double v) { return Eigen::VectorXd::Constant(1, v); };
+  SkillModel m(sp, q, SkillReward::Quantized, 5);
+  m.add({{0, 0}, Action::East, {1, 0}, y(-1), y(1)});
+  m.add({{1, 0}, Action::East, {2, 0}, y(1), y(1), true});
+  EXPECT_THROW(m.mdp(0.9), std::logic_error);
+  m.finish();
+  EXPECT_EQ(m.mean_reward(sp.index({0, 0}, 0), static_cast<int>(Action::East)), 0.0);
+  EXPECT_EQ(m.visits(sp.index({1, 0}, 0), static_cast<int>(Action::East)), 1);
+}
+
 // Label matching: agreement with the best sign, chance = majority share, pose-only = majority per
 // cell.
 TEST(Evaluation, AgreementAndBaselines) {

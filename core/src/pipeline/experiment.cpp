@@ -735,7 +735,8 @@ void Experiment::build_skill_for(int fi, int iteration) {
   SkillModel model(AugmentedSpace{cols_, rows_}, f.meta.quantizer,
                    settings_.skills.reward == "raw"         ? SkillReward::Raw
                    : settings_.skills.reward == "quantized" ? SkillReward::Quantized
-                                                            : SkillReward::Change);
+                                                            : SkillReward::Change,
+                   settings_.skills.persistence);
   std::int64_t logged = 0;
   for (const auto& t : logs_[static_cast<std::size_t>(f.option)]) {
     model.add(t);
@@ -776,9 +777,11 @@ void Experiment::build_skill_for(int fi, int iteration) {
       y_prev = std::move(y);
     }
   }
+  model.finish();
   SkillInfo k;
   k.skill = build_skill(model, *learner_, settings_.skills.gamma, option_cells(opt, cols_, rows_),
-                        settings_.skills.timeout, settings_.skills.terminal);
+                        settings_.skills.timeout, settings_.skills.terminal,
+                        settings_.skills.persistence);
   k.skill.id = static_cast<int>(skills_.size()) + 1;
   k.skill.abstraction = f.module.id;
   k.skill.option = opt.name;
@@ -893,10 +896,11 @@ void Experiment::evaluate() {
     auto episode = [&](GridCell start, bool use_skill, int& steps_to_event) {
       eval.reset(start);
       Eigen::VectorXd y = f.module.encoder->encode(eval.observe());
-      const int fs0 = k.skill.quantizer.state(y);
+      FeatureTracker tracker(k.skill.quantizer, k.skill.persistence);
+      const int fs0 = tracker.reset(y);
       const bool l0 = label >= 0 && label_value(eval.truth(), static_cast<std::size_t>(label));
       int fs = fs0;
-      std::string trace;
+      std::string trace = fmt::format(" y(0)={:.3f}", y.size() ? y(0) : NAN);
       const bool debug = use_skill && spdlog::should_log(spdlog::level::debug);
       for (int t = 1; t <= horizon; ++t) {
         const Action a = use_skill ? k.skill.act(eval.cell(), fs)
@@ -907,7 +911,7 @@ void Experiment::evaluate() {
         eval.step(a);
         ++eval_samples_;
         y = f.module.encoder->encode(eval.observe());
-        fs = k.skill.quantizer.state(y, fs);
+        fs = tracker.update(y);
         const bool event = label >= 0
                                ? label_value(eval.truth(), static_cast<std::size_t>(label)) != l0
                                : fs != fs0;

@@ -124,6 +124,8 @@ PipelineSettings read_settings(const ConfigNode& root) {
     k.hysteresis = r.number("hysteresis", k.hysteresis, Bounds::range(0.0, 0.95));
     k.reward = r.text("reward", k.reward, {"change", "quantized", "raw"});
     k.terminal = r.flag("terminal", k.terminal);
+    k.persistence =
+        static_cast<int>(r.integer("persistence", k.persistence, Bounds::range(1, 1e6)));
     k.logged_samples =
         static_cast<int>(r.integer("logged_samples", k.logged_samples, Bounds::range(0, 1e8)));
     k.extra_samples =

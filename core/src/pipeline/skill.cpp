@@ -22,8 +22,12 @@ int Quantizer::state(const Eigen::VectorXd& y, int previous) const {
   return u >= 0.5 ? 1 : 0;
 }
 
-SkillModel::SkillModel(AugmentedSpace space, Quantizer quantizer, SkillReward reward)
-    : space_(space), quantizer_(std::move(quantizer)), reward_(reward) {
+SkillModel::SkillModel(AugmentedSpace space, Quantizer quantizer, SkillReward reward,
+                       int persistence)
+    : space_(space),
+      quantizer_(std::move(quantizer)),
+      reward_(reward),
+      persistence_(std::max(persistence, 1)) {
   const std::size_t sa = static_cast<std::size_t>(space_.states()) * kNumActions;
   counts_.assign(sa * static_cast<std::size_t>(space_.states()), 0.0);
   reward_sum_.assign(sa, 0.0);
@@ -31,13 +35,48 @@ SkillModel::SkillModel(AugmentedSpace space, Quantizer quantizer, SkillReward re
 }
 
 int SkillModel::add(const Transition& t) {
+  if (!t.chained || committed_ < 0) {
+    commit_ready(true);
+    committed_ = quantizer_.state(t.y_from);
+    raw_last_ = committed_;
+  }
+  raw_last_ = quantizer_.state(t.y_to, raw_last_);
+  pending_.push_back({t, raw_last_});
+  commit_ready(false);
+  return raw_last_;
+}
+
+void SkillModel::finish() { commit_ready(true); }
+
+// Decides pending transitions from the front: one whose quantized state differs from the committed
+// state is a change when that state holds for `persistence_` transitions from it on, a blip (no
+// change) when the state returns sooner; undecided while the run is still shorter than
+// persistence and not flushed.
+void SkillModel::commit_ready(bool flush) {
+  const std::size_t k = static_cast<std::size_t>(persistence_);
+  while (!pending_.empty()) {
+    const int cur = committed_;
+    const Pending& p = pending_.front();
+    int next = cur;
+    if (p.raw_to != cur) {
+      std::size_t run = 0;
+      while (run < pending_.size() && run < k && pending_[run].raw_to != cur) ++run;
+      if (run >= k)
+        next = p.raw_to;
+      else if (run == pending_.size() && !flush)
+        return;
+    }
+    record(p.t, cur, next);
+    committed_ = next;
+    pending_.pop_front();
+  }
+}
+
+void SkillModel::record(const Transition& t, int f1, int f2) {
   auto inside = [&](GridCell c) {
     return c.x >= 0 && c.y >= 0 && c.x < space_.cols && c.y < space_.rows;
   };
-  const int f1 = t.chained && last_state_ >= 0 ? last_state_ : quantizer_.state(t.y_from);
-  const int f2 = quantizer_.state(t.y_to, f1);
-  last_state_ = f2;
-  if (!inside(t.from) || !inside(t.to)) return f2;
+  if (!inside(t.from) || !inside(t.to)) return;
   const int s = space_.index(t.from, f1);
   const int s2 = space_.index(t.to, f2);
   const int a = static_cast<int>(t.action);
@@ -58,7 +97,6 @@ int SkillModel::add(const Transition& t) {
   reward_sum_[sa] += r;
   ++visits_[sa];
   ++samples_;
-  return f2;
 }
 
 double SkillModel::mean_reward(int s, int a) const {
@@ -67,6 +105,8 @@ double SkillModel::mean_reward(int s, int a) const {
 }
 
 FiniteMdp SkillModel::mdp(double gamma, bool terminal) const {
+  if (!pending_.empty())
+    throw std::logic_error("SkillModel::mdp() with undecided transitions: call finish() first");
   const int n = space_.states();
   const int total = terminal ? n + 1 : n;
   FiniteMdp m = FiniteMdp::zeros(total, kNumActions, gamma);
@@ -90,8 +130,10 @@ FiniteMdp SkillModel::mdp(double gamma, bool terminal) const {
 }
 
 Skill build_skill(const SkillModel& model, Learner& learner, double gamma,
-                  const std::vector<char>& initiation_cells, int timeout, bool terminal) {
+                  const std::vector<char>& initiation_cells, int timeout, bool terminal,
+                  int persistence) {
   Skill k;
+  k.persistence = std::max(persistence, 1);
   k.space = model.space();
   k.quantizer = model.quantizer();
   k.timeout = timeout;

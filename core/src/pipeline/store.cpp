@@ -285,7 +285,9 @@ void save_skill(const fs::path& dir, const Skill& k, const AbstractionMeta& meta
       {"actions", Json::integer(kNumActions)},
       {"state_index", Json::string("feature_state * cols * rows + y * cols + x")},
       {"timeout", Json::integer(k.timeout)},
-      {"termination", Json::string("feature state changes, or timeout steps")},
+      {"persistence", Json::integer(k.persistence)},
+      {"termination",
+       Json::string("feature state changes (held for persistence steps), or timeout steps")},
       {"model_samples", Json::integer(k.model_samples)},
       {"quantizer", quantizer_json(k.quantizer)},
       {"policy", Json::numbers(k.policy)},
@@ -314,6 +316,9 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   if (k.space.cols < 1 || k.space.rows < 1 || k.space.cols * k.space.rows > 1000000)
     bad(where, mf, "corrupted: bad grid size");
   k.timeout = static_cast<int>(f.integer("timeout"));
+  // Skills saved before persistence existed count every change at once.
+  k.persistence = root.find("persistence") ? static_cast<int>(f.integer("persistence")) : 1;
+  if (k.persistence < 1 || k.persistence > 1000000) bad(where, mf, "corrupted: bad persistence");
   k.model_samples = f.integer("model_samples");
   k.quantizer = read_quantizer(f);
   const std::size_t n = static_cast<std::size_t>(k.space.states());

@@ -340,7 +340,7 @@ class BulletWorld final : public Simulator {
     Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumLinks);
     for (int i = 0; i < kNumLinks; ++i)
       if (model_.links()[static_cast<std::size_t>(i)].joint != LinkSpec::Joint::Fixed)
-        q[i] = P.robot->getJointPos(i);
+        q[i] = joint_pos(i);
     const auto f = model_.link_frames(q);
     const LinkSpec base = model_.base_spec();
     out.primitives.push_back(prim(base, model_.base_pose()));
@@ -463,6 +463,16 @@ class BulletWorld final : public Simulator {
     return p;
   }
 
+  // In `fixed` gaze the torso and head joints are welded at their held angles: held by motors they
+  // gave under the arm's reaction torques, and the view tilted with the arm pose (the cup's image
+  // row moved by up to 9 pixels, sd 2.1), which FINDINGS.md point 1 shows hides the cup.
+  bool rigid(int i) const {
+    return !cfg_.geometry.follow_pose &&
+           (i == kTorsoYaw || i == kTorsoPitch || i == kNeckPan || i == kNeckTilt);
+  }
+  double joint_pos(int i) const { return rigid(i) ? held_angle(i) : phys_->robot->getJointPos(i); }
+  double held_angle(int i) const { return model_.held_torso_head()[i - kTorsoYaw]; }
+
   btCollisionShape* keep(std::unique_ptr<btCollisionShape> s) {
     phys_->shapes.push_back(std::move(s));
     return phys_->shapes.back().get();
@@ -499,6 +509,12 @@ class BulletWorld final : public Simulator {
       const Eigen::Vector3d parent_com =
           l.parent < 0 ? Eigen::Vector3d::Zero() : links[static_cast<std::size_t>(l.parent)].com;
       const btVector3 e = btv(l.pivot - parent_com), d = btv(l.com);
+      if (rigid(i)) {
+        // Bullet's revolute frame at angle q rotates parent vectors by quat(axis, -q).
+        P.robot->setupFixed(i, btScalar(l.mass), inertia, l.parent,
+                            btQuaternion(btv(l.axis), btScalar(-held_angle(i))), e, d, true);
+        continue;
+      }
       switch (l.joint) {
         case LinkSpec::Joint::Revolute:
           P.robot->setupRevolute(i, btScalar(l.mass), inertia, l.parent,
@@ -519,7 +535,7 @@ class BulletWorld final : public Simulator {
     P.robot->setLinearDamping(0.01f);
     P.robot->setAngularDamping(0.01f);
     for (int i = 0; i < kNumLinks; ++i)
-      if (links[static_cast<std::size_t>(i)].joint != LinkSpec::Joint::Fixed)
+      if (links[static_cast<std::size_t>(i)].joint != LinkSpec::Joint::Fixed && !rigid(i))
         P.robot->setJointPos(i, btScalar(q0[i]));
     P.world->addMultiBody(P.robot.get());
     btAlignedObjectArray<btQuaternion> scratch_q;
@@ -545,7 +561,7 @@ class BulletWorld final : public Simulator {
     const double finger_scale = 1.0;
     for (int i = 0; i < kNumLinks; ++i) {
       const LinkSpec& l = links[static_cast<std::size_t>(i)];
-      if (l.joint == LinkSpec::Joint::Fixed) continue;
+      if (l.joint == LinkSpec::Joint::Fixed || rigid(i)) continue;
       const double effort =
           l.max_effort * (i == kRFingerA || i == kRFingerB ? finger_scale : cfg_.effort_scale);
       auto m = std::make_unique<btMultiBodyJointMotor>(P.robot.get(), i, btScalar(0),

@@ -23,7 +23,7 @@ struct RocConfig {
   int max_clusters = 3;        // N_max
   double amnesic_rate = 0.01;  // β
   double new_weight = 1.0;     // weight of the prototype made at the latest input
-  ErrorNodes error_nodes = ErrorNodes::Prototypes;
+  ErrorNodes error_nodes = ErrorNodes::Module;
 };
 
 RocConfig read_config(const skillab::PluginArgs& args) {
@@ -32,7 +32,7 @@ RocConfig read_config(const skillab::PluginArgs& args) {
   c.max_clusters = static_cast<int>(r.integer("max_clusters", 3, skillab::Bounds::range(2, 1000)));
   c.amnesic_rate = r.number("amnesic_rate", 0.01, {0.0, 1.0, false, true});
   c.new_weight = r.number("new_weight", 1.0, skillab::Bounds::positive());
-  c.error_nodes = r.text("error_nodes", "prototypes", {"prototypes", "module"}) == "module"
+  c.error_nodes = r.text("error_nodes", "module", {"prototypes", "module"}) == "module"
                       ? ErrorNodes::Module
                       : ErrorNodes::Prototypes;
   r.finish();

@@ -69,6 +69,7 @@ struct SkillSettings {
   std::string reward = "change";  ///< eq. (6) on the "raw" output, the "quantized" (−1/+1) output,
                                   ///< or the raw output at feature-state "change"s only
   bool terminal = true;  ///< model the termination: feature-state changes end the option
+  int persistence = 1;   ///< steps a new feature state must hold to count as a change (1: at once)
   int logged_samples =
       2000;  ///< the option's latest logged (s, a, s', y) samples used for the model
   int extra_samples = 2000;  ///< further samples of the option under the frozen abstraction

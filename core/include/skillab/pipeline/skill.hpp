@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,44 @@ struct Quantizer {
   /// The state after `previous` (0 or 1; −1: none) for output y, with the hysteresis band.
   int state(const Eigen::VectorXd& y, int previous) const;
   std::string kind_name() const { return kind == Kind::Sign ? "sign" : "threshold"; }
+};
+
+/// The feature state of a stream as a skill sees it, step by step: the quantizer's state, where a
+/// change counts only once the new state has held for `persistence` consecutive steps. A slow
+/// feature steps at an event and stays; a blip of a few steps (the arm passing between the eyes and
+/// the cup reads like a toppled cup) is not a change. With persistence 1 every change counts at
+/// once. This is the causal form used while a skill runs; SkillModel labels logged streams with the
+/// same rule, looking ahead instead of waiting.
+class FeatureTracker {
+ public:
+  FeatureTracker(const Quantizer& quantizer, int persistence)
+      : quantizer_(&quantizer), persistence_(std::max(persistence, 1)) {}
+  /// Starts a stream at output y; returns its state.
+  int reset(const Eigen::VectorXd& y) {
+    raw_ = state_ = quantizer_->state(y);
+    run_ = 0;
+    return state_;
+  }
+  /// The state after the next output y.
+  int update(const Eigen::VectorXd& y) {
+    raw_ = quantizer_->state(y, raw_);
+    if (raw_ == state_) {
+      run_ = 0;
+    } else if (++run_ >= persistence_) {
+      state_ = raw_;
+      run_ = 0;
+    }
+    return state_;
+  }
+  int state() const { return state_; }
+  int raw() const { return raw_; }
+
+ private:
+  const Quantizer* quantizer_;
+  int persistence_;
+  int state_ = 0;
+  int raw_ = 0;
+  int run_ = 0;
 };
 
 /// One logged step of an option's stream, as the skill's models need it.
@@ -78,11 +117,17 @@ enum class SkillReward {
 /// Counts of (s, a, s') and sums of the eq. (6) reward per (s, a).
 class SkillModel {
  public:
-  SkillModel(AugmentedSpace space, Quantizer quantizer,
-             SkillReward reward = SkillReward::Quantized);
+  /// `persistence`: steps a new feature state must hold before a transition counts as a change
+  /// (FeatureTracker); the transition where the held run starts is the one that changes.
+  SkillModel(AugmentedSpace space, Quantizer quantizer, SkillReward reward = SkillReward::Quantized,
+             int persistence = 1);
   /// Adds a transition; a chained one starts in the feature state the previous one ended in.
-  /// Returns the feature state it ends in.
+  /// With persistence > 1 a transition whose new state has not yet held long enough waits for the
+  /// next ones (or finish()). Returns the quantizer's state after it (before persistence).
   int add(const Transition& t);
+  /// Decides the transitions still waiting (a run cut short by the end of the stream is no change).
+  /// Call before mdp() when persistence > 1.
+  void finish();
   /// The MDP: P(s' | s, a) = count / visits; R(s, a) = mean reward; rows of unvisited (s, a) are 0.
   /// `terminal`: the option ends when the feature state changes, so every transition into the other
   /// feature state goes to one extra absorbing, zero-reward state (index states()); the MDP then
@@ -98,13 +143,23 @@ class SkillModel {
 
  private:
   AugmentedSpace space_;
+  struct Pending {
+    Transition t;
+    int raw_to = 0;
+  };
+  void commit_ready(bool flush);
+  void record(const Transition& t, int f1, int f2);
+
   Quantizer quantizer_;
   SkillReward reward_;
+  int persistence_ = 1;
+  std::deque<Pending> pending_;
+  int committed_ = -1;  ///< the feature state before pending_.front() (after the last decided one)
+  int raw_last_ = -1;   ///< the quantizer's state after the last added transition
   std::vector<double> counts_;
   std::vector<double> reward_sum_;
   std::vector<std::int64_t> visits_;
   std::int64_t samples_ = 0;
-  int last_state_ = -1;
 };
 
 /// A target option: the frozen abstraction (by module id), quantizer, policy over the augmented
@@ -121,13 +176,15 @@ struct Skill {
   std::vector<std::int64_t> visits;  ///< model samples per (s, a)
   Eigen::MatrixXd q;                 ///< the learner's Q(s, a)
   int timeout = 30;
+  int persistence = 1;  ///< steps a new feature state must hold to count as a change
   std::int64_t model_samples = 0;
 
   /// The skill's action in `cell` with feature state `fs`.
   Action act(GridCell cell, int fs) const {
     return static_cast<Action>(policy.at(static_cast<std::size_t>(space.index(cell, fs))));
   }
-  /// The option's termination: the feature state differs from the one it started in, or time-out.
+  /// The option's termination: the feature state (FeatureTracker with `persistence`) differs from
+  /// the one it started in, or time-out.
   bool terminates(int start_state, int current_state, int steps) const {
     return current_state != start_state || steps >= timeout;
   }
@@ -136,6 +193,7 @@ struct Skill {
 /// Builds the skill from its model with `learner`. `initiation_cells` is the exploratory option's
 /// initiation set over S† (the skill's is that times both feature states).
 Skill build_skill(const SkillModel& model, Learner& learner, double gamma,
-                  const std::vector<char>& initiation_cells, int timeout, bool terminal = false);
+                  const std::vector<char>& initiation_cells, int timeout, bool terminal = false,
+                  int persistence = 1);
 
 }  // namespace skillab::pipeline
