@@ -396,8 +396,10 @@ TEST(BulletPhysics, SeededAndDeterministic) {
   EXPECT_NE(a, c);
 }
 
-// Gaze: fixed by default (the eyes do not move with the arm), following the roadmap's head joints
-// in `follow_pose`; the eyes are 6.8 cm apart and the cup is much brighter than the table.
+// Gaze: fixed by default (the eyes do not move with the arm: the torso and head are welded, so the
+// cameras stay put to a micrometre at the end of every move, not only at rest), following the
+// roadmap's head joints in `follow_pose`; the eyes are 6.8 cm apart and the cup is much brighter
+// than the table.
 TEST(BulletScene, GazeModesAndCameras) {
   for (const bool follow : {false, true}) {
     World w = make_world(follow ? "gaze: follow_pose" : "");
@@ -405,18 +407,22 @@ TEST(BulletScene, GazeModesAndCameras) {
     s.reset({0, 0});
     SceneView v0, v1;
     s.scene(v0);
-    run(s, {Action::East, Action::East, Action::East, Action::East, Action::North, Action::North});
+    double worst = 0.0;
+    for (Action a : {Action::East, Action::East, Action::East, Action::East, Action::North,
+                     Action::North, Action::West, Action::South}) {
+      s.step(a);
+      s.scene(v1);
+      worst = std::max(worst, (v0.cameras[0].position - v1.cameras[0].position).norm() +
+                                  (v0.cameras[0].target - v1.cameras[0].target).norm());
+    }
     idle(s, 2);
     s.scene(v1);
     ASSERT_EQ(v0.cameras.size(), 2u);
     EXPECT_NEAR((v0.cameras[0].position - v0.cameras[1].position).norm(), 0.068, 1e-9);
-    const double moved = (v0.cameras[0].position - v1.cameras[0].position).norm() +
-                         (v0.cameras[0].target - v1.cameras[0].target).norm();
     if (follow) {
-      EXPECT_GT(moved, 0.005);
+      EXPECT_GT(worst, 0.005);
     } else {
-      EXPECT_LT(moved,
-                2e-3);  // only the motors' small give under the arm's reaction torques (1.2 mm)
+      EXPECT_LT(worst, 1e-6) << "the fixed-gaze cameras moved with the arm";
     }
     const Primitive* cup = find(v1, "cup");
     const Primitive* table = find(v1, "table");
