@@ -256,11 +256,15 @@ class BulletWorld final : public Simulator {
     phys_.reset();
     phys_ = std::make_unique<Physics>();
     cell_ = start;
-    // reset_hand: closed starts with a closed hand; the fingers are built open and close during the
-    // first control step (as after a HandClose).
+    // reset_hand: closed starts with a closed hand, built with the fingers closed, so the first
+    // frame and the first push look and act as after a HandClose (built open and closed during the
+    // first step, a push from a cell next to the cup only tilted it 7-25 degrees). Only in the
+    // cup's own cell, where closed fingers would be built inside the cup, are they built open and
+    // closed during the first control step.
     hand_closed_ = cfg_.reset_hand_closed;
     finger_target_ = hand_closed_ ? cfg_.geometry.finger_travel : 0.0;
-    close_on_first_step_ = hand_closed_;
+    const bool in_cup_cell = start.x == cfg_.cup_home_cell[0] && start.y == cfg_.cup_home_cell[1];
+    close_on_first_step_ = hand_closed_ && in_cup_cell;
     grasped_ = false;
     restore_cup_mask_ = false;
     contact_run_ = 0;
@@ -269,6 +273,10 @@ class BulletWorld final : public Simulator {
     delay_left_ = 0;
     time_ = 0.0;
     target_ = node_full_[static_cast<std::size_t>(roadmap_.index(start))];
+    if (hand_closed_ && !close_on_first_step_) {
+      target_[kRFingerA] = finger_target_;
+      target_[kRFingerB] = finger_target_;
+    }
     build(target_, placement());
     was_reset_ = true;
   }

@@ -142,7 +142,7 @@ TEST(BulletConfig, GroupFileMatchesDefaults) {
   args.section = "simulator";
   args.seed = 5;
   auto from_file = loader().create<Simulator>("bullet", args);
-  World defaults = make_world("", 5);
+  World defaults = make_world("", 5, false);
   EXPECT_EQ(from_file->kinematics().chain_id(), defaults.sim->kinematics().chain_id());
   from_file->set_roadmap(defaults.roadmap);
   from_file->reset({0, 2});
@@ -181,16 +181,31 @@ TEST(BulletPhysics, PalmFollowsTheRoadmap) {
   EXPECT_LT(worst, 0.003);
 }
 
-// With the default `reset_hand: closed` the hand counts as closed after reset and, with no
-// HandClose, two moves east topple the cup, as after an explicit HandClose.
+// With the default `reset_hand: closed` the hand is closed from the first frame: one move into the
+// cup's cell from any side, straight after a reset next to it, tips the cup past its balance point
+// (about 31 degrees for r 3 cm, centre of mass 5 cm up), in every seed; it does not stand back up
+// when the hand moves out. (With this test's IK roadmap 2 of the 12 cups come to rest at 45-55
+// degrees against the arm; with the xNES roadmap all 12 lie flat, measured with `skillab render`.)
+// Built open and closed during the first step, the same push only tilted it 7-25 degrees.
 TEST(BulletPhysics, ResetHandClosedTopplesOnFirstEntry) {
-  World w = make_world("interactor: false", 1, false);
-  Simulator& s = *w.sim;
-  s.reset({0, 2});
-  EXPECT_TRUE(s.ground_truth().hand_closed);
-  run(s, {Action::East, Action::East});
-  idle(s, 20);
-  EXPECT_TRUE(s.ground_truth().cup_toppled);
+  struct Case {
+    GridCell start;
+    Action in, out;
+  };
+  for (Case c :
+       {Case{{1, 2}, Action::East, Action::West}, Case{{3, 2}, Action::West, Action::East},
+        Case{{2, 1}, Action::North, Action::South}, Case{{2, 3}, Action::South, Action::North}})
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      World w = make_world("interactor: false", seed, false);
+      Simulator& s = *w.sim;
+      s.reset(c.start);
+      EXPECT_TRUE(s.ground_truth().hand_closed);
+      run(s, {c.in, c.out, c.out});
+      idle(s, 30);
+      EXPECT_GT(s.ground_truth().cup_tilt_deg, 40.0)
+          << "push " << action_name(c.in) << " seed " << seed << ": tilt "
+          << s.ground_truth().cup_tilt_deg;
+    }
 }
 
 // Two moves east with the closed hand run the fingers into the cup's upper half: it topples (> 60
