@@ -13,4 +13,10 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/plugins/grid/CMakeLists.txt AND EXISTS ${CMAKE_C
       add_dependencies(pipeline_e2e_test ${_p})
     endif()
   endforeach()
+  # The README's main job on the default plugins, when they are built.
+  if(TARGET skillab_simulator_bullet AND TARGET skillab_renderer_osmesa AND TARGET skillab_roadmap_nes_trm)
+    target_compile_definitions(pipeline_e2e_test PRIVATE SKILLAB_HAVE_BULLET_WORLD=1)
+    add_dependencies(pipeline_e2e_test skillab_simulator_bullet skillab_renderer_osmesa
+                     skillab_roadmap_nes_trm)
+  endif()
 endif()

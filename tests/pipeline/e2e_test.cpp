@@ -1,6 +1,6 @@
 // End-to-end runs of the experiments on the grid world (simulator=grid renderer=sketch
-// roadmap=grid_trm) through the real `skillab` program, checked against the ground truth in each
-// run's summary.json.
+// roadmap=grid_trm), and of the main job on the Bullet world, through the real `skillab` program,
+// checked against the ground truth in each run's summary.json.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -107,6 +107,31 @@ TEST(EndToEnd, ToppleOnTheGridWorld) {
   EXPECT_GT(num(*totals, "samples_per_second"), 0);
   EXPECT_GT(num(*totals, "peak_rss_mb"), 0);
 }
+
+#ifdef SKILLAB_HAVE_BULLET_WORLD
+// The README's main job: Experiment 1 on the default plugins (Bullet humanoid, OSMesa, xNES
+// roadmap, IncSFA, ROC, LSPI), default seed. Measured on the development machine: cup_toppled at
+// 0.970 (pose-only 0.727), skill 94 % against the random walk's 14 %, 157 MB; the bounds below
+// leave room for another CPU's floating point.
+TEST(EndToEnd, ToppleOnTheBulletWorld) {
+  const fs::path out = dirs().root / "topple_bullet";
+  const Result r =
+      run("run " + experiment("topple") +
+          " output.figures=false output.samples_csv=false --no-progress --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const skillab::ConfigNode s = summary(out);
+  const auto& abs = s.find("abstractions")->items();
+  ASSERT_EQ(abs.size(), 1u);
+  EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
+  EXPECT_GE(num(abs[0], "agreement"), 0.9);
+  EXPECT_GE(num(abs[0], "agreement"), num(abs[0], "pose_only") + 0.1);
+  const auto& skills = s.find("skills")->items();
+  ASSERT_EQ(skills.size(), 1u);
+  EXPECT_GE(num(skills[0], "success_rate"), 0.8);
+  EXPECT_GE(num(skills[0], "success_rate"), 2 * num(skills[0], "random_walk_success_rate"));
+  EXPECT_LT(num(*s.find("totals"), "peak_rss_mb"), 300);
+}
+#endif
 
 // Experiment 2 from the topple run: the topple abstraction gates toppling, the new abstraction is
 // not another topple detector, and (when one freezes) its skill beats the random walk.
