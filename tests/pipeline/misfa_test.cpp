@@ -532,6 +532,38 @@ TEST(Options, BiasedExploreStaysInItsRegion) {
   EXPECT_EQ(std::count(cells.begin(), cells.end(), 1), 9);
 }
 
+// Action weights: the frequencies of the chosen actions follow the weights (hand-open at a tenth of
+// the others: 1 / 51 of the draws), inside a biased option's region only over the allowed actions,
+// and a config that gives the wrong count, a negative weight or all zeros is an error.
+TEST(Options, ActionWeights) {
+  OptionSpec rw;
+  rw.action_weights = {1, 1, 1, 1, 1, 0.1};
+  Rng rng(9);
+  std::vector<int> count(kNumActions, 0);
+  const int n = 51000;
+  for (int i = 0; i < n; ++i)
+    ++count[static_cast<std::size_t>(option_action(rw, {5, 2}, 10, 5, rng))];
+  for (int a = 0; a < 5; ++a)
+    EXPECT_NEAR(count[static_cast<std::size_t>(a)] / double(n), 10.0 / 51, 0.01);
+  EXPECT_NEAR(count[5] / double(n), 1.0 / 51, 0.003);
+  // In the corner cell (1, 1) of the region around (2, 2), west and south leave it: of the weights
+  // {north 1, east 0, south 5, west 5, close 1, open 0} only north and close remain, equally
+  // likely.
+  OptionSpec b;
+  b.kind = OptionKind::BiasedExplore;
+  b.action_weights = {1, 0, 5, 5, 1, 0};
+  std::fill(count.begin(), count.end(), 0);
+  for (int i = 0; i < 4000; ++i)
+    ++count[static_cast<std::size_t>(option_action(b, {1, 1}, 10, 5, rng))];
+  EXPECT_EQ(count[1] + count[2] + count[3] + count[5], 0);
+  EXPECT_NEAR(count[0] / 4000.0, 0.5, 0.03);
+  for (const char* bad : {"[1, 1, 1, 1, 1]", "[1, 1, 1, 1, 1, -1]", "[0, 0, 0, 0, 0, 0]"}) {
+    const ConfigNode root = ConfigNode::parse(
+        std::string("options:\n  - {kind: random_walk, action_weights: ") + bad + "}\n", "t.yaml");
+    EXPECT_THROW(read_settings(root), ConfigError) << bad;
+  }
+}
+
 // Settings: defaults, and unknown keys or bad values are config errors that name the key.
 TEST(Settings, DefaultsAndErrors) {
   const ConfigNode root = ConfigNode::parse(

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <numeric>
 
 namespace skillab::pipeline {
 
@@ -63,6 +64,11 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
     o.name = r.text("name", kind);
     o.timeout = static_cast<int>(r.integer("timeout", 20, Bounds::range(2, 100000)));
     o.after_modules = static_cast<int>(r.integer("after_modules", 0, Bounds::range(0, 1000)));
+    if (o.kind != OptionKind::Noise && item.find("action_weights")) {
+      o.action_weights = r.numbers("action_weights", {}, kNumActions, Bounds::at_least(0.0));
+      if (!(std::accumulate(o.action_weights.begin(), o.action_weights.end(), 0.0) > 0.0))
+        r.fail("action_weights", "must not all be 0");
+    }
     if (o.kind == OptionKind::BiasedExplore) {
       o.center = read_cell(r, "center", {2, 2});
       o.radius = static_cast<int>(r.integer("radius", 1, Bounds::range(0, 1000)));

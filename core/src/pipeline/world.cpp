@@ -27,16 +27,24 @@ std::vector<char> option_cells(const OptionSpec& option, int cols, int rows) {
 }
 
 Action option_action(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng) {
-  if (option.kind != OptionKind::BiasedExplore || !option.in_region(cell))
-    return static_cast<Action>(rng.below(kNumActions));
   Action allowed[kNumActions];
   int n = 0;
+  const bool confined = option.kind == OptionKind::BiasedExplore && option.in_region(cell);
   for (int a = 0; a < kNumActions; ++a) {
     GridCell to = neighbour(cell, static_cast<Action>(a));
     if (to.x < 0 || to.y < 0 || to.x >= cols || to.y >= rows) to = cell;
-    if (option.in_region(to)) allowed[n++] = static_cast<Action>(a);
+    if (!confined || option.in_region(to)) allowed[n++] = static_cast<Action>(a);
   }
-  return allowed[rng.below(static_cast<std::uint64_t>(n))];
+  if (option.action_weights.empty()) return allowed[rng.below(static_cast<std::uint64_t>(n))];
+  double total = 0.0;
+  for (int i = 0; i < n; ++i) total += option.action_weights[static_cast<std::size_t>(allowed[i])];
+  if (!(total > 0.0)) return allowed[rng.below(static_cast<std::uint64_t>(n))];
+  double u = rng.uniform() * total;
+  for (int i = 0; i < n; ++i) {
+    u -= option.action_weights[static_cast<std::size_t>(allowed[i])];
+    if (u < 0.0) return allowed[i];
+  }
+  return allowed[n - 1];
 }
 
 std::vector<Action> path_between(GridCell from, GridCell to) {

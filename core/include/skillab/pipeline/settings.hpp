@@ -30,6 +30,9 @@ struct OptionSpec {
   int radius = 1;         ///< BiasedExplore: Chebyshev radius of the region it explores
   int after_modules =
       0;  ///< the option joins the internal state set once Φ holds this many modules
+  /// Relative weights of the six actions (north, east, south, west, hand-close, hand-open); empty:
+  /// uniform. A biased option that rarely opens the hand keeps a grasp longer.
+  std::vector<double> action_weights;
   /// Whether `c` is in the option's region (its initiation set over S†).
   bool in_region(GridCell c) const;
 };
