@@ -32,6 +32,8 @@ std::string_view plugin_error_name(PluginErrorKind k) {
       return "bad magic";
     case PluginErrorKind::BadStructSize:
       return "bad struct size";
+    case PluginErrorKind::BuildMismatch:
+      return "build mismatch";
     case PluginErrorKind::AbiMismatch:
       return "ABI version mismatch";
     case PluginErrorKind::WrongKind:
@@ -95,6 +97,12 @@ Checked check_descriptor(const skillab_plugin* d, const PluginKind* expect) {
                "built for plugin ABI version " + std::to_string(d->abi_version) +
                    ", this skillab uses version " + std::to_string(kPluginAbiVersion) +
                    ": rebuild the plugin against the installed headers");
+  if (!d->build || std::strcmp(d->build, kBuildSignature) != 0)
+    return bad(PluginErrorKind::BuildMismatch,
+               "built with '" + std::string(d->build ? d->build : "(none)") +
+                   "', this skillab with '" + kBuildSignature +
+                   "': rebuild the plugin with the same Eigen and compiler flags (-march; the "
+                   "skillab::core target passes them on)");
   PluginKind k;
   if (!parse_kind(kind_name(static_cast<PluginKind>(d->kind)), k))
     return bad(PluginErrorKind::WrongKind, "unknown kind number " + std::to_string(d->kind));

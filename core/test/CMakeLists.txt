@@ -13,6 +13,7 @@ set(_variants
   "test_kind|${TEST_PLUGIN_DIR}|TEST_PLUGIN_KIND=skillab::PluginKind::Simulator"
   "test_null|${TEST_PLUGIN_DIR}|TEST_PLUGIN_CREATE_NULL"
   "test_throws|${TEST_PLUGIN_DIR}|TEST_PLUGIN_CREATE_THROWS"
+  "test_build|${TEST_PLUGIN_DIR}|TEST_PLUGIN_BUILD=\"eigen 3.4.0, align 16/16, cxx11-abi 0\""
   "test_good|${TEST_PLUGIN_DIR_B}|TEST_PLUGIN_VERSION=\"2.0.0\"")
 set(_targets)
 set(_i 0)

@@ -66,6 +66,16 @@ TEST(Loader, WrongAbiVersion) {
   EXPECT_NE(f.message.find("skillab_encoder_test_abi.so"), std::string::npos) << f.message;
 }
 
+// A plugin built with another Eigen alignment or C++ ABI (e.g. without the core's -march) is
+// refused before anything of it runs, with both build signatures in the message.
+TEST(Loader, BuildMismatch) {
+  PluginLoader loader = test_loader();
+  const Failure f = fail_creating(loader, "test_build");
+  EXPECT_EQ(f.kind, PluginErrorKind::BuildMismatch);
+  EXPECT_NE(f.message.find("align 16/16, cxx11-abi 0"), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find(skillab::kBuildSignature), std::string::npos) << f.message;
+}
+
 // A descriptor with the wrong magic is refused as not a skillab plugin.
 TEST(Loader, BadMagic) {
   PluginLoader loader = test_loader();

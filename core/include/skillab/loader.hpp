@@ -21,6 +21,7 @@ enum class PluginErrorKind {
   BadMagic,            ///< descriptor magic is wrong
   BadStructSize,       ///< descriptor struct_size differs from ours
   AbiMismatch,         ///< built against another kPluginAbiVersion
+  BuildMismatch,       ///< built with another kBuildSignature (Eigen, -march, C++ ABI)
   WrongKind,           ///< descriptor kind differs from the requested kind
   BadDescriptor,       ///< empty name or version, null create/destroy
   Conflict,            ///< two different plugins claim the same (kind, name)

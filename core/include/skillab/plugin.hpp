@@ -13,6 +13,8 @@
 #include <string>
 #include <string_view>
 
+#include <Eigen/Core>
+
 #include "skillab/config.hpp"
 
 namespace skillab {
@@ -32,7 +34,21 @@ bool parse_kind(std::string_view word, PluginKind& out);
 
 inline constexpr std::uint32_t kPluginMagic = 0x534B4C42u;  // "SKLB"
 /// Bumped whenever an interface or PluginArgs changes layout or meaning.
-inline constexpr std::uint32_t kPluginAbiVersion = 1;
+inline constexpr std::uint32_t kPluginAbiVersion = 2;
+
+#define SKILLAB_STRINGIFY_(x) #x
+#define SKILLAB_STRINGIFY(x) SKILLAB_STRINGIFY_(x)
+/// What else fixes the layout of the objects a plugin shares with the core: Eigen's version and
+/// alignment (which -march changes: a plugin built for SSE and a core built for AVX disagree on
+/// the layout of fixed-size Eigen members and on the allocator) and the C++ library ABI. The loader
+/// refuses a plugin whose signature differs from its own.
+// clang-format off
+inline constexpr const char* kBuildSignature =
+    "eigen " SKILLAB_STRINGIFY(EIGEN_WORLD_VERSION) "." SKILLAB_STRINGIFY(EIGEN_MAJOR_VERSION)
+    "." SKILLAB_STRINGIFY(EIGEN_MINOR_VERSION)
+    ", align " SKILLAB_STRINGIFY(EIGEN_MAX_ALIGN_BYTES) "/" SKILLAB_STRINGIFY(EIGEN_MAX_STATIC_ALIGN_BYTES)
+    ", cxx11-abi " SKILLAB_STRINGIFY(_GLIBCXX_USE_CXX11_ABI);
+// clang-format on
 
 /// What a plugin's constructor receives. Valid only during construction: copy what you keep.
 struct PluginArgs {
@@ -63,6 +79,8 @@ struct skillab_plugin {
   void* (*create)(const skillab::PluginArgs* args);
   /// Destroys an instance returned by create.
   void (*destroy)(void* instance);
+  /// skillab::kBuildSignature as the plugin was compiled (compared with the core's).
+  const char* build;
 };
 }
 
@@ -83,6 +101,7 @@ struct skillab_plugin {
           Interface* p = new Impl(*a);                                       \
           return static_cast<void*>(p);                                      \
         },                                                                   \
-        [](void* p) { delete static_cast<Interface*>(p); }};                 \
+        [](void* p) { delete static_cast<Interface*>(p); },                  \
+        skillab::kBuildSignature};                                           \
     return &d;                                                               \
   }

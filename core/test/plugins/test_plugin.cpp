@@ -63,11 +63,12 @@ skillab_plugin_descriptor() {
                                 TEST_PLUGIN_NAME,
                                 "1.0.0",
                                 [](const skillab::PluginArgs*) -> void* { return nullptr; },
-                                [](void*) {}};
+                                [](void*) {},
+                                skillab::kBuildSignature};
   return &d;
 }
 #elif defined(TEST_PLUGIN_MAGIC) || defined(TEST_PLUGIN_SIZE) || defined(TEST_PLUGIN_ABI) || \
-    defined(TEST_PLUGIN_KIND)
+    defined(TEST_PLUGIN_KIND) || defined(TEST_PLUGIN_BUILD)
 #ifndef TEST_PLUGIN_MAGIC
 #define TEST_PLUGIN_MAGIC skillab::kPluginMagic
 #endif
@@ -79,6 +80,9 @@ skillab_plugin_descriptor() {
 #endif
 #ifndef TEST_PLUGIN_KIND
 #define TEST_PLUGIN_KIND skillab::PluginKind::Encoder
+#endif
+#ifndef TEST_PLUGIN_BUILD
+#define TEST_PLUGIN_BUILD skillab::kBuildSignature
 #endif
 extern "C" __attribute__((visibility("default"))) const skillab_plugin*
 skillab_plugin_descriptor() {
@@ -92,7 +96,8 @@ skillab_plugin_descriptor() {
                                   skillab::Encoder* p = new ScaleEncoder(*a);
                                   return p;
                                 },
-                                [](void* p) { delete static_cast<skillab::Encoder*>(p); }};
+                                [](void* p) { delete static_cast<skillab::Encoder*>(p); },
+                                TEST_PLUGIN_BUILD};
   return &d;
 }
 #else
