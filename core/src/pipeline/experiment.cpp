@@ -921,9 +921,9 @@ void Experiment::evaluate() {
         }
         if (use_skill && k.skill.terminates(fs0, fs, t)) {
           if (debug)
-            spdlog::debug(
-                "skill {} episode from ({},{}) ended by a feature change without the event:{}",
-                k.skill.id, start.x, start.y, trace);
+            spdlog::debug("skill {} episode from ({},{}) ended by {} without the event:{}",
+                          k.skill.id, start.x, start.y,
+                          fs != fs0 ? "a feature change" : "its time-out", trace);
           return false;
         }
       }
