@@ -85,8 +85,23 @@ const fs::path& topple_run() {
 
 }  // namespace
 
-// Experiment 1: one abstraction, matched to cup_toppled well above the pose-only baseline, and a
-// topple skill that succeeds far more often than the random walk; every run output is written.
+// Experiment 1's outcome in a run's summary: one abstraction, matched to cup_toppled at ≥ 0.9 and
+// ≥ 0.1 above the pose-only baseline, and a topple skill at ≥ 80 % and at least twice the random
+// walk's success rate.
+void expect_topple_learned(const skillab::ConfigNode& s) {
+  const auto& abs = s.find("abstractions")->items();
+  ASSERT_EQ(abs.size(), 1u);
+  EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
+  EXPECT_GE(num(abs[0], "agreement"), 0.9);
+  EXPECT_GE(num(abs[0], "agreement"), num(abs[0], "pose_only") + 0.1);
+  const auto& skills = s.find("skills")->items();
+  ASSERT_EQ(skills.size(), 1u);
+  EXPECT_GE(num(skills[0], "success_rate"), 0.8);
+  EXPECT_GE(num(skills[0], "success_rate"), 2 * num(skills[0], "random_walk_success_rate"));
+}
+
+// Experiment 1 on the grid world: the topple abstraction and skill are learned, and every run
+// output is written.
 TEST(EndToEnd, ToppleOnTheGridWorld) {
   const fs::path& out = topple_run();
   for (const char* f :
@@ -94,15 +109,7 @@ TEST(EndToEnd, ToppleOnTheGridWorld) {
         "report.html", "abstractions/abstraction_1/abstraction.json", "skills/skill_1/skill.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const skillab::ConfigNode s = summary(out);
-  const auto& abs = s.find("abstractions")->items();
-  ASSERT_EQ(abs.size(), 1u);
-  EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
-  EXPECT_GE(num(abs[0], "agreement"), 0.9);
-  EXPECT_GE(num(abs[0], "agreement"), num(abs[0], "pose_only") + 0.1);
-  const auto& skills = s.find("skills")->items();
-  ASSERT_EQ(skills.size(), 1u);
-  EXPECT_GE(num(skills[0], "success_rate"), 0.8);
-  EXPECT_GE(num(skills[0], "success_rate"), 2 * num(skills[0], "random_walk_success_rate"));
+  expect_topple_learned(s);
   const auto* totals = s.find("totals");
   EXPECT_GT(num(*totals, "samples_per_second"), 0);
   EXPECT_GT(num(*totals, "peak_rss_mb"), 0);
@@ -110,9 +117,9 @@ TEST(EndToEnd, ToppleOnTheGridWorld) {
 
 #ifdef SKILLAB_HAVE_BULLET_WORLD
 // The README's main job: Experiment 1 on the default plugins (Bullet humanoid, OSMesa, xNES
-// roadmap, IncSFA, ROC, LSPI), default seed. Measured on the development machine: cup_toppled at
-// 0.970 (pose-only 0.727), skill 94 % against the random walk's 14 %, 157 MB; the bounds below
-// leave room for another CPU's floating point.
+// roadmap, IncSFA, ROC, LSPI), default seed, learns the topple abstraction and skill within 300 MB.
+// Measured on the development machine: cup_toppled at 0.970 (pose-only 0.727), skill 94 % against
+// the random walk's 14 %, 157 MB; the bounds leave room for another CPU's floating point.
 TEST(EndToEnd, ToppleOnTheBulletWorld) {
   const fs::path out = dirs().root / "topple_bullet";
   const Result r =
@@ -120,15 +127,7 @@ TEST(EndToEnd, ToppleOnTheBulletWorld) {
           " output.figures=false output.samples_csv=false --no-progress --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const skillab::ConfigNode s = summary(out);
-  const auto& abs = s.find("abstractions")->items();
-  ASSERT_EQ(abs.size(), 1u);
-  EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
-  EXPECT_GE(num(abs[0], "agreement"), 0.9);
-  EXPECT_GE(num(abs[0], "agreement"), num(abs[0], "pose_only") + 0.1);
-  const auto& skills = s.find("skills")->items();
-  ASSERT_EQ(skills.size(), 1u);
-  EXPECT_GE(num(skills[0], "success_rate"), 0.8);
-  EXPECT_GE(num(skills[0], "success_rate"), 2 * num(skills[0], "random_walk_success_rate"));
+  expect_topple_learned(s);
   EXPECT_LT(num(*s.find("totals"), "peak_rss_mb"), 300);
 }
 #endif
