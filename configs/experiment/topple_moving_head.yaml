@@ -1,20 +1,18 @@
 # Experiment 1 in the paper's harder condition: the head (and so the view) moves with the arm pose, as on
 # the iCub. FINDINGS.md measured that this hides the cup from linear slow features (the slowest feature
 # becomes the hand's x position); this config has no acceptance threshold yet and is where the research
-# edge is. On the grid world: simulator=grid renderer=sketch roadmap=grid_trm ~simulator.gaze
-# ++simulator.eyes.gaze=follow_hand
+# edge is.
 # One exploratory option, a random walk over the 10 x 5 pose grid; the cup stands near cell (2, 2) (the
 # simulator's cup home). Curious Dr. MISFA trains one IncSFA + ROC module on the stream until its
 # estimation error falls below delta, freezes it, and builds the topple skill on it.
 #
 #   skillab run configs/experiment/topple_moving_head.yaml         # the Bullet humanoid (default)
-#   skillab run configs/experiment/topple_moving_head.yaml simulator=grid renderer=sketch roadmap=grid_trm \
-#       ~simulator.gaze ++simulator.eyes.gaze=follow_hand
+#   skillab run configs/experiment/topple_moving_head.yaml simulator=grid renderer=sketch roadmap=grid_trm
 #
 # The report is <out>/report.html. Every pipeline key is listed with its default; see
 # core/src/pipeline/README.md for what each one does and why the defaults are what they are.
 defaults:
-  simulator: bullet      # Bullet humanoid at a table with a cup and an interactor; gaze fixed on the table
+  simulator: bullet      # Bullet humanoid at a table with a cup and an interactor
   renderer: osmesa       # two 100 x 75 gray eye images, I = 15000
   roadmap: nes_trm       # xNES task-relevant roadmap, cached
   encoder: incsfa        # CCIPCA (at most 10 whitening dims, FINDINGS.md) + MCA, J = 1
@@ -23,7 +21,9 @@ defaults:
 seed: 0
 name: topple_moving_head
 simulator:
-  gaze: follow_pose      # the head follows the pose the roadmap gives it (bullet)
+  when:                  # each world's own key for a head that moves with the pose
+    bullet: {gaze: follow_pose}        # torso and head joints come from the roadmap's postures
+    grid: {eyes: {gaze: follow_hand}}  # the head pans and tilts with the hand's cell
 
 options:
   - name: random_walk

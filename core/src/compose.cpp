@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <optional>
 
 #ifndef SKILLAB_INSTALL_CONFIG_DIR
 #define SKILLAB_INSTALL_CONFIG_DIR "/usr/local/share/skillab/configs"
@@ -205,6 +206,29 @@ void apply_overrides(ConfigNode& root, const std::vector<Override>& overrides) {
   }
 }
 
+// A plugin section's `when:` map holds values for particular plugins: `when.<plugin>` is merged
+// into the section when that plugin is the one chosen, the others are dropped. So one experiment
+// file can tune, say, the bullet simulator and still run with `simulator=grid`.
+static void apply_when(ConfigNode& root, const std::string& group) {
+  ConfigNode* section = root.find(group);
+  if (!section || !section->is_map()) return;
+  const ConfigNode* when = section->find("when");
+  if (!when) return;
+  if (!when->is_map())
+    throw ConfigError(when->loc(), group + ".when must be a map of plugin name: values, got " +
+                                       when->type_name());
+  const ConfigNode* plugin = section->find("plugin");
+  std::optional<ConfigNode> chosen;
+  for (const auto& e : when->entries()) {
+    if (!e.value.is_map())
+      throw ConfigError(e.value.loc(), group + ".when." + e.key + " must be a map of " + group +
+                                           " keys, got " + e.value.type_name());
+    if (plugin && plugin->is_scalar() && e.key == plugin->text()) chosen = e.value;
+  }
+  section->erase("when");
+  if (chosen) section->merge(*chosen);
+}
+
 ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::string>& overrides) {
   ResolvedConfig out;
   out.source = file;
@@ -279,6 +303,7 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
     root.set(c.group, std::move(section), kl);
   }
   root.erase("defaults");
+  for (const auto& g : groups) apply_when(root, g);
   // Relative plugin_paths are relative to the file that wrote them, so the resolved config (written
   // into a run directory) still finds them.
   if (ConfigNode* pp = root.find("plugin_paths"); pp && pp->is_sequence())

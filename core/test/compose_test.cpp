@@ -42,6 +42,31 @@ TEST(Compose, DefaultsFormMergesLocalValues) {
   EXPECT_EQ(r.root.find("seed")->as_int(), 0);  // a missing seed defaults to 0
 }
 
+// A section's `when.<plugin>` values apply only when that plugin is chosen, also after a group
+// override swaps the plugin; `when` itself is gone from the resolved config, and a value of the
+// wrong type is an error at its line.
+TEST(Compose, WhenAppliesToTheChosenPlugin) {
+  const auto r = resolve_config(kDir + "when_form.yaml", {});
+  EXPECT_DOUBLE_EQ(r.root.at_path("encoder.gain")->as_double(), 4.5);
+  EXPECT_EQ(r.root.at_path("encoder.when"), nullptr);
+  const auto swapped = resolve_config(kDir + "when_form.yaml", {"encoder=test_throws"});
+  EXPECT_EQ(swapped.root.at_path("encoder.plugin")->text(), "test_throws");
+  EXPECT_DOUBLE_EQ(swapped.root.at_path("encoder.gain")->as_double(), 9.0);
+  // test_other.yaml names the plugin test_good: its `when` entry applies.
+  const auto other = resolve_config(kDir + "when_form.yaml", {"encoder=test_other"});
+  EXPECT_DOUBLE_EQ(other.root.at_path("encoder.gain")->as_double(), 4.5);
+  // A command-line override still wins over the `when` value.
+  const auto over = resolve_config(kDir + "when_form.yaml", {"encoder.gain=1.5"});
+  EXPECT_DOUBLE_EQ(over.root.at_path("encoder.gain")->as_double(), 1.5);
+  try {
+    resolve_config(kDir + "when_bad.yaml", {});
+    ADD_FAILURE() << "no error for a scalar when entry";
+  } catch (const skillab::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("when_bad.yaml:5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("encoder.when.test_good"), std::string::npos) << e.what();
+  }
+}
+
 // A group override on the command line swaps the whole section.
 TEST(Compose, GroupOverrideSwapsSection) {
   const auto r = resolve_config(kDir + "good.yaml", {"encoder=test_other"});
