@@ -463,7 +463,8 @@ TEST(SkillModel, PersistenceIgnoresBlips) {
   EXPECT_EQ(states, (std::vector<int>{0, 0, 0, 0, 0, 0, 0, 0, 1, 1}));
 }
 
-// A stream cut off before a new state held long enough is no change: finish() decides it.
+// A stream cut off before a new state held long enough is no change: finish() decides it; the skill
+// keeps the model's persistence.
 TEST(SkillModel, PersistenceRunCutShortIsNoChange) {
   AugmentedSpace sp{3, 1};
   Quantizer q;
@@ -476,6 +477,9 @@ TEST(SkillModel, PersistenceRunCutShortIsNoChange) {
   m.finish();
   EXPECT_EQ(m.mean_reward(sp.index({0, 0}, 0), static_cast<int>(Action::East)), 0.0);
   EXPECT_EQ(m.visits(sp.index({1, 0}, 0), static_cast<int>(Action::East)), 1);
+  // The skill built on the model confirms changes with the model's persistence.
+  TestValueIteration vi;
+  EXPECT_EQ(build_skill(m, vi, 0.9, std::vector<char>(3, 1), 30).persistence, 5);
 }
 
 // Label matching: agreement with the best sign, chance = majority share, pose-only = majority per

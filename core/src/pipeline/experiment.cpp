@@ -780,8 +780,7 @@ void Experiment::build_skill_for(int fi, int iteration) {
   model.finish();
   SkillInfo k;
   k.skill = build_skill(model, *learner_, settings_.skills.gamma, option_cells(opt, cols_, rows_),
-                        settings_.skills.timeout, settings_.skills.terminal,
-                        settings_.skills.persistence);
+                        settings_.skills.timeout, settings_.skills.terminal);
   k.skill.id = static_cast<int>(skills_.size()) + 1;
   k.skill.abstraction = f.module.id;
   k.skill.option = opt.name;
@@ -900,8 +899,8 @@ void Experiment::evaluate() {
       const int fs0 = tracker.reset(y);
       const bool l0 = label >= 0 && label_value(eval.truth(), static_cast<std::size_t>(label));
       int fs = fs0;
-      std::string trace = fmt::format(" y(0)={:.3f}", y.size() ? y(0) : NAN);
       const bool debug = use_skill && spdlog::should_log(spdlog::level::debug);
+      std::string trace = debug ? fmt::format(" y(0)={:.3f}", y.size() ? y(0) : NAN) : "";
       for (int t = 1; t <= horizon; ++t) {
         const Action a = use_skill ? k.skill.act(eval.cell(), fs)
                                    : static_cast<Action>(eval_rng_.below(kNumActions));

@@ -130,10 +130,9 @@ FiniteMdp SkillModel::mdp(double gamma, bool terminal) const {
 }
 
 Skill build_skill(const SkillModel& model, Learner& learner, double gamma,
-                  const std::vector<char>& initiation_cells, int timeout, bool terminal,
-                  int persistence) {
+                  const std::vector<char>& initiation_cells, int timeout, bool terminal) {
   Skill k;
-  k.persistence = std::max(persistence, 1);
+  k.persistence = model.persistence();
   k.space = model.space();
   k.quantizer = model.quantizer();
   k.timeout = timeout;

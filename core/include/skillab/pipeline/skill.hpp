@@ -140,6 +140,7 @@ class SkillModel {
   std::int64_t samples() const { return samples_; }
   const AugmentedSpace& space() const { return space_; }
   const Quantizer& quantizer() const { return quantizer_; }
+  int persistence() const { return persistence_; }
 
  private:
   AugmentedSpace space_;
@@ -191,9 +192,9 @@ struct Skill {
 };
 
 /// Builds the skill from its model with `learner`. `initiation_cells` is the exploratory option's
-/// initiation set over S† (the skill's is that times both feature states).
+/// initiation set over S† (the skill's is that times both feature states). The skill keeps the
+/// model's quantizer and persistence.
 Skill build_skill(const SkillModel& model, Learner& learner, double gamma,
-                  const std::vector<char>& initiation_cells, int timeout, bool terminal = false,
-                  int persistence = 1);
+                  const std::vector<char>& initiation_cells, int timeout, bool terminal = false);
 
 }  // namespace skillab::pipeline
