@@ -52,7 +52,9 @@ grasp_lift: 0.015              # a grasped cup is lifted this far above where it
 interactor: true               # the interactor puts a toppled cup back at home
 interactor_delay: [100, 300]   # uniform random delay [min, max] after a topple before it may act, control steps
 interactor_hand_cells: [5, 0, 9, 4]  # it acts only while the hand is in these cells [x_min, y_min, x_max, y_max]
-                               # (default: the eastern half of the grid)
+                               # (default: the eastern half of the grid); it waits while a closed hand is in the home cell
+interactor_returns: toppled    # toppled: it puts back a toppled cup; displaced: also a standing cup that a
+                               # release left more than half a cup radius from its home
 interactor_reach_steps: 4      # control steps its arm takes to reach the lying cup
 interactor_carry_steps: 4      # control steps it carries the cup to its home
 interactor_retract_steps: 4    # control steps its arm takes to withdraw (it is in the scene until then)

@@ -536,6 +536,26 @@ TEST(Options, BiasedExploreStaysInItsRegion) {
   EXPECT_EQ(std::count(cells.begin(), cells.end(), 1), 9);
 }
 
+// A biased option's approach opens the hand first (approach_hand: open, the default), then walks
+// into its region; with approach_hand: keep it only walks; inside the region there is no approach.
+TEST(Options, ApproachOpensTheHandThenWalksIn) {
+  OptionSpec o;
+  o.kind = OptionKind::BiasedExplore;
+  o.center = {2, 2};
+  o.radius = 0;
+  Rng rng(3);
+  const std::vector<Action> open = approach_actions(o, {5, 4}, 10, 5, rng);
+  const std::vector<Action> want{Action::HandOpen, Action::West,  Action::West,
+                                 Action::West,     Action::South, Action::South};
+  EXPECT_EQ(open, want);
+  o.approach_hand_open = false;
+  const std::vector<Action> keep = approach_actions(o, {5, 4}, 10, 5, rng);
+  EXPECT_EQ(keep, std::vector<Action>(want.begin() + 1, want.end()));
+  EXPECT_TRUE(approach_actions(o, {2, 2}, 10, 5, rng).empty());
+  OptionSpec rw;
+  EXPECT_TRUE(approach_actions(rw, {5, 4}, 10, 5, rng).empty());
+}
+
 // Action weights: the frequencies of the chosen actions follow the weights (hand-open at a tenth of
 // the others: 1 / 51 of the draws), inside a biased option's region only over the allowed actions,
 // and a config that gives the wrong count, a negative weight or all zeros is an error.

@@ -429,14 +429,11 @@ void Experiment::execute_window(const OptionSpec& opt) {
   window_.resize(static_cast<std::size_t>(tau));
   records_.resize(static_cast<std::size_t>(tau));
   window_continuous_ = true;
-  if (opt.kind == OptionKind::BiasedExplore && !opt.in_region(world_->cell())) {
-    const GridCell target = option_start(opt, world_->cell(), cols_, rows_, option_rng_);
-    for (Action a : path_between(world_->cell(), target)) {
-      world_->step(a);
-      ++approach_steps_;
-    }
-    window_continuous_ = false;
-  }
+  const std::vector<Action> approach =
+      approach_actions(opt, world_->cell(), cols_, rows_, option_rng_);
+  for (Action a : approach) world_->step(a);
+  approach_steps_ += static_cast<std::int64_t>(approach.size());
+  if (!approach.empty()) window_continuous_ = false;
   for (int t = 0; t < tau; ++t) {
     StepRecord& r = records_[static_cast<std::size_t>(t)];
     r.from = world_->cell();
@@ -750,14 +747,11 @@ void Experiment::build_skill_for(int fi, int iteration) {
   bool have_prev = false;
   int done = 0;
   while (done < n) {
-    if (opt.kind == OptionKind::BiasedExplore && !opt.in_region(world_->cell())) {
-      const GridCell target = option_start(opt, world_->cell(), cols_, rows_, option_rng_);
-      for (Action a : path_between(world_->cell(), target)) {
-        world_->step(a);
-        ++approach_steps_;
-      }
-      have_prev = false;
-    }
+    const std::vector<Action> approach =
+        approach_actions(opt, world_->cell(), cols_, rows_, option_rng_);
+    for (Action a : approach) world_->step(a);
+    approach_steps_ += static_cast<std::int64_t>(approach.size());
+    if (!approach.empty()) have_prev = false;
     bool chained_next = have_prev;
     if (!have_prev) {
       prev = world_->cell();
@@ -829,10 +823,11 @@ void Experiment::evaluate() {
     int t_in_exec = 0;
     int eval_fs = -1;
     for (int t = 0; t < ev.samples; ++t) {
-      if (t_in_exec == 0 && opt.kind == OptionKind::BiasedExplore && !opt.in_region(eval.cell())) {
-        const GridCell target = option_start(opt, eval.cell(), cols_, rows_, eval_rng_);
-        for (Action a : path_between(eval.cell(), target)) eval.step(a);
-        eval_fs = -1;
+      if (t_in_exec == 0) {
+        const std::vector<Action> approach =
+            approach_actions(opt, eval.cell(), cols_, rows_, eval_rng_);
+        for (Action a : approach) eval.step(a);
+        if (!approach.empty()) eval_fs = -1;
       }
       t_in_exec = (t_in_exec + 1) % opt.timeout;
       const Action a = option_action(opt, eval.cell(), cols_, rows_, eval_rng_);

@@ -72,6 +72,7 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
     if (o.kind == OptionKind::BiasedExplore) {
       o.center = read_cell(r, "center", {2, 2});
       o.radius = static_cast<int>(r.integer("radius", 1, Bounds::range(0, 1000)));
+      o.approach_hand_open = r.text("approach_hand", "open", {"open", "keep"}) == "open";
     }
     r.finish();
     for (const auto& prev : out)

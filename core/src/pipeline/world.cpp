@@ -69,6 +69,15 @@ GridCell option_start(const OptionSpec& option, GridCell cell, int cols, int row
   return {k % cols, k / cols};
 }
 
+std::vector<Action> approach_actions(const OptionSpec& option, GridCell cell, int cols, int rows,
+                                     Rng& rng) {
+  if (option.kind != OptionKind::BiasedExplore || option.in_region(cell)) return {};
+  std::vector<Action> p;
+  if (option.approach_hand_open) p.push_back(Action::HandOpen);
+  for (Action a : path_between(cell, option_start(option, cell, cols, rows, rng))) p.push_back(a);
+  return p;
+}
+
 void fill_noise(Eigen::Ref<Eigen::VectorXf> x, Rng& rng) {
   for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = static_cast<float>(rng.uniform());
 }

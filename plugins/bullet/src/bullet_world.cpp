@@ -60,6 +60,7 @@ struct Config {
   bool interactor = true;
   std::vector<int> interactor_delay{100, 300};
   std::vector<int> interactor_hand_cells{5, 0, 9, 4};
+  bool interactor_returns_displaced = false;  // also a standing cup released away from home
   int interactor_reach_steps = 4, interactor_carry_steps = 4, interactor_retract_steps = 4;
   double eye_fov_deg = 30.0;
   float cup_shade = 0.95f, table_shade = 0.55f, interactor_shade = 0.75f, background = 0.55f;
@@ -128,6 +129,8 @@ Config read_config(const PluginArgs& args) {
   if (region[2] < region[0] || region[3] < region[1])
     r.fail("interactor_hand_cells", "needs [x_min, y_min, x_max, y_max] with min <= max");
   c.interactor_hand_cells.assign(region.begin(), region.end());
+  c.interactor_returns_displaced =
+      r.text("interactor_returns", "toppled", {"toppled", "displaced"}) == "displaced";
   c.interactor_reach_steps =
       static_cast<int>(r.integer("interactor_reach_steps", 4, Bounds::range(1, 100)));
   c.interactor_carry_steps =
@@ -718,9 +721,23 @@ class BulletWorld final : public Simulator {
   }
 
   // ---- the interactor (one decision per control step) ----
+  /// The cup lies toppled, or (with `interactor_returns: displaced`) stands more than half a cup
+  /// radius from its home, where a release left it.
+  bool needs_return(const Pose& cp) const {
+    if (toppled(cp)) return true;
+    if (!cfg_.interactor_returns_displaced) return false;
+    return (cp.p.head<2>() - home_.head<2>()).norm() > 0.5 * cfg_.cup_radius;
+  }
+
   bool hand_in_interactor_region() const {
     const auto& r = cfg_.interactor_hand_cells;
     return cell_.x >= r[0] && cell_.y >= r[1] && cell_.x <= r[2] && cell_.y <= r[3];
+  }
+
+  /// A closed hand in the home cell: the interactor would set the cup down into the fingers, so it
+  /// neither starts nor finishes a return then (an open hand's fingers are above the cup's rim).
+  bool home_blocked() const {
+    return hand_closed_ && cell_.x == cfg_.cup_home_cell[0] && cell_.y == cfg_.cup_home_cell[1];
   }
 
   void interactor_step() {
@@ -729,18 +746,18 @@ class BulletWorld final : public Simulator {
     const Pose cp = cup_pose();
     switch (phase_) {
       case Phase::Idle:
-        if (!grasped_ && toppled(cp)) {
+        if (!grasped_ && needs_return(cp)) {
           phase_ = Phase::Waiting;
           delay_left_ = rng_.integer(cfg_.interactor_delay[0], cfg_.interactor_delay[1]);
         }
         break;
       case Phase::Waiting:
-        if (grasped_ || !toppled(cp)) {
+        if (grasped_ || !needs_return(cp)) {
           phase_ = Phase::Idle;
           break;
         }
         if (delay_left_ > 0) --delay_left_;
-        if (delay_left_ == 0 && hand_in_interactor_region()) {
+        if (delay_left_ == 0 && hand_in_interactor_region() && !home_blocked()) {
           phase_ = Phase::Reach;
           phase_step_ = 0;
           reach_from_ = interactor_rest();
@@ -763,8 +780,8 @@ class BulletWorld final : public Simulator {
         break;
       }
       case Phase::Carry:
-        ++phase_step_;
-        if (phase_step_ >= cfg_.interactor_carry_steps) {
+        if (phase_step_ < cfg_.interactor_carry_steps) ++phase_step_;  // holds it over home
+        if (phase_step_ >= cfg_.interactor_carry_steps && !home_blocked()) {
           place_cup(carry_to_);
           P.world->addRigidBody(P.cup.get(), kGroupCup, kGroupRobot | kGroupStatic);
           P.cup_in_world = true;
@@ -796,10 +813,11 @@ class BulletWorld final : public Simulator {
 
   /// Carry phase, per substep: the cup moves with the interactor's hand from where it lay to home.
   void carry_substep(int k, int n) {
-    const double a = (phase_step_ + static_cast<double>(k) / n) / cfg_.interactor_carry_steps;
+    const double a =
+        std::min(1.0, (phase_step_ + static_cast<double>(k) / n) / cfg_.interactor_carry_steps);
     carried_.p = carry_from_.p + a * (carry_to_.p - carry_from_.p);
     const Eigen::Quaterniond q0(carry_from_.R), q1(carry_to_.R);
-    carried_.R = q0.slerp(std::min(1.0, a), q1).toRotationMatrix();
+    carried_.R = q0.slerp(a, q1).toRotationMatrix();
     interactor_hand_ = carried_.p + Eigen::Vector3d(0, 0, 0.06);
   }
 

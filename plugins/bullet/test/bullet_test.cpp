@@ -341,6 +341,46 @@ TEST(BulletPhysics, InteractorRestoresTheCup) {
   EXPECT_EQ(find(v, "interactor_arm"), nullptr);
 }
 
+// With interactor_returns: displaced a cup put down away from home is brought back, but not while
+// a closed hand is in the home cell (the cup would be set into the fingers); by default it stays.
+TEST(BulletPhysics, InteractorReturnsADisplacedCup) {
+  const std::string yaml = "interactor_delay: [5, 10]\ninteractor_hand_cells: [0, 0, 9, 4]\n";
+  auto carry_off = [](Simulator& s) {
+    s.reset({2, 0});
+    run(s, {Action::North, Action::North, Action::HandClose, Action::North, Action::North,
+            Action::HandOpen});  // put down at (2, 4): the forearm stays clear of it from here on
+  };
+  for (const bool displaced : {false, true}) {
+    SCOPED_TRACE(displaced ? "displaced" : "toppled");
+    World w = make_world(yaml + (displaced ? "interactor_returns: displaced\n" : ""));
+    Simulator& s = *w.sim;
+    carry_off(s);
+    // Back to the home cell with a closed hand: the interactor must wait.
+    run(s, {Action::South, Action::HandClose, Action::South});
+    ASSERT_EQ(s.hand_cell().y, 2);
+    bool active = false;
+    for (int i = 0; i < 40; ++i) {
+      s.step(Action::HandClose);
+      active = active || s.ground_truth().interactor_active;
+    }
+    const Eigen::Vector3d away = w.roadmap.node({2, 4}).target;
+    const Eigen::Vector3d home = w.roadmap.node({2, 2}).target;
+    GroundTruth g = s.ground_truth();
+    EXPECT_FALSE(active);
+    EXPECT_LT(std::hypot(g.cup_position.x() - away.x(), g.cup_position.y() - away.y()), 0.02);
+    // The hand opens: now it may act (when the cup counts as displaced).
+    for (int i = 0; i < 60; ++i) {
+      s.step(Action::HandOpen);
+      active = active || s.ground_truth().interactor_active;
+    }
+    g = s.ground_truth();
+    EXPECT_EQ(active, displaced);
+    EXPECT_FALSE(g.cup_toppled);
+    const Eigen::Vector3d& where = displaced ? home : away;
+    EXPECT_LT(std::hypot(g.cup_position.x() - where.x(), g.cup_position.y() - where.y()), 0.02);
+  }
+}
+
 // Left alone, the cup stands still for 10,000 control steps.
 TEST(BulletPhysics, CupRestsForTenThousandSteps) {
   World w = make_world("move_substeps: 8\nhand_substeps: 8");

@@ -25,9 +25,10 @@ std::string_view option_kind_name(OptionKind k);
 struct OptionSpec {
   std::string name;
   OptionKind kind = OptionKind::RandomWalk;
-  int timeout = 20;       ///< τ: steps per execution (the curiosity reward's window)
-  GridCell center{2, 2};  ///< BiasedExplore: the cell it starts near
-  int radius = 1;         ///< BiasedExplore: Chebyshev radius of the region it explores
+  int timeout = 20;                ///< τ: steps per execution (the curiosity reward's window)
+  GridCell center{2, 2};           ///< BiasedExplore: the cell it starts near
+  int radius = 1;                  ///< BiasedExplore: Chebyshev radius of the region it explores
+  bool approach_hand_open = true;  ///< BiasedExplore: open the hand before walking into the region
   int after_modules =
       0;  ///< the option joins the internal state set once Φ holds this many modules
   /// Relative weights of the six actions (north, east, south, west, hand-close, hand-open); empty:

@@ -57,6 +57,13 @@ std::vector<Action> path_between(GridCell from, GridCell to);
 /// to; otherwise `cell` itself.
 GridCell option_start(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng);
 
+/// The unobserved moves that take a biased option from `cell` into its region before it starts:
+/// a Hand-open first when the option's `approach_hand` is open (an open hand passes over the cup in
+/// the bullet world, a closed one knocks it over on the way in), then the path to a random region
+/// cell. Empty when `cell` is already in the region or the option is not biased.
+std::vector<Action> approach_actions(const OptionSpec& option, GridCell cell, int cols, int rows,
+                                     Rng& rng);
+
 /// Fills `x` with seeded uniform noise in [0, 1) (the "watching static" stream).
 void fill_noise(Eigen::Ref<Eigen::VectorXf> x, Rng& rng);
 
