@@ -17,6 +17,12 @@ defaults:
   learner: lspi
 seed: 0
 name: grasp
+simulator:
+  when:
+    # The interactor may act wherever the hand is (not only east of the cup), sooner, and also brings
+    # home a cup that a grasp carried off and put down elsewhere: inside explore_cup's 3 x 3 cells a
+    # cup left lying or standing away from home stayed there for good (pipeline README).
+    bullet: {interactor_hand_cells: [0, 0, 9, 4], interactor_delay: [20, 60], interactor_returns: displaced}
 
 options:
   - name: random_walk
@@ -28,6 +34,9 @@ options:
     radius: 1            # Chebyshev radius: the 3 x 3 cells around the cup
     timeout: 20
     after_modules: 1     # available once the abstraction set holds one module (the topple abstraction)
+    hand_rule: carry     # a hand closed away from the centre holds still (a closed hand moved into the
+                         # cup's cell knocks it over); one closed in the centre carries what it holds
+                         # and opens only back there, so a grasped cup is moved around and put back
 
 curiosity:
   delta: 0.3

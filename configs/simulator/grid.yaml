@@ -20,7 +20,8 @@ cup:
   topple_direction: west     # where a toppled cup lies: north|east|south|west (repeatable), or push (the
                              # direction of the hand's move; failed grasps and releases then fall north)
   safe_approach: none        # none, or the side (north|east|south|west) from which an OPEN hand may enter
-                             # the cup's cell without toppling it (a way in for grasping)
+                             # the cup's cell without toppling it (a way in for grasping); any: every side,
+                             # so only a closed hand topples it (the bullet world's rule)
   grasp_probability: 0.8     # chance that Hand-close (open hand, in the upright cup's cell) grasps the cup
   failed_grasp_topples: true # a failed grasp topples the cup (the paper's Fig. 8(a), bottom)
   release: upright           # Hand-open with the cup in hand: upright (put down in the hand's cell) | topple
@@ -40,6 +41,8 @@ interactor:
                              # here (default: the west half, so it acts only when the hand is east)
   arm_steps: 6               # control steps its arm is in the scene; the cup is upright again from step
                              # (arm_steps - 1) / 2 of them on
+  returns: toppled           # toppled: it puts back a toppled cup; displaced: also an upright cup a release
+                             # left away from home. It waits while a closed hand is in the home cell
   shoulder: [-0.05, 0.85, 0.30]  # where its arm comes from (across the table), metres
   shade: 0.8                 # gray level of its arm and hand
 table:

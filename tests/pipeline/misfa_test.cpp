@@ -556,6 +556,40 @@ TEST(Options, ApproachOpensTheHandThenWalksIn) {
   EXPECT_TRUE(approach_actions(rw, {5, 4}, 10, 5, rng).empty());
 }
 
+// hand_rule: carry. A hand closed away from the centre only works its hand (no move); one closed in
+// the centre moves but opens only back in the centre; an open hand draws from all allowed actions.
+TEST(Options, CarryRuleHoldsStillOrCarriesBack) {
+  OptionSpec o;
+  o.kind = OptionKind::BiasedExplore;
+  o.center = {2, 2};
+  o.radius = 1;
+  o.carry = true;
+  Rng rng(11);
+  auto draw = [&](GridCell cell, const HandCommand& h) {
+    std::vector<int> n(kNumActions, 0);
+    for (int i = 0; i < 3000; ++i)
+      ++n[static_cast<std::size_t>(option_action(o, cell, 10, 5, rng, &h))];
+    return n;
+  };
+  const auto still = draw({1, 1}, HandCommand{true, {1, 1}});
+  for (int a = 0; a < 4; ++a) EXPECT_EQ(still[static_cast<std::size_t>(a)], 0);
+  EXPECT_GT(still[4], 1300);
+  EXPECT_GT(still[5], 1300);
+  const auto away = draw({1, 2}, HandCommand{true, {2, 2}});
+  EXPECT_EQ(away[5], 0);
+  EXPECT_EQ(away[3], 0);  // west of (1, 2) leaves the region
+  for (int a : {0, 1, 2, 4}) EXPECT_GT(away[static_cast<std::size_t>(a)], 600);
+  const auto home = draw({2, 2}, HandCommand{true, {2, 2}});
+  for (int a = 0; a < kNumActions; ++a) EXPECT_GT(home[static_cast<std::size_t>(a)], 350);
+  const auto open = draw({1, 1}, HandCommand{false, {-1, -1}});
+  EXPECT_GT(open[0] + open[1], 1000);  // north and east stay in the region
+  EXPECT_EQ(open[2] + open[3], 0);
+  // Without the rule the closed hand moves as before.
+  o.carry = false;
+  const auto free = draw({1, 1}, HandCommand{true, {1, 1}});
+  EXPECT_GT(free[0], 600);
+}
+
 // Action weights: the frequencies of the chosen actions follow the weights (hand-open at a tenth of
 // the others: 1 / 51 of the draws), inside a biased option's region only over the allowed actions,
 // and a config that gives the wrong count, a negative weight or all zeros is an error.

@@ -443,7 +443,7 @@ void Experiment::execute_window(const OptionSpec& opt) {
       r.action = -1;
       fill_noise(window_[static_cast<std::size_t>(t)], noise_rng_);
     } else {
-      const Action a = option_action(opt, r.from, cols_, rows_, option_rng_);
+      const Action a = option_action(opt, r.from, cols_, rows_, option_rng_, &world_->hand());
       world_->step(a);
       r.action = static_cast<int>(a);
       window_[static_cast<std::size_t>(t)] = world_->observe();
@@ -759,7 +759,7 @@ void Experiment::build_skill_for(int fi, int iteration) {
       have_prev = true;
     }
     for (int t = 0; t < opt.timeout && done < n; ++t, ++done) {
-      const Action a = option_action(opt, prev, cols_, rows_, option_rng_);
+      const Action a = option_action(opt, prev, cols_, rows_, option_rng_, &world_->hand());
       world_->step(a);
       Eigen::VectorXd y = f.module.encoder->encode(world_->observe());
       Transition tn{prev, a, world_->cell(), y_prev, y, t > 0 || chained_next};
@@ -830,7 +830,7 @@ void Experiment::evaluate() {
         if (!approach.empty()) eval_fs = -1;
       }
       t_in_exec = (t_in_exec + 1) % opt.timeout;
-      const Action a = option_action(opt, eval.cell(), cols_, rows_, eval_rng_);
+      const Action a = option_action(opt, eval.cell(), cols_, rows_, eval_rng_, &eval.hand());
       eval.step(a);
       const Eigen::VectorXd y = f.module.encoder->encode(eval.observe());
       const GroundTruth gt = eval.truth();

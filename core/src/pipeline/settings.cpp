@@ -73,6 +73,7 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
       o.center = read_cell(r, "center", {2, 2});
       o.radius = static_cast<int>(r.integer("radius", 1, Bounds::range(0, 1000)));
       o.approach_hand_open = r.text("approach_hand", "open", {"open", "keep"}) == "open";
+      o.carry = r.text("hand_rule", "free", {"free", "carry"}) == "carry";
     }
     r.finish();
     for (const auto& prev : out)

@@ -12,6 +12,12 @@ World::World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer,
   x_.setZero(spec_.size());
 }
 
+void World::step(Action a) {
+  if (a == Action::HandClose && !hand_.closed) hand_ = {true, sim_->hand_cell()};
+  if (a == Action::HandOpen) hand_ = {false, {-1, -1}};
+  sim_->step(a);
+}
+
 const Eigen::VectorXf& World::observe() {
   sim_->scene(scene_);
   renderer_->render(scene_, x_);
@@ -26,14 +32,22 @@ std::vector<char> option_cells(const OptionSpec& option, int cols, int rows) {
   return m;
 }
 
-Action option_action(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng) {
+Action option_action(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng,
+                     const HandCommand* hand) {
   Action allowed[kNumActions];
   int n = 0;
   const bool confined = option.kind == OptionKind::BiasedExplore && option.in_region(cell);
+  const bool carry = confined && option.carry && hand && hand->closed;
+  const bool held_from_center = carry && hand->closed_at == option.center;
   for (int a = 0; a < kNumActions; ++a) {
-    GridCell to = neighbour(cell, static_cast<Action>(a));
+    const Action act = static_cast<Action>(a);
+    GridCell to = neighbour(cell, act);
     if (to.x < 0 || to.y < 0 || to.x >= cols || to.y >= rows) to = cell;
-    if (!confined || option.in_region(to)) allowed[n++] = static_cast<Action>(a);
+    if (confined && !option.in_region(to)) continue;
+    const bool move = a < static_cast<int>(Action::HandClose);
+    if (carry && !held_from_center && move) continue;  // closed elsewhere: hold still
+    if (held_from_center && act == Action::HandOpen && !(cell == option.center)) continue;
+    allowed[n++] = act;
   }
   if (option.action_weights.empty()) return allowed[rng.below(static_cast<std::uint64_t>(n))];
   double total = 0.0;

@@ -28,8 +28,9 @@ using Eigen::Vector3d;
 
 // Where a toppled cup falls: a fixed compass direction, or the direction the hand was moving.
 enum class Fall { North, East, South, West, Push };
-// The side from which an open hand may enter the upright cup's cell without toppling it.
-enum class Side { None, North, East, South, West };
+// The side from which an open hand may enter the upright cup's cell without toppling it (Any: every
+// side, so only a closed hand topples it, as in the bullet world).
+enum class Side { None, North, East, South, West, Any };
 enum class Gaze { Fixed, FollowHand };
 
 Vector3d to3(const std::vector<double>& v) { return Vector3d(v[0], v[1], v[2]); }
@@ -67,6 +68,7 @@ struct GridConfig {
   int delay_min = 100, delay_max = 300;
   int keep_out[4] = {0, 4, 0, 4};  // x_min, x_max, y_min, y_max (cells, inclusive)
   int arm_steps = 6;
+  bool returns_displaced = false;  // also brings home an upright cup released away from home
   Vector3d interactor_shoulder{-0.05, 0.85, 0.30};
   float interactor_shade = 0.8f;
 
@@ -126,11 +128,12 @@ GridConfig read_config(const PluginArgs& args) {
                          : fall == "west"  ? Fall::West
                                            : Fall::Push;
     const std::string safe =
-        q.text("safe_approach", "none", {"none", "north", "east", "south", "west"});
+        q.text("safe_approach", "none", {"none", "north", "east", "south", "west", "any"});
     c.safe_approach = safe == "north"   ? Side::North
                       : safe == "east"  ? Side::East
                       : safe == "south" ? Side::South
                       : safe == "west"  ? Side::West
+                      : safe == "any"   ? Side::Any
                                         : Side::None;
     c.grasp_probability = q.number("grasp_probability", c.grasp_probability, Bounds::range(0, 1));
     c.failed_grasp_topples = q.flag("failed_grasp_topples", c.failed_grasp_topples);
@@ -159,6 +162,7 @@ GridConfig read_config(const PluginArgs& args) {
     const auto k = q.integers("keep_out", {0, c.cols / 2 - 1, 0, c.rows - 1}, 4);
     for (int i = 0; i < 4; ++i) c.keep_out[i] = static_cast<int>(k[static_cast<std::size_t>(i)]);
     c.arm_steps = static_cast<int>(q.integer("arm_steps", c.arm_steps, Bounds::range(1, 1000)));
+    c.returns_displaced = q.text("returns", "toppled", {"toppled", "displaced"}) == "displaced";
     c.interactor_shoulder = to3(q.numbers("shoulder", {-0.05, 0.85, 0.30}, 3));
     c.interactor_shade =
         static_cast<float>(q.number("shade", c.interactor_shade, Bounds::range(0, 1)));
@@ -384,7 +388,9 @@ class GridWorld final : public Simulator {
         hand_ = next;
         if (cup_ == Cup::Upright && hand_ == cup_cell_) {
           const bool safe =
-              !closed_ && c_.safe_approach != Side::None && entry_side(action) == c_.safe_approach;
+              !closed_ &&
+              (c_.safe_approach == Side::Any ||
+               (c_.safe_approach != Side::None && entry_side(action) == c_.safe_approach));
           if (!safe && rng_.bernoulli(c_.topple_probability))
             topple(c_.topple_direction == Fall::Push ? move_dir(action)
                                                      : fall_dir(c_.topple_direction));
@@ -411,6 +417,8 @@ class GridWorld final : public Simulator {
           if (c_.release_topples)
             topple(c_.topple_direction == Fall::Push ? Vector2d(0, 1)
                                                      : fall_dir(c_.topple_direction));
+          else if (needs_return())
+            start_wait();
         }
         break;
     }
@@ -525,9 +533,22 @@ class GridWorld final : public Simulator {
   void topple(const Vector2d& dir) {
     cup_ = Cup::Toppled;
     fall_ = dir;
-    since_topple_ = -1;  // 0 at the end of the toppling step
+    start_wait();
+  }
+
+  void start_wait() {
+    since_topple_ = -1;  // 0 at the end of this step
     delay_ = rng_.integer(c_.delay_min, c_.delay_max);
   }
+
+  // The cup lies toppled, or (returns: displaced) stands upright away from home.
+  bool needs_return() const {
+    return cup_ == Cup::Toppled ||
+           (c_.returns_displaced && cup_ == Cup::Upright && !(cup_cell_ == c_.cup_home));
+  }
+
+  // A closed hand in the home cell: the interactor would set the cup into it, so it waits.
+  bool home_blocked() const { return closed_ && hand_ == c_.cup_home; }
 
   bool in_keep_out(GridCell h) const {
     return h.x >= c_.keep_out[0] && h.x <= c_.keep_out[1] && h.y >= c_.keep_out[2] &&
@@ -539,14 +560,14 @@ class GridWorld final : public Simulator {
   void advance_interactor() {
     if (active_) {
       if (++arm_k_ >= c_.arm_steps) active_ = false;
-    } else if (cup_ == Cup::Toppled) {
+    } else if (needs_return()) {
       ++since_topple_;
-      if (since_topple_ >= delay_ && !in_keep_out(hand_)) {
+      if (since_topple_ >= delay_ && !in_keep_out(hand_) && !home_blocked()) {
         active_ = true;
         arm_k_ = 0;
       }
     }
-    if (active_ && arm_k_ == (c_.arm_steps - 1) / 2 && cup_ == Cup::Toppled) {
+    if (active_ && arm_k_ == (c_.arm_steps - 1) / 2 && needs_return() && !home_blocked()) {
       cup_ = Cup::Upright;
       cup_cell_ = c_.cup_home;
     }

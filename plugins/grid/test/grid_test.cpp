@@ -164,6 +164,42 @@ TEST(GridWorld, GraspCarryRelease) {
   EXPECT_NEAR(g.cup_position.x(), w.roadmap.node({2, 2}).target.x(), 1e-12);  // back home
 }
 
+// safe_approach: any lets an open hand in from every side (a closed one still topples the cup);
+// interactor returns: displaced brings home a cup put down away from home (toppled: it stays), but
+// not while a closed hand is in the home cell.
+TEST(GridWorld, OpenHandEntersAndDisplacedCupReturns) {
+  for (const bool displaced : {false, true}) {
+    SCOPED_TRACE(displaced ? "displaced" : "toppled");
+    World w = make_world(std::string("cup: {grasp_probability: 1, safe_approach: any}\n") +
+                             "interactor: {delay: [3, 3], arm_steps: 2, keep_out: [0, -1, 0, -1]" +
+                             (displaced ? ", returns: displaced}" : "}"),
+                         6, {2, 0});
+    Simulator& s = *w.sim;
+    s.step(Action::HandOpen);
+    steps(s, Action::North, 2);  // open hand into the cup's cell from the south
+    ASSERT_FALSE(s.ground_truth().cup_toppled);
+    s.step(Action::HandClose);
+    ASSERT_TRUE(s.ground_truth().cup_grasped);
+    steps(s, Action::North, 2);  // carry it to (2, 4) and put it down
+    s.step(Action::HandOpen);
+    steps(s, Action::South, 2);  // back to the home cell, open
+    s.step(Action::HandClose);   // closed in the home cell: the interactor waits
+    steps(s, Action::HandClose, 10);
+    const Eigen::Vector3d away = w.roadmap.node({2, 4}).target;
+    const Eigen::Vector3d home = w.roadmap.node({2, 2}).target;
+    EXPECT_NEAR(s.ground_truth().cup_position.y(), away.y(), 1e-12);
+    steps(s, Action::HandOpen, 10);
+    const GroundTruth g = s.ground_truth();
+    EXPECT_FALSE(g.cup_toppled);
+    EXPECT_NEAR(g.cup_position.y(), displaced ? home.y() : away.y(), 1e-12);
+  }
+  // A closed hand entering from any side still topples it.
+  World t = make_world("cup: {safe_approach: any}", 6, {2, 1});
+  t.sim->step(Action::HandClose);
+  t.sim->step(Action::North);
+  EXPECT_TRUE(t.sim->ground_truth().cup_toppled);
+}
+
 // The interactor acts exactly `delay` steps after the topple, shows its arm for arm_steps steps,
 // and restores the cup half-way through.
 TEST(GridWorld, InteractorDelay) {
@@ -377,7 +413,9 @@ TEST(GridWorld, Scene) {
   s.step(Action::HandClose);
   s.scene(sv);
   EXPECT_GT(find("hand")->size.z(), open_h);
-  s.step(Action::West);  // topple, delay 0 → the interactor starts at once
+  s.step(Action::West);  // topple, delay 0; the closed hand in the home cell keeps it waiting
+  EXPECT_FALSE(s.ground_truth().interactor_active);
+  s.step(Action::HandOpen);  // open: the interactor starts at once
   s.scene(sv);
   EXPECT_TRUE(s.ground_truth().interactor_active);
   ASSERT_TRUE(find("interactor_arm"));

@@ -29,6 +29,9 @@ struct OptionSpec {
   GridCell center{2, 2};           ///< BiasedExplore: the cell it starts near
   int radius = 1;                  ///< BiasedExplore: Chebyshev radius of the region it explores
   bool approach_hand_open = true;  ///< BiasedExplore: open the hand before walking into the region
+  /// BiasedExplore, `hand_rule: carry`: a hand closed outside the centre cell holds still until it
+  /// opens; a hand closed in the centre cell moves with what it holds and opens only back there.
+  bool carry = false;
   int after_modules =
       0;  ///< the option joins the internal state set once Φ holds this many modules
   /// Relative weights of the six actions (north, east, south, west, hand-close, hand-open); empty:

@@ -16,12 +16,23 @@
 
 namespace skillab::pipeline {
 
+/// What the robot last commanded its hand (its own motor command, not the world's ground truth).
+/// After a reset it is taken as closed at an unknown cell, the assumption that moves least.
+struct HandCommand {
+  bool closed = true;
+  GridCell closed_at{-1, -1};  ///< the cell where the hand-close was commanded; (-1, -1): unknown
+};
+
 /// A simulator and a renderer; observe() renders the current scene into x().
 class World {
  public:
   World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer, int cols, int rows);
-  void reset(GridCell start) { sim_->reset(start); }
-  void step(Action a) { sim_->step(a); }
+  void reset(GridCell start) {
+    sim_->reset(start);
+    hand_ = HandCommand{};
+  }
+  void step(Action a);
+  const HandCommand& hand() const { return hand_; }
   const Eigen::VectorXf& observe();
   const Eigen::VectorXf& x() const { return x_; }
   GridCell cell() const { return sim_->hand_cell(); }
@@ -39,16 +50,20 @@ class World {
   SceneView scene_;
   Eigen::VectorXf x_;
   int cols_, rows_;
+  HandCommand hand_;
 };
 
 /// The cells of `option`'s region (its initiation set over S†) on a cols x rows grid, as a 0/1
 /// mask.
 std::vector<char> option_cells(const OptionSpec& option, int cols, int rows);
 
-/// The next action of a random-walk or biased-explore option in `cell`. Random walk: the six
-/// actions uniformly. Biased explore: uniformly among the actions whose result stays in the region
-/// (a move off the grid leaves the pose unchanged, so it stays too).
-Action option_action(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng);
+/// The next action of a random-walk or biased-explore option in `cell`, drawn by the option's
+/// action weights (uniform without). Biased explore draws only among the actions whose result stays
+/// in the region (a move off the grid leaves the pose unchanged, so it stays too); with
+/// `hand_rule: carry` and the hand command `hand`, a hand closed outside the centre cell does not
+/// move, and a hand closed in the centre cell opens only there.
+Action option_action(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng,
+                     const HandCommand* hand = nullptr);
 
 /// Moves that walk the hand from `from` to `to` (east/west first, then north/south).
 std::vector<Action> path_between(GridCell from, GridCell to);
