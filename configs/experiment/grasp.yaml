@@ -22,7 +22,12 @@ simulator:
     # The interactor may act wherever the hand is (not only east of the cup), sooner, and also brings
     # home a cup that a grasp carried off and put down elsewhere: inside explore_cup's 3 x 3 cells a
     # cup left lying or standing away from home stayed there for good (pipeline README).
-    bullet: {interactor_hand_cells: [0, 0, 9, 4], interactor_delay: [20, 60], interactor_returns: displaced}
+    # grasp_hold: upright keeps repeated grasps at the home cell working (20 of 20 instead of 5).
+    bullet: {interactor_hand_cells: [0, 0, 9, 4], interactor_delay: [20, 60], interactor_returns: displaced,
+             grasp_hold: upright}
+    # The same rules on the grid world: an open hand enters the cup's cell from any side, only a
+    # closed one knocks the cup over; the interactor acts anywhere and brings a displaced cup home.
+    grid: {cup: {safe_approach: any}, interactor: {keep_out: [0, -1, 0, -1], delay: [20, 60], returns: displaced}}
 
 options:
   - name: random_walk
@@ -40,7 +45,9 @@ options:
 
 curiosity:
   delta: 0.3
-  gate_delta: 0.6
+  gate_delta: 0.3        # = δ, the paper's rule; the random walk's windows no longer reach the adaptive
+                         # module at all (assign_options), and at 0.6 the topple module took 92 % of
+                         # explore_cup's windows, grasps included
   eta: 0.2
   epsilon: 1.0
   epsilon_decay: 0.995

@@ -49,6 +49,9 @@ grasp_contact_distance: 0.002  # a finger touches the cup when a contact point i
 grasp_stable_substeps: 2       # physics steps in a row with both fingers touching before the grasp is made
 grasp_max_tilt_deg: 30.0       # only a cup tilted less than this can be grasped, degrees
 grasp_lift: 0.015              # a grasped cup is lifted this far above where it stood, metres
+grasp_hold: as_touched         # as_touched: the cup is held at the pose the fingers found it in and dropped
+                               # from grasp_lift on release; upright: held upright and set down upright
+                               # (repeated grasps then do not walk the cup away; Experiment 2 uses it)
 interactor: true               # the interactor puts a toppled cup back at home
 interactor_delay: [100, 300]   # uniform random delay [min, max] after a topple before it may act, control steps
 interactor_hand_cells: [5, 0, 9, 4]  # it acts only while the hand is in these cells [x_min, y_min, x_max, y_max]

@@ -132,8 +132,9 @@ TEST(EndToEnd, ToppleOnTheBulletWorld) {
 }
 #endif
 
-// Experiment 2 from the topple run: the topple abstraction gates toppling, the new abstraction is
-// not another topple detector, and (when one freezes) its skill beats the random walk.
+// Experiment 2 from the topple run: the random walk, the topple abstraction's option, is not
+// explored again, the topple abstraction gates toppling, and the new abstraction is not another
+// topple detector.
 TEST(EndToEnd, GraspStartsFromTheToppleRun) {
   const fs::path out = dirs().root / "grasp";
   const Result r = run("run " + experiment("grasp") + " " + kGrid + " abstractions.load=" +
@@ -145,6 +146,9 @@ TEST(EndToEnd, GraspStartsFromTheToppleRun) {
   EXPECT_EQ(str(abs[0], "loaded"), "true");
   EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
   EXPECT_GT(num(abs[0], "gated_windows"), 0);
+  // The random walk is assigned to the loaded topple abstraction: only explore_cup runs.
+  for (const auto& o : s.find("options")->items())
+    EXPECT_EQ(num(o, "iterations") > 0, str(o, "name") == "explore_cup") << str(o, "name");
   // No new module re-encodes toppling: its agreement with cup_toppled stays below 0.9 or within 0.1
   // of the pose-only baseline.
   for (std::size_t i = 1; i < abs.size(); ++i) {

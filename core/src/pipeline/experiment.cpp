@@ -463,20 +463,70 @@ void Experiment::curiosity() {
   gated_count_.assign(opts.size(), 0);
   logs_.assign(opts.size(), {});
 
-  // Internal states: the options available now (after_modules ≤ |Φ|), in config order.
-  std::vector<int> active;
-  auto activate = [&](InternalAgent* agent) {
+  // Internal states: the options available now (after_modules ≤ |Φ|), in config order, without
+  // the options assigned to a frozen module (with assign_options: their stream is encoded).
+  auto assigned = [&](int i) {
+    return cs.assign_options && std::any_of(frozen_.begin(), frozen_.end(),
+                                            [&](const FrozenInfo& f) { return f.option == i; });
+  };
+  auto wanted = [&] {
+    std::vector<int> w;
     for (std::size_t i = 0; i < opts.size(); ++i)
       if (opts[i].after_modules <= static_cast<int>(frozen_.size()) &&
-          std::find(active.begin(), active.end(), static_cast<int>(i)) == active.end()) {
-        active.push_back(static_cast<int>(i));
-        if (agent) agent->add_state();
-        spdlog::info("option '{}' joins the internal state set", opts[i].name);
-      }
+          !assigned(static_cast<int>(i)))
+        w.push_back(static_cast<int>(i));
+    return w;
   };
-  activate(nullptr);
-  InternalAgent agent(static_cast<int>(active.size()), cs.eta, cs.gamma);
-  agent.solve(*learner_);
+  std::vector<int> active = wanted();
+  for (std::size_t i = 0; i < opts.size(); ++i)
+    if (assigned(static_cast<int>(i)))
+      spdlog::info("option '{}' is assigned to a loaded abstraction: it is not explored",
+                   opts[i].name);
+  for (int i : active)
+    spdlog::info("option '{}' joins the internal state set",
+                 opts[static_cast<std::size_t>(i)].name);
+  if (active.empty())
+    throw ConfigError(
+        "options: every option is assigned to a loaded abstraction; nothing is left "
+        "to explore (set curiosity.assign_options: false to explore them again)");
+  auto agent = std::make_unique<InternalAgent>(static_cast<int>(active.size()), cs.eta, cs.gamma);
+  agent->solve(*learner_);
+  // After a freeze: options that became available join (R^I kept); an option that was assigned
+  // leaves, and then the internal agent starts over on the remaining states. Returns false when
+  // no option is left.
+  auto update_active = [&](int& state, int& prev_state, int& last_action) {
+    const std::vector<int> w = wanted();
+    const bool removed = std::any_of(active.begin(), active.end(), [&](int i) {
+      return std::find(w.begin(), w.end(), i) == w.end();
+    });
+    for (int i : w)
+      if (std::find(active.begin(), active.end(), i) == active.end())
+        spdlog::info("option '{}' joins the internal state set",
+                     opts[static_cast<std::size_t>(i)].name);
+    for (int i : active)
+      if (std::find(w.begin(), w.end(), i) == w.end())
+        spdlog::info("option '{}' is assigned to module {}: it leaves the internal state set",
+                     opts[static_cast<std::size_t>(i)].name, frozen_.back().module.id);
+    if (w.empty()) return false;
+    if (removed) {
+      const int cur = active[static_cast<std::size_t>(state)];
+      active = w;
+      agent = std::make_unique<InternalAgent>(static_cast<int>(active.size()), cs.eta, cs.gamma);
+      const auto it = std::find(active.begin(), active.end(), cur);
+      state = it != active.end() ? static_cast<int>(it - active.begin())
+                                 : static_cast<int>(agent_rng_.below(active.size()));
+      prev_state = state;
+      last_action = kStay;
+    } else {
+      for (int i : w)
+        if (std::find(active.begin(), active.end(), i) == active.end()) {
+          active.push_back(i);  // appended: the agent's existing state indices stay valid
+          agent->add_state();
+        }
+    }
+    agent->solve(*learner_);
+    return true;
+  };
 
   GridCell start = cs.start.value_or(
       GridCell{static_cast<int>(option_rng_.below(static_cast<std::uint64_t>(cols_))),
@@ -559,9 +609,9 @@ void Experiment::curiosity() {
       last_trained_option_ = oi;
       last_trained_step_ = samples_ - 1;
       last_trained_y_ = tr.outputs.back();
-      agent.update_reward(prev_state, last_action, state, reward);
+      agent->update_reward(prev_state, last_action, state, reward);
     }
-    if (g.module >= 0) agent.update_reward(prev_state, last_action, state, 0.0);
+    if (g.module >= 0) agent->update_reward(prev_state, last_action, state, 0.0);
     ++iterations_;
 
     // Metrics row.
@@ -621,11 +671,13 @@ void Experiment::curiosity() {
       if (fc.ok) {
         freeze(static_cast<int>(it));
         epsilon_ = cs.epsilon;
-        const std::size_t before = active.size();
-        activate(&agent);
-        (void)before;
+        const bool left = update_active(state, prev_state, last_action);
         if (cs.target_modules > 0 && new_modules_ >= cs.target_modules)
           stop_countdown = cs.extra_iterations;
+        if (!left) {
+          spdlog::info("every option's stream is encoded: curiosity stops");
+          break;
+        }
       }
     }
     if (g.module < 0 && stop_countdown < 0 && cs.restart_samples > 0 &&
@@ -650,9 +702,9 @@ void Experiment::curiosity() {
     if (stop_countdown > 0) --stop_countdown;
 
     // The internal policy and the next option.
-    agent.solve(*learner_);
-    const int action = agent.choose(state, epsilon_, agent_rng_);
-    const int next = agent.next_state(state, action, agent_rng_);
+    agent->solve(*learner_);
+    const int action = agent->choose(state, epsilon_, agent_rng_);
+    const int next = agent->next_state(state, action, agent_rng_);
     epsilon_ *= cs.epsilon_decay;
     prev_state = state;
     last_action = action;

@@ -61,6 +61,7 @@ struct Config {
   std::vector<int> interactor_delay{100, 300};
   std::vector<int> interactor_hand_cells{5, 0, 9, 4};
   bool interactor_returns_displaced = false;  // also a standing cup released away from home
+  bool grasp_upright = false;                 // hold a grasped cup upright, set it down upright
   int interactor_reach_steps = 4, interactor_carry_steps = 4, interactor_retract_steps = 4;
   double eye_fov_deg = 30.0;
   float cup_shade = 0.95f, table_shade = 0.55f, interactor_shade = 0.75f, background = 0.55f;
@@ -129,6 +130,7 @@ Config read_config(const PluginArgs& args) {
   if (region[2] < region[0] || region[3] < region[1])
     r.fail("interactor_hand_cells", "needs [x_min, y_min, x_max, y_max] with min <= max");
   c.interactor_hand_cells.assign(region.begin(), region.end());
+  c.grasp_upright = r.text("grasp_hold", "as_touched", {"as_touched", "upright"}) == "upright";
   c.interactor_returns_displaced =
       r.text("interactor_returns", "toppled", {"toppled", "displaced"}) == "displaced";
   c.interactor_reach_steps =
@@ -458,6 +460,19 @@ class BulletWorld final : public Simulator {
     return {eig(tr.getBasis()), eig(tr.getOrigin())};
   }
 
+  /// `R` without its tilt: the rotation about the vertical that keeps R's heading.
+  static Eigen::Matrix3d upright(const Eigen::Matrix3d& R) {
+    Eigen::Vector3d x = R.col(0);
+    x.z() = 0.0;
+    if (x.norm() < 1e-9) x = Eigen::Vector3d::UnitX();
+    x.normalize();
+    Eigen::Matrix3d U;
+    U.col(0) = x;
+    U.col(2) = Eigen::Vector3d::UnitZ();
+    U.col(1) = U.col(2).cross(x);
+    return U;
+  }
+
   bool toppled(const Pose& cp) const {
     const double tilt = std::acos(std::clamp(cp.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
     return tilt > cfg_.topple_deg || cp.p.z() < cfg_.geometry.table_top - 0.02;
@@ -697,7 +712,10 @@ class BulletWorld final : public Simulator {
     const btMatrix3x3 link_rot = P.robot->localFrameToWorld(kRHandRot, btMatrix3x3::getIdentity());
     const btVector3 cup_target = btv(cp.p) + btVector3(0, 0, btScalar(cfg_.grasp_lift));
     const btVector3 pivot_in_hand = link_rot.transpose() * (cup_target - link_pos);
-    const btMatrix3x3 frame_in_hand = link_rot.transpose() * btm(cp.R);
+    // grasp_hold: upright holds it upright (its yaw kept): a grasp straightens a slightly leaning
+    // cup, so repeated grasps and releases do not add up its tilt.
+    const btMatrix3x3 frame_in_hand =
+        link_rot.transpose() * btm(cfg_.grasp_upright ? upright(cp.R) : cp.R);
     P.grasp = std::make_unique<btMultiBodyFixedConstraint>(
         P.robot.get(), kRHandRot, P.cup.get(), pivot_in_hand, btVector3(0, 0, 0), frame_in_hand,
         btMatrix3x3::getIdentity());
@@ -714,6 +732,15 @@ class BulletWorld final : public Simulator {
     if (P.grasp) {
       P.world->removeMultiBodyConstraint(P.grasp.get());
       P.grasp.reset();
+    }
+    // grasp_hold: upright sets it down upright on the table under where it was held, at rest
+    // (dropped from the lift height it lands a few millimetres off and leaning, and repeated grasps
+    // walk it away: 5 of 20 grasp-carry-release cycles at the home cell held, 20 of 20 upright).
+    if (cfg_.grasp_upright) {
+      const Pose held = cup_pose();
+      Pose down{upright(held.R), held.p};
+      down.p.z() = cfg_.geometry.table_top + 0.5 * cfg_.cup_height;
+      place_cup(down);
     }
     grasped_ = false;
     P.cup->activate(true);

@@ -288,6 +288,31 @@ TEST(BulletPhysics, GraspHoldsTheCupInNineOfTenSeeds) {
   EXPECT_GE(held, 9);
 }
 
+// grasp_hold: upright: twenty grasp, carry and release cycles at the home cell, entering from all
+// four sides, each grasp the cup, and the cup ends within 1 cm of home, upright.
+TEST(BulletPhysics, UprightHoldKeepsRepeatedGraspsWorking) {
+  World w = make_world("interactor: false\ngrasp_hold: upright");
+  Simulator& s = *w.sim;
+  s.reset({2, 0});
+  run(s, {Action::HandOpen, Action::North, Action::North});
+  const Action sides[4][2] = {{Action::East, Action::West},
+                              {Action::West, Action::East},
+                              {Action::South, Action::North},
+                              {Action::North, Action::South}};
+  int held = 0;
+  for (int k = 0; k < 20; ++k) {
+    s.step(Action::HandClose);
+    held += s.ground_truth().cup_grasped ? 1 : 0;
+    run(s, {Action::North, Action::South, Action::HandOpen, sides[k % 4][0], sides[k % 4][1]});
+  }
+  EXPECT_EQ(held, 20);
+  const GroundTruth g = s.ground_truth();
+  const Eigen::Vector3d home = w.roadmap.node({2, 2}).target;
+  EXPECT_LT(std::hypot(g.cup_position.x() - home.x(), g.cup_position.y() - home.y()), 0.01);
+  EXPECT_LT(g.cup_tilt_deg, 3.0);
+  EXPECT_FALSE(g.cup_toppled);
+}
+
 // Opening the hand lets the carried cup down upright where the hand is.
 TEST(BulletPhysics, ReleasedCupStandsWhereItWasLeft) {
   World w = make_world("interactor: false");

@@ -45,8 +45,11 @@ struct OptionSpec {
 struct CuriositySettings {
   double delta = 0.3;       ///< δ: freeze threshold on the smoothed estimation error
   double gate_delta = 0.6;  ///< a frozen module takes a window when its mean error is below this
-  double eta = 0.2;         ///< η of R^I ← (1 − η) R^I + η · reward
-  double epsilon = 1.0;     ///< initial ε of the ε-greedy internal policy (reset on a freeze)
+  /// A frozen module also takes every later window of the option it was frozen on (the option is
+  /// assigned to it: that stream is encoded), whatever its error on the window.
+  bool assign_options = true;
+  double eta = 0.2;      ///< η of R^I ← (1 − η) R^I + η · reward
+  double epsilon = 1.0;  ///< initial ε of the ε-greedy internal policy (reset on a freeze)
   double epsilon_decay = 0.995;   ///< ε ← ε · decay per iteration
   double gamma = 0.9;             ///< discount of the internal MDP
   double error_smoothing = 0.01;  ///< rate of the moving average of ξ compared with δ
