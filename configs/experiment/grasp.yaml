@@ -1,7 +1,10 @@
 # Experiment 2 (paper, sec. IV-B): the robot learns to grasp the cup.
 # Two exploratory options: the random walk and "biased-init & explore" (start near the cup at (2, 2),
-# random-walk within one cell of it). The topple abstraction is in the abstraction set from the start, so
-# gating keeps toppling from being learned again; the new module encodes the grasp.
+# random-walk within one cell of it). The topple abstraction is in the abstraction set from the start:
+# the random walk, the option it was learned on, is assigned to it and not explored again
+# (curiosity.assign_options), and gating keeps toppling in explore_cup's windows from being learned again.
+# The new module is meant to encode the grasp; it does not yet (core/src/pipeline/README.md, "Known
+# problems": the topple abstraction reads a held cup as a toppled one).
 #
 # Start from a topple run (recommended, the paper's set-up):
 #   skillab run configs/experiment/topple.yaml --out runs/topple
