@@ -159,6 +159,22 @@ TEST(EndToEnd, GraspStartsFromTheToppleRun) {
   }
 }
 
+// Loading the topple abstraction into the topple experiment leaves nothing to explore (its only
+// option is assigned to it): the run explores nothing, and still evaluates and reports it.
+TEST(EndToEnd, ReloadedAbstractionIsEvaluatedWithoutExploring) {
+  const fs::path out = dirs().root / "reload";
+  const Result r = run("run " + experiment("topple") + " " + kGrid + " abstractions.load=" +
+                       topple_run().string() + " output.figures=false --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const skillab::ConfigNode s = summary(out);
+  EXPECT_EQ(num(*s.find("totals"), "iterations"), 0);
+  const auto& abs = s.find("abstractions")->items();
+  ASSERT_EQ(abs.size(), 1u);
+  EXPECT_EQ(str(abs[0], "loaded"), "true");
+  EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
+  EXPECT_GE(num(abs[0], "agreement"), 0.9);
+}
+
 // The curious run (three options with the noise stream, from nothing): the noise stream is never
 // frozen. Disabled: the noise stream is no longer frozen, but curiosity does not ignore it yet on
 // the grid world (no module freezes; see core/src/pipeline/README.md, "Known problems").

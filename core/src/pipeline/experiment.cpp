@@ -485,10 +485,12 @@ void Experiment::curiosity() {
   for (int i : active)
     spdlog::info("option '{}' joins the internal state set",
                  opts[static_cast<std::size_t>(i)].name);
-  if (active.empty())
-    throw ConfigError(
-        "options: every option is assigned to a loaded abstraction; nothing is left "
-        "to explore (set curiosity.assign_options: false to explore them again)");
+  if (active.empty()) {
+    spdlog::warn(
+        "every option is assigned to a loaded abstraction: curiosity has nothing to explore "
+        "(curiosity.assign_options: false explores them again)");
+    return;
+  }
   auto agent = std::make_unique<InternalAgent>(static_cast<int>(active.size()), cs.eta, cs.gamma);
   agent->solve(*learner_);
   // After a freeze: options that became available join (R^I kept); an option that was assigned
