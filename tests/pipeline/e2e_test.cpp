@@ -175,21 +175,23 @@ TEST(EndToEnd, ReloadedAbstractionIsEvaluatedWithoutExploring) {
   EXPECT_GE(num(abs[0], "agreement"), 0.9);
 }
 
-// The curious run (three options with the noise stream, from nothing): the noise stream is never
-// frozen. Disabled: the noise stream is no longer frozen, but curiosity does not ignore it yet on
-// the grid world (no module freezes; see core/src/pipeline/README.md, "Known problems").
-TEST(EndToEnd, DISABLED_CuriousNeverFreezesTheNoise) {
+// The curious run (three options with the noise stream, from nothing), its first stage: the first
+// module frozen is the topple abstraction, on the random walk, and the noise stream is never
+// frozen. Not checked yet: the noise stream's share after the first module (under 10 % on 2 of 4
+// grid seeds; core/src/pipeline/README.md, "Known problems") and the grasp module.
+TEST(EndToEnd, CuriousLearnsToppleFirstAndNeverFreezesTheNoise) {
   const fs::path out = dirs().root / "curious";
   const Result r = run("run " + experiment("curious") + " " + kGrid +
-                       " curiosity.max_samples=40000 output.figures=false --out " + out.string());
+                       " output.figures=false --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const skillab::ConfigNode s = summary(out);
-  for (const auto& a : s.find("abstractions")->items()) EXPECT_NE(str(a, "option"), "static");
-  for (const auto& o : s.find("options")->items()) {
-    if (str(o, "name") == "static" && !s.find("abstractions")->items().empty()) {
-      EXPECT_LT(num(o, "share_after_first_module"), 0.1);
-    }
-  }
+  const auto& abs = s.find("abstractions")->items();
+  ASSERT_GE(abs.size(), 1u);
+  EXPECT_EQ(str(abs[0], "option"), "random_walk");
+  EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
+  EXPECT_GE(num(abs[0], "agreement"), 0.9);
+  EXPECT_GE(num(abs[0], "agreement"), num(abs[0], "pose_only") + 0.1);
+  for (const auto& a : abs) EXPECT_NE(str(a, "option"), "static");
 }
 
 // Each component swaps by one override and the run still completes with one abstraction.

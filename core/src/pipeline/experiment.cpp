@@ -294,6 +294,7 @@ class Experiment {
   std::int64_t iterations_ = 0;
   double epsilon_ = 1.0;
   std::vector<std::int64_t> chosen_, chosen_after_first_, gated_count_;
+  std::vector<double> stream_error_;  // per option: mean error of its latest trained window
   std::int64_t iterations_after_first_ = 0;
   double curiosity_seconds_ = 0.0;
 
@@ -461,6 +462,7 @@ void Experiment::curiosity() {
   chosen_.assign(opts.size(), 0);
   chosen_after_first_.assign(opts.size(), 0);
   gated_count_.assign(opts.size(), 0);
+  stream_error_.assign(opts.size(), NAN);
   logs_.assign(opts.size(), {});
 
   // Internal states: the options available now (after_modules ≤ |Φ|), in config order, without
@@ -581,6 +583,16 @@ void Experiment::curiosity() {
       TrainResult tr =
           train_window(adaptive_, window_, continues, cs.error_smoothing, cs.structure_window);
       reward = tr.reward;
+      if (cs.stream_reward) {
+        // Progress on this option's own stream: its previous trained window's mean estimation
+        // error minus this window's (0 on its first window).
+        double sum = 0.0;
+        for (const auto& st : tr.steps) sum += st.error;
+        const double mean = tr.steps.empty() ? 0.0 : sum / static_cast<double>(tr.steps.size());
+        double& prev = stream_error_[static_cast<std::size_t>(oi)];
+        reward = std::isfinite(prev) ? prev - mean : 0.0;
+        prev = mean;
+      }
       adaptive_.trained_per_option[static_cast<std::size_t>(oi)] +=
           static_cast<std::int64_t>(window_.size());
       auto& log = logs_[static_cast<std::size_t>(oi)];

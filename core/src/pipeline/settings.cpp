@@ -100,6 +100,7 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.delta = r.number("delta", c.delta, Bounds::positive());
     c.gate_delta = r.number("gate_delta", c.gate_delta, Bounds::positive());
     c.assign_options = r.flag("assign_options", c.assign_options);
+    c.stream_reward = r.text("reward", "total", {"total", "stream"}) == "stream";
     c.eta = r.number("eta", c.eta, Bounds::open(0.0, 1.0));
     c.epsilon = r.number("epsilon", c.epsilon, Bounds::range(0.0, 1.0));
     c.epsilon_decay = r.number("epsilon_decay", c.epsilon_decay, Bounds::range(0.0, 1.0));

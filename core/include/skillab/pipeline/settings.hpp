@@ -48,6 +48,9 @@ struct CuriositySettings {
   /// A frozen module also takes every later window of the option it was frozen on (the option is
   /// assigned to it: that stream is encoded), whatever its error on the window.
   bool assign_options = true;
+  /// Reward from the option's own stream (its previous trained window's mean estimation error minus
+  /// this window's) instead of the window-summed decrease of the module's total error.
+  bool stream_reward = false;
   double eta = 0.2;      ///< η of R^I ← (1 − η) R^I + η · reward
   double epsilon = 1.0;  ///< initial ε of the ε-greedy internal policy (reset on a freeze)
   double epsilon_decay = 0.995;   ///< ε ← ε · decay per iteration
