@@ -507,12 +507,18 @@ TEST(Evaluation, AgreementAndBaselines) {
   EXPECT_DOUBLE_EQ(m.all[1].chance, 1.0);
 }
 
-// Biased explore stays in its region and walks there first; random walk uses all six actions.
-TEST(Options, BiasedExploreStaysInItsRegion) {
+// A biased-explore option around `center` with Chebyshev `radius`.
+static OptionSpec biased(GridCell center, int radius) {
   OptionSpec o;
   o.kind = OptionKind::BiasedExplore;
-  o.center = {2, 2};
-  o.radius = 1;
+  o.center = center;
+  o.radius = radius;
+  return o;
+}
+
+// Biased explore stays in its region and walks there first; random walk uses all six actions.
+TEST(Options, BiasedExploreStaysInItsRegion) {
+  OptionSpec o = biased({2, 2}, 1);
   Rng rng(5);
   GridCell c{2, 2};
   for (int i = 0; i < 2000; ++i) {
@@ -539,10 +545,7 @@ TEST(Options, BiasedExploreStaysInItsRegion) {
 // A biased option's approach opens the hand first (approach_hand: open, the default), then walks
 // into its region; with approach_hand: keep it only walks; inside the region there is no approach.
 TEST(Options, ApproachOpensTheHandThenWalksIn) {
-  OptionSpec o;
-  o.kind = OptionKind::BiasedExplore;
-  o.center = {2, 2};
-  o.radius = 0;
+  OptionSpec o = biased({2, 2}, 0);
   Rng rng(3);
   const std::vector<Action> open = approach_actions(o, {5, 4}, 10, 5, rng);
   const std::vector<Action> want{Action::HandOpen, Action::West,  Action::West,
@@ -559,10 +562,7 @@ TEST(Options, ApproachOpensTheHandThenWalksIn) {
 // hand_rule: carry. A hand closed away from the centre only works its hand (no move); one closed in
 // the centre moves but opens only back in the centre; an open hand draws from all allowed actions.
 TEST(Options, CarryRuleHoldsStillOrCarriesBack) {
-  OptionSpec o;
-  o.kind = OptionKind::BiasedExplore;
-  o.center = {2, 2};
-  o.radius = 1;
+  OptionSpec o = biased({2, 2}, 1);
   o.carry = true;
   Rng rng(11);
   auto draw = [&](GridCell cell, const HandCommand& h) {

@@ -430,11 +430,9 @@ void Experiment::execute_window(const OptionSpec& opt) {
   window_.resize(static_cast<std::size_t>(tau));
   records_.resize(static_cast<std::size_t>(tau));
   window_continuous_ = true;
-  const std::vector<Action> approach =
-      approach_actions(opt, world_->cell(), cols_, rows_, option_rng_);
-  for (Action a : approach) world_->step(a);
-  approach_steps_ += static_cast<std::int64_t>(approach.size());
-  if (!approach.empty()) window_continuous_ = false;
+  const int walked = approach(*world_, opt, option_rng_);
+  approach_steps_ += walked;
+  if (walked > 0) window_continuous_ = false;
   for (int t = 0; t < tau; ++t) {
     StepRecord& r = records_[static_cast<std::size_t>(t)];
     r.from = world_->cell();
@@ -813,11 +811,9 @@ void Experiment::build_skill_for(int fi, int iteration) {
   bool have_prev = false;
   int done = 0;
   while (done < n) {
-    const std::vector<Action> approach =
-        approach_actions(opt, world_->cell(), cols_, rows_, option_rng_);
-    for (Action a : approach) world_->step(a);
-    approach_steps_ += static_cast<std::int64_t>(approach.size());
-    if (!approach.empty()) have_prev = false;
+    const int walked = approach(*world_, opt, option_rng_);
+    approach_steps_ += walked;
+    if (walked > 0) have_prev = false;
     bool chained_next = have_prev;
     if (!have_prev) {
       prev = world_->cell();
@@ -890,10 +886,7 @@ void Experiment::evaluate() {
     int eval_fs = -1;
     for (int t = 0; t < ev.samples; ++t) {
       if (t_in_exec == 0) {
-        const std::vector<Action> approach =
-            approach_actions(opt, eval.cell(), cols_, rows_, eval_rng_);
-        for (Action a : approach) eval.step(a);
-        if (!approach.empty()) eval_fs = -1;
+        if (approach(eval, opt, eval_rng_) > 0) eval_fs = -1;
       }
       t_in_exec = (t_in_exec + 1) % opt.timeout;
       const Action a = option_action(opt, eval.cell(), cols_, rows_, eval_rng_, &eval.hand());

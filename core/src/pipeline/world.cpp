@@ -92,6 +92,13 @@ std::vector<Action> approach_actions(const OptionSpec& option, GridCell cell, in
   return p;
 }
 
+int approach(World& world, const OptionSpec& option, Rng& rng) {
+  const std::vector<Action> p =
+      approach_actions(option, world.cell(), world.cols(), world.rows(), rng);
+  for (Action a : p) world.step(a);
+  return static_cast<int>(p.size());
+}
+
 void fill_noise(Eigen::Ref<Eigen::VectorXf> x, Rng& rng) {
   for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = static_cast<float>(rng.uniform());
 }

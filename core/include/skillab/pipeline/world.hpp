@@ -78,6 +78,8 @@ GridCell option_start(const OptionSpec& option, GridCell cell, int cols, int row
 /// cell. Empty when `cell` is already in the region or the option is not biased.
 std::vector<Action> approach_actions(const OptionSpec& option, GridCell cell, int cols, int rows,
                                      Rng& rng);
+/// Steps `world` through approach_actions() from its current cell; returns how many steps it took.
+int approach(World& world, const OptionSpec& option, Rng& rng);
 
 /// Fills `x` with seeded uniform noise in [0, 1) (the "watching static" stream).
 void fill_noise(Eigen::Ref<Eigen::VectorXf> x, Rng& rng);
