@@ -3,8 +3,8 @@
 # random-walk within one cell of it). The topple abstraction is in the abstraction set from the start:
 # the random walk, the option it was learned on, is assigned to it and not explored again
 # (curiosity.assign_options), and gating keeps toppling in explore_cup's windows from being learned again.
-# The new module is meant to encode the grasp; it does not yet (core/src/pipeline/README.md, "Known
-# problems": the topple abstraction reads a held cup as a toppled one).
+# The new module encodes the grasp, not yet well enough (bullet seed 0: cup_grasped 0.863, pose-only
+# 0.694; the grasp skill fails): core/src/pipeline/README.md, "Known problems".
 #
 # Start from a topple run (recommended, the paper's set-up):
 #   skillab run configs/experiment/topple.yaml --out runs/topple
@@ -26,8 +26,16 @@ simulator:
     # home a cup that a grasp carried off and put down elsewhere: inside explore_cup's 3 x 3 cells a
     # cup left lying or standing away from home stayed there for good (pipeline README).
     # grasp_hold: upright keeps repeated grasps at the home cell working (20 of 20 instead of 5).
+    # release_home and interactor_return_radii keep the standing cup on its spot: otherwise it
+    # wandered 9-15 mm between returns, a slow drift that the grasp feature encoded (batch linear SFA
+    # on 16,000 frames of explore_cup: cup_grasped agreement 0.65-0.93 depending on the whitening
+    # dimensions before, 0.93-0.95 for 9 to 15 dimensions after).
     bullet: {interactor_hand_cells: [0, 0, 9, 4], interactor_delay: [20, 60], interactor_returns: displaced,
-             grasp_hold: upright}
+             grasp_hold: upright, release_home: true, interactor_return_radii: 0.15, cup_home_jitter: 0}
+    # cup_home_jitter 0: from a cup placed with the default 2 mm jitter 76-78 % of the grasps at the
+    # centre held against 93-100 % once releases had set it on its exact spot; a missed grasp leaves
+    # an empty closed hand that the carry rule walks around and that knocks the cup over (the
+    # evaluation's fresh world had the cup toppled 13 % of the time against 2-5 % in training).
     # The same rules on the grid world: an open hand enters the cup's cell from any side, only a
     # closed one knocks the cup over; the interactor acts anywhere and brings a displaced cup home.
     grid: {cup: {safe_approach: any}, interactor: {keep_out: [0, -1, 0, -1], delay: [20, 60], returns: displaced}}
@@ -48,15 +56,19 @@ options:
 
 curiosity:
   delta: 0.3
-  gate_delta: 0.3        # = δ, the paper's rule; the random walk's windows no longer reach the adaptive
-                         # module at all (assign_options), and at 0.6 the topple module took 92 % of
-                         # explore_cup's windows, grasps included
+  gate_delta: 0.1        # below δ: the topple abstraction's error on explore_cup's windows does not tell
+                         # topples from grasps (bullet medians: grasp windows 0.27, topple 0.32,
+                         # neither 0.40), so at δ = 0.3 it took 309 of 475 grasp windows and 18 of 39
+                         # topple windows; at 0.1 about 1 % of the windows. The random walk's windows
+                         # do not reach the adaptive module at all (assign_options).
   eta: 0.2
   epsilon: 1.0
   epsilon_decay: 0.995
   gamma: 0.9
   error_smoothing: 0.01
-  min_samples: 2000
+  min_samples: 20000     # the grasp feature settles after ~15,000 samples (agreement over 5,000-sample
+                         # blocks: 0.64-0.81 before, 0.86-0.94 after); at 2,000 a module froze at
+                         # ~10,000 on a feature matching nothing
   structure_window: 1000
   min_share: 0.03
   min_separation: 1.0
@@ -71,7 +83,7 @@ curiosity:
 
 skills:
   build: true
-  quantizer: threshold
+  quantizer: means       # the grasped prototype sat in the cluster's tail (see the pipeline README)
   hysteresis: 0.5
   reward: change
   terminal: true

@@ -356,6 +356,28 @@ TEST(Quantizer, SignAndThreshold) {
   EXPECT_EQ(t.state(Eigen::VectorXd::Constant(1, 1.1), -1), 1);
 }
 
+// Two-means refinement moves anchors sitting in the tails to the means of the two groups of outputs
+// (hand-computed: {-2, -1, 0} and {3, 4, 5} from anchors -10 and 12 give -1 and 4); an anchor
+// nearer to no output stays where it is.
+TEST(Quantizer, TwoMeansMovesTheAnchorsToTheGroupMeans) {
+  std::deque<Eigen::VectorXd> recent;
+  for (double v : {-2.0, 3.0, -1.0, 4.0, 0.0, 5.0})
+    recent.push_back(Eigen::VectorXd::Constant(1, v));
+  Eigen::VectorXd low = Eigen::VectorXd::Constant(1, -10.0);
+  Eigen::VectorXd high = Eigen::VectorXd::Constant(1, 12.0);
+  refine_two_means(recent, low, high);
+  EXPECT_DOUBLE_EQ(low(0), -1.0);
+  EXPECT_DOUBLE_EQ(high(0), 4.0);
+  // One round moves the low anchor from -10 to the mean of all six (1.5) only if every output is
+  // nearer to it; with the high anchor at 100 that happens, and the high anchor stays at 100 —
+  // then the second round splits nothing new (every output is still nearer to 1.5).
+  low = Eigen::VectorXd::Constant(1, -10.0);
+  high = Eigen::VectorXd::Constant(1, 100.0);
+  refine_two_means(recent, low, high);
+  EXPECT_DOUBLE_EQ(low(0), 1.5);
+  EXPECT_DOUBLE_EQ(high(0), 100.0);
+}
+
 // The skill MDP of a hand-computed case: a 2 x 1 grid, feature states by sign; counts become P, eq.
 // (6) rewards average per (s, a), unvisited pairs have empty rows.
 TEST(SkillModel, HandComputedCase) {

@@ -559,9 +559,13 @@ void Experiment::curiosity() {
     }
 
     const GateResult g = gate_window(frozen_ptrs(), window_, cs.gate_delta, &gate_outputs);
-    double reward = 0.0, gate_error = NAN;
+    double reward = 0.0;
+    // The lowest frozen-module error on the window, logged whether or not it gates (it shows how
+    // close a stream came to the gate).
+    double gate_error = NAN;
+    for (const double e : g.mean_errors)
+      if (!(e >= gate_error)) gate_error = e;
     if (g.module >= 0) {
-      gate_error = g.mean_errors[static_cast<std::size_t>(g.module)];
       ++frozen_[static_cast<std::size_t>(g.module)].gated_windows;
       ++gated_count_[static_cast<std::size_t>(oi)];
       for (std::size_t t = 0; t < window_.size(); ++t) {
@@ -744,6 +748,7 @@ void Experiment::freeze(int iteration) {
   if (fc.ok) {
     q.low = centers[static_cast<std::size_t>(fc.low)];
     q.high = centers[static_cast<std::size_t>(fc.high)];
+    if (settings_.skills.quantizer == "means") refine_two_means(f.module.recent, q.low, q.high);
     q.hysteresis = settings_.skills.hysteresis;
   }
   AbstractionMeta& m = f.meta;

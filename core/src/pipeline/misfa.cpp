@@ -142,6 +142,29 @@ TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, 
   return t;
 }
 
+void refine_two_means(const std::deque<Eigen::VectorXd>& recent, Eigen::VectorXd& low,
+                      Eigen::VectorXd& high, int iterations) {
+  if (recent.empty() || low.size() != high.size()) return;
+  std::vector<char> side(recent.size(), -1);
+  for (int it = 0; it < iterations; ++it) {
+    bool changed = false;
+    Eigen::VectorXd sum[2] = {Eigen::VectorXd::Zero(low.size()), Eigen::VectorXd::Zero(low.size())};
+    std::int64_t n[2] = {0, 0};
+    for (std::size_t i = 0; i < recent.size(); ++i) {
+      const Eigen::VectorXd& y = recent[i];
+      if (y.size() != low.size()) continue;
+      const char s = squared_distance(y, low) <= squared_distance(y, high) ? 0 : 1;
+      if (s != side[i]) changed = true;
+      side[i] = s;
+      sum[static_cast<int>(s)] += y;
+      ++n[static_cast<int>(s)];
+    }
+    if (!changed) break;
+    if (n[0] > 0) low = sum[0] / static_cast<double>(n[0]);
+    if (n[1] > 0) high = sum[1] / static_cast<double>(n[1]);
+  }
+}
+
 FreezeCheck two_cluster_structure(const Clusterer& clusterer,
                                   const std::deque<Eigen::VectorXd>& recent) {
   FreezeCheck c;

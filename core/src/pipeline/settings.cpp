@@ -130,7 +130,7 @@ PipelineSettings read_settings(const ConfigNode& root) {
     ConfigReader r(root.find("skills"), "skills");
     auto& k = s.skills;
     k.build = r.flag("build", k.build);
-    k.quantizer = r.text("quantizer", k.quantizer, {"threshold", "sign"});
+    k.quantizer = r.text("quantizer", k.quantizer, {"threshold", "means", "sign"});
     k.hysteresis = r.number("hysteresis", k.hysteresis, Bounds::range(0.0, 0.95));
     k.reward = r.text("reward", k.reward, {"change", "quantized", "raw"});
     k.terminal = r.flag("terminal", k.terminal);

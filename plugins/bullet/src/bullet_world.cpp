@@ -62,6 +62,8 @@ struct Config {
   std::vector<int> interactor_hand_cells{5, 0, 9, 4};
   bool interactor_returns_displaced = false;  // also a standing cup released away from home
   bool grasp_upright = false;                 // hold a grasped cup upright, set it down upright
+  bool release_home = false;             // an upright release in the home cell sets the cup at home
+  double interactor_return_radii = 0.5;  // displaced: farther than this many cup radii from home
   int interactor_reach_steps = 4, interactor_carry_steps = 4, interactor_retract_steps = 4;
   double eye_fov_deg = 30.0;
   float cup_shade = 0.95f, table_shade = 0.55f, interactor_shade = 0.75f, background = 0.55f;
@@ -131,6 +133,11 @@ Config read_config(const PluginArgs& args) {
     r.fail("interactor_hand_cells", "needs [x_min, y_min, x_max, y_max] with min <= max");
   c.interactor_hand_cells.assign(region.begin(), region.end());
   c.grasp_upright = r.text("grasp_hold", "as_touched", {"as_touched", "upright"}) == "upright";
+  c.release_home = r.flag("release_home", c.release_home);
+  if (c.release_home && !c.grasp_upright)
+    r.fail("release_home", "needs grasp_hold: upright (an as_touched release drops the cup)");
+  c.interactor_return_radii =
+      r.number("interactor_return_radii", c.interactor_return_radii, Bounds::range(0.01, 10));
   c.interactor_returns_displaced =
       r.text("interactor_returns", "toppled", {"toppled", "displaced"}) == "displaced";
   c.interactor_reach_steps =
@@ -740,6 +747,11 @@ class BulletWorld final : public Simulator {
       const Pose held = cup_pose();
       Pose down{upright(held.R), held.p};
       down.p.z() = cfg_.geometry.table_top + 0.5 * cfg_.cup_height;
+      if (cfg_.release_home && cell_.x == cfg_.cup_home_cell[0] &&
+          cell_.y == cfg_.cup_home_cell[1]) {
+        down.p.x() = home_.x();
+        down.p.y() = home_.y();
+      }
       place_cup(down);
     }
     grasped_ = false;
@@ -753,7 +765,8 @@ class BulletWorld final : public Simulator {
   bool needs_return(const Pose& cp) const {
     if (toppled(cp)) return true;
     if (!cfg_.interactor_returns_displaced) return false;
-    return (cp.p.head<2>() - home_.head<2>()).norm() > 0.5 * cfg_.cup_radius;
+    return (cp.p.head<2>() - home_.head<2>()).norm() >
+           cfg_.interactor_return_radii * cfg_.cup_radius;
   }
 
   bool hand_in_interactor_region() const {

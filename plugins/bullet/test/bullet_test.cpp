@@ -313,6 +313,35 @@ TEST(BulletPhysics, UprightHoldKeepsRepeatedGraspsWorking) {
   EXPECT_FALSE(g.cup_toppled);
 }
 
+// release_home: a cup released in the home cell is set down on its home spot, so repeated grasps do
+// not walk it away at all (with upright alone it creeps a few millimetres, a slow drift the grasp
+// experiment's slow feature picked up).
+TEST(BulletPhysics, ReleaseHomePutsTheCupBackOnItsSpot) {
+  double drift[2] = {0, 0};
+  for (const bool home_release : {false, true}) {
+    World w =
+        make_world(std::string("interactor: false\ngrasp_hold: upright\ncup_home_jitter: 0\n") +
+                   (home_release ? "release_home: true\n" : ""));
+    Simulator& s = *w.sim;
+    s.reset({2, 0});
+    run(s, {Action::HandOpen, Action::North, Action::North});
+    int held = 0;
+    for (int k = 0; k < 10; ++k) {
+      s.step(Action::HandClose);
+      held += s.ground_truth().cup_grasped ? 1 : 0;
+      run(s, {Action::North, Action::South, Action::HandOpen, Action::East, Action::West});
+    }
+    EXPECT_EQ(held, 10);
+    const GroundTruth g = s.ground_truth();
+    const Eigen::Vector3d home = w.roadmap.node({2, 2}).target;
+    drift[home_release] = std::hypot(g.cup_position.x() - home.x(), g.cup_position.y() - home.y());
+    EXPECT_FALSE(g.cup_toppled);
+  }
+  EXPECT_LT(drift[1], 0.0015);
+  EXPECT_LT(drift[1], drift[0]);
+  EXPECT_THROW(make_world("release_home: true\n"), ConfigError);  // needs grasp_hold: upright
+}
+
 // Opening the hand lets the carried cup down upright where the hand is.
 TEST(BulletPhysics, ReleasedCupStandsWhereItWasLeft) {
   World w = make_world("interactor: false");
@@ -404,6 +433,20 @@ TEST(BulletPhysics, InteractorReturnsADisplacedCup) {
     const Eigen::Vector3d& where = displaced ? home : away;
     EXPECT_LT(std::hypot(g.cup_position.x() - where.x(), g.cup_position.y() - where.y()), 0.02);
   }
+  // interactor_return_radii: a cup two cells from home is not displaced under a 10-radii (30 cm)
+  // tolerance, so it stays where it was put down.
+  World w = make_world(yaml + "interactor_returns: displaced\ninteractor_return_radii: 10\n");
+  Simulator& s = *w.sim;
+  carry_off(s);
+  bool active = false;
+  for (int i = 0; i < 60; ++i) {
+    s.step(Action::HandOpen);
+    active = active || s.ground_truth().interactor_active;
+  }
+  EXPECT_FALSE(active);
+  const Eigen::Vector3d away = w.roadmap.node({2, 4}).target;
+  const GroundTruth g = s.ground_truth();
+  EXPECT_LT(std::hypot(g.cup_position.x() - away.x(), g.cup_position.y() - away.y()), 0.02);
 }
 
 // Left alone, the cup stands still for 10,000 control steps.

@@ -139,6 +139,14 @@ struct FreezeCheck {
 FreezeCheck two_cluster_structure(const Clusterer& clusterer,
                                   const std::deque<Eigen::VectorXd>& recent);
 
+/// Two-means refinement of two anchors on `recent`: each output goes to the nearer anchor (ties to
+/// `low`), each anchor moves to the mean of its outputs, until no output changes side (at most
+/// `iterations` rounds). An anchor that gets no output keeps its place. The `means` quantizer uses
+/// it: ROC's amnesic prototypes can sit in a cluster's tail, far from where most of its outputs
+/// are.
+void refine_two_means(const std::deque<Eigen::VectorXd>& recent, Eigen::VectorXd& low,
+                      Eigen::VectorXd& high, int iterations = 50);
+
 /// The freezing rule: smoothed error below δ, at least min_samples trained, and a two-cluster
 /// structure (each of the two main clusters holds ≥ min_share of the recent outputs, centres ≥
 /// min_separation apart, separation ≥ min_contrast × spread). A module that has learned nothing

@@ -76,7 +76,9 @@ struct CuriositySettings {
 /// Target-option (skill) construction.
 struct SkillSettings {
   bool build = true;
-  std::string quantizer = "threshold";  ///< "threshold" (between the two main centres) or "sign"
+  /// "threshold" (between the two main centres), "means" (the same, the centres first moved to
+  /// the two means of the recent outputs, refine_two_means) or "sign"
+  std::string quantizer = "threshold";
   double hysteresis =
       0.5;  ///< threshold quantizer: band kept around the midpoint (share of half the gap)
   std::string reward = "change";  ///< eq. (6) on the "raw" output, the "quantized" (−1/+1) output,
