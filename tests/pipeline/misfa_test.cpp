@@ -254,11 +254,13 @@ TEST(Gating, LowestErrorBelowDeltaTakesTheWindow) {
   // Values near 5: module b.
   g = gate_window(frozen, window_of({5.1f, 4.9f}), 0.3);
   EXPECT_EQ(g.module, 1);
-  // Values in between: nobody (mean error 1.0 > δ).
+  // Values in between: nobody (mean error 2.0 > δ).
   g = gate_window(frozen, window_of({3.0f, 3.0f}), 0.3);
   EXPECT_EQ(g.module, -1);
+  EXPECT_NEAR(g.lowest_error, 2.0, 1e-6);  // the nearer centre is 2 away, gated or not
   // No frozen modules: never gated.
   EXPECT_EQ(gate_window({}, window_of({1.0f}), 0.3).module, -1);
+  EXPECT_TRUE(std::isnan(gate_window({}, window_of({1.0f}), 0.3).lowest_error));
 }
 
 // A trained window's reward is the window-summed decrease of ξ (ξ before − ξ after); the

@@ -560,11 +560,8 @@ void Experiment::curiosity() {
 
     const GateResult g = gate_window(frozen_ptrs(), window_, cs.gate_delta, &gate_outputs);
     double reward = 0.0;
-    // The lowest frozen-module error on the window, logged whether or not it gates (it shows how
-    // close a stream came to the gate).
-    double gate_error = NAN;
-    for (const double e : g.mean_errors)
-      if (!(e >= gate_error)) gate_error = e;
+    // Logged whether or not it gates: it shows how close a stream came to the gate.
+    const double gate_error = g.lowest_error;
     if (g.module >= 0) {
       ++frozen_[static_cast<std::size_t>(g.module)].gated_windows;
       ++gated_count_[static_cast<std::size_t>(oi)];

@@ -108,6 +108,7 @@ GateResult gate_window(const std::vector<const Module*>& frozen,
   for (std::size_t m = 0; m < frozen.size(); ++m) {
     const double e = frozen[m]->mean_error(window, outputs ? &(*outputs)[m] : nullptr);
     g.mean_errors.push_back(e);
+    if (!(e >= g.lowest_error)) g.lowest_error = e;
     if (e < delta && e < best) {
       best = e;
       g.module = static_cast<int>(m);

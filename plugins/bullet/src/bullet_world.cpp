@@ -747,8 +747,7 @@ class BulletWorld final : public Simulator {
       const Pose held = cup_pose();
       Pose down{upright(held.R), held.p};
       down.p.z() = cfg_.geometry.table_top + 0.5 * cfg_.cup_height;
-      if (cfg_.release_home && cell_.x == cfg_.cup_home_cell[0] &&
-          cell_.y == cfg_.cup_home_cell[1]) {
+      if (cfg_.release_home && in_home_cell()) {
         down.p.x() = home_.x();
         down.p.y() = home_.y();
       }
@@ -760,8 +759,8 @@ class BulletWorld final : public Simulator {
   }
 
   // ---- the interactor (one decision per control step) ----
-  /// The cup lies toppled, or (with `interactor_returns: displaced`) stands more than half a cup
-  /// radius from its home, where a release left it.
+  /// The cup lies toppled, or (with `interactor_returns: displaced`) stands more than
+  /// `interactor_return_radii` cup radii from its home, where a release left it.
   bool needs_return(const Pose& cp) const {
     if (toppled(cp)) return true;
     if (!cfg_.interactor_returns_displaced) return false;
@@ -776,8 +775,10 @@ class BulletWorld final : public Simulator {
 
   /// A closed hand in the home cell: the interactor would set the cup down into the fingers, so it
   /// neither starts nor finishes a return then (an open hand's fingers are above the cup's rim).
-  bool home_blocked() const {
-    return hand_closed_ && cell_.x == cfg_.cup_home_cell[0] && cell_.y == cfg_.cup_home_cell[1];
+  bool home_blocked() const { return hand_closed_ && in_home_cell(); }
+
+  bool in_home_cell() const {
+    return cell_.x == cfg_.cup_home_cell[0] && cell_.y == cfg_.cup_home_cell[1];
   }
 
   void interactor_step() {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <deque>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -85,6 +86,9 @@ struct Module {
 struct GateResult {
   int module = -1;                  ///< index into the frozen list that takes the window; -1: none
   std::vector<double> mean_errors;  ///< each frozen module's mean error on the window
+  double lowest_error =
+      std::numeric_limits<double>::quiet_NaN();  ///< the lowest of mean_errors, below δ or not;
+                                                 ///< NaN: no module
 };
 
 /// Gating (paper, sec. II-E): the frozen module with the lowest mean estimation error on the window
