@@ -126,27 +126,33 @@ def plot_skill(run, k, figdir):
     with open(path) as f:
         s = json.load(f)
     cols, rows = s["cols"], s["rows"]
+    hands = s.get("hand_states", 1)
     cells = cols * rows
-    rew = np.array(s["rewards"], dtype=float).reshape(2 * cells, 6)
-    vis = np.array(s["visits"], dtype=float).reshape(2 * cells, 6)
+    poses = hands * cells
+    rew = np.array(s["rewards"], dtype=float).reshape(2 * poses, 6)
+    vis = np.array(s["visits"], dtype=float).reshape(2 * poses, 6)
     pol = np.array(s["policy"], dtype=int)
-    fig, ax = plt.subplots(1, 2, figsize=(13, 4.2))
+    panels = [(fs, h) for fs in (0, 1) for h in range(hands)]
+    ncol = 2
+    nrow = (len(panels) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(13, 4.2 * nrow), squeeze=False)
     sr = k.get("success_rate")
     rw = k.get("random_walk_success_rate")
     fig.suptitle(f"Skill {k['id']} on abstraction {k['abstraction']} ({k.get('event', '')}): success "
                  f"{(sr or 0) * 100:.0f} % vs random walk {(rw or 0) * 100:.0f} % in {k.get('horizon')} steps")
     vmax = max(1e-9, rew.mean(axis=1).max())
-    for fs in (0, 1):
-        p = ax[fs]
-        block = rew[fs * cells:(fs + 1) * cells].mean(axis=1).reshape(rows, cols)
-        seen = vis[fs * cells:(fs + 1) * cells].sum(axis=1).reshape(rows, cols)
+    for i, (fs, h) in enumerate(panels):
+        p = axes[i // ncol][i % ncol]
+        base = fs * poses + h * cells
+        block = rew[base:base + cells].mean(axis=1).reshape(rows, cols)
+        seen = vis[base:base + cells].sum(axis=1).reshape(rows, cols)
         im = p.imshow(block, origin="lower", cmap="viridis", vmin=0, vmax=vmax, extent=(-0.5, cols - 0.5, -0.5, rows - 0.5))
         for y in range(rows):
             for x in range(cols):
                 if seen[y, x] == 0:
                     p.text(x, y, "·", ha="center", va="center", color="w")
                     continue
-                a = pol[fs * cells + y * cols + x]
+                a = pol[base + y * cols + x]
                 if a in ARROW:
                     dx, dy = ARROW[a]
                     p.arrow(x - dx / 2, y - dy / 2, dx, dy, head_width=0.18, head_length=0.15, color="w",
@@ -157,7 +163,8 @@ def plot_skill(run, k, figdir):
                     p.add_patch(plt.Circle((x, y), 0.22, fill=False, color="w", lw=1, ls=":"))
         p.set_xticks(range(cols))
         p.set_yticks(range(rows))
-        p.set_title(f"feature state {fs}: reward (mean over actions) and policy")
+        hand = "" if hands == 1 else (", hand closed" if h else ", hand open")
+        p.set_title(f"feature state {fs}{hand}: reward (mean over actions) and policy")
         p.set_xlabel("grid x (west → east)")
         p.set_ylabel("grid y (south → north)")
         fig.colorbar(im, ax=p, fraction=0.025)

@@ -38,7 +38,7 @@ simulator:
     # evaluation's fresh world had the cup toppled 13 % of the time against 2-5 % in training).
     # The same rules on the grid world: an open hand enters the cup's cell from any side, only a
     # closed one knocks the cup over; the interactor acts anywhere and brings a displaced cup home.
-    grid: {cup: {safe_approach: any}, interactor: {keep_out: [0, -1, 0, -1], delay: [20, 60], returns: displaced}}
+    grid: {cup: {safe_approach: any}, interactor: {keep_out: [], delay: [20, 60], returns: displaced}}
 
 options:
   - name: random_walk

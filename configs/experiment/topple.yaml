@@ -6,8 +6,9 @@
 #   skillab run configs/experiment/topple.yaml                       # the Bullet humanoid (default)
 #   skillab run configs/experiment/topple.yaml simulator=grid renderer=sketch roadmap=grid_trm
 #
-# On the bullet world the view (gaze 3 cm east of the cup's home, 30 degrees), the table shade 0.55 and the
-# closed hand after reset come from configs/simulator/bullet.yaml (measured in core/src/pipeline/README.md).
+# On the bullet world the view (gaze 3 cm east of the cup's home, 30 degrees) and the table shade 0.55 come
+# from configs/simulator/bullet.yaml (measured in core/src/pipeline/README.md). The robot starts with its
+# hand open; skills plan on the cell and the hand command, so the topple skill learns to close, then push.
 # The report is <out>/report.html. Every pipeline key is listed with its default; see
 # core/src/pipeline/README.md for what each one does and why the defaults are what they are.
 defaults:
@@ -57,6 +58,7 @@ skills:
   hysteresis: 0.5        # the state changes only past halfway from the midpoint to the other centre
   reward: change         # eq. (6) ||y(t) - y(t-1)|| counted on feature-state changes (or: raw, quantized)
   terminal: true         # a feature-state change ends the option (modelled as an absorbing state)
+  hand_state: true       # the skill's state is cell x hand command (open / closed) x feature state
   persistence: 10        # a new feature state counts only after it held 10 steps: the arm passing over the
                          # cup hides it for 1-8 steps, which reads as "toppled" (README, defaults)
   logged_samples: 500    # the option's latest logged (s, a, s', y) samples that enter the models
@@ -67,7 +69,9 @@ skills:
 evaluation:
   enabled: true
   samples: 4000          # fresh exploration run each abstraction is scored on
-  episodes: 100          # skill episodes from random initiation cells (and as many random-walk episodes)
+  episodes: 100          # skill episodes from random initiation states, cell and hand drawn (and as many
+                         # random-walk episodes from the same states)
+  random_walk: true      # also score each abstraction on a fresh random walk (when its option is not one)
   horizon: 0             # steps per episode; 0: the skill's timeout
   min_minority: 0.005    # labels rarer than this in the run cannot be matched
 

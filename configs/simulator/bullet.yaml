@@ -7,10 +7,11 @@ plugin: bullet
 gaze: fixed                    # fixed: torso and head hold a pose that looks at gaze_target, the view does not
                                # move with the arm (FINDINGS.md); follow_pose: torso and head joints come from
                                # the roadmap's postures, so the view moves with every pose
-gaze_target: [0.07, 0.32, 0.70]  # the point on the table the head looks at, metres: 3 cm east of the cup's home
-                               # (was the grid centre [0.19, 0.32, 0.70]). With eye_fov_deg 30 the
-                               # cup (upright or lying) stays large in view and the arm is out of view when the
-                               # hand is east (pipeline README, defaults)
+gaze_target: null              # the point on the table the head looks at [x, y, z], metres; null: 3 cm east
+                               # of the cup's home cell on the table ([0.07, 0.32, 0.70] for the home (2, 2)),
+                               # so the view follows a moved cup. With eye_fov_deg 30 the cup (upright or
+                               # lying) stays large in view and the arm is out of view when the hand is east
+                               # (pipeline README, defaults)
 eye_separation: 0.068          # distance between the two eye cameras, metres
 eye_fov_deg: 30.0              # vertical field of view written into the scene's cameras, degrees (was 55:
                                # the cup was ~2 % of the image and the arm dominated its variance)
@@ -54,8 +55,9 @@ grasp_hold: as_touched         # as_touched: the cup is held at the pose the fin
                                # (repeated grasps then do not walk the cup away; Experiment 2 uses it)
 interactor: true               # the interactor puts a toppled cup back at home
 interactor_delay: [100, 300]   # uniform random delay [min, max] after a topple before it may act, control steps
-interactor_hand_cells: [5, 0, 9, 4]  # it acts only while the hand is in these cells [x_min, y_min, x_max, y_max]
-                               # (default: the eastern half of the grid); it waits while a closed hand is in the home cell
+interactor_hand_cells: null    # it acts only while the hand is in these cells [x_min, y_min, x_max, y_max];
+                               # null: the half of the grid away from the cup's home ([5, 0, 9, 4] for the
+                               # home (2, 2)); it waits while a closed hand is in the home cell
 interactor_returns: toppled    # toppled: it puts back a toppled cup; displaced: also a standing cup that a
                                # release left more than half a cup radius from its home
 interactor_reach_steps: 4      # control steps its arm takes to reach the lying cup
@@ -67,7 +69,3 @@ table_shade: 0.55              # gray level of the table (was 0.3). 0.55 is near
                                # most; with 0.3 the slow feature mixed arm pose and cup (pipeline README)
 interactor_shade: 0.75         # gray level of the interactor's arm and hand
 background: 0.55               # gray level of empty pixels (was 0.1; as the table)
-reset_hand: closed             # hand state after reset(): closed (default) or open. The skill's state
-                               # (pose cell x feature state) does not hold the hand; only a closed hand topples
-                               # the cup, and the skill never closes it (a self-loop in its model), so topple
-                               # skills started with an open hand never succeed (pipeline README)

@@ -336,6 +336,67 @@ TEST(Freezing, RequiresTwoClusterStructure) {
   EXPECT_FALSE(may_freeze(m3, rule).ok);
 }
 
+// The two-group split of a hand-computed stream: Otsu's threshold falls in the widest gap, the
+// means are the groups' means, and the structure around them counts shares, separation, spread
+// and flips.
+TEST(Freezing, SplitTwoGroupsHandComputed) {
+  std::deque<Eigen::VectorXd> recent;
+  for (double v : {0.0, 0.0, 0.0, 1.0, 1.0, 10.0, 10.0, 10.0, 11.0})
+    recent.push_back(Eigen::VectorXd::Constant(1, v));
+  Eigen::VectorXd low, high;
+  ASSERT_TRUE(split_two_groups(recent, low, high));
+  EXPECT_DOUBLE_EQ(low(0), 0.4);
+  EXPECT_DOUBLE_EQ(high(0), 10.25);
+  const FreezeCheck c = level_structure(recent, low, high);
+  EXPECT_NEAR(c.low_share, 5.0 / 9, 1e-12);
+  EXPECT_NEAR(c.separation, 9.85, 1e-12);
+  // Mean distance to the own group's mean: (3 * 0.4 + 2 * 0.6 + 3 * 0.25 + 0.75) / 9.
+  EXPECT_NEAR(c.spread, (1.2 + 1.2 + 0.75 + 0.75) / 9, 1e-12);
+  EXPECT_NEAR(c.flip_rate, 1.0 / 8, 1e-12);
+  // A constant stream does not split.
+  std::deque<Eigen::VectorXd> flat(5, Eigen::VectorXd::Constant(1, 2.0));
+  EXPECT_FALSE(split_two_groups(flat, low, high));
+  // In two dimensions the split runs along the principal axis: two blobs on the diagonal.
+  std::deque<Eigen::VectorXd> diag;
+  for (int i = 0; i < 20; ++i) {
+    const double e = (i % 3 - 1) * 0.1;
+    const double c0 = i < 12 ? -2.0 : 3.0;
+    diag.push_back((Eigen::VectorXd(2) << c0 + e, c0 - e).finished());
+  }
+  ASSERT_TRUE(split_two_groups(diag, low, high));
+  EXPECT_NEAR(low(0), -2.0, 0.05);
+  EXPECT_NEAR(high(1), 3.0, 0.05);
+}
+
+// Levels from the split do not depend on where the clusterer's prototypes sit: with two of three
+// prototypes on top of each other in the upper mode and the third in the lower mode's tail, the
+// cluster-based levels cut the lower mode in half while the split finds both modes.
+TEST(Freezing, SplitLevelsIgnoreStalePrototypes) {
+  FreezeRule rule{0.3, 100, 0.1, 1.0, 0.0, 1.0, LevelSource::Split};
+  // Lower mode around -1 (20 %), upper around +1.1 (80 %), each a few steps wide, slow.
+  std::vector<float> stream;
+  for (int i = 0; i < 300; ++i) {
+    const bool upper = (i / 30) % 10 >= 2;
+    stream.push_back(static_cast<float>((upper ? 1.1 : -1.0) + 0.05 * ((i % 5) - 2)));
+  }
+  Module m = fake_module({-1.0, 1.1, 1.09});
+  train_window(m, window_of(stream), false, 0.1, 300);
+  Eigen::VectorXd low, high;
+  const FreezeCheck split = feature_levels(m, LevelSource::Split, low, high);
+  ASSERT_TRUE(split.ok) << split.reason;
+  EXPECT_NEAR(low(0), -1.0, 0.01);
+  EXPECT_NEAR(high(0), 1.1, 0.01);
+  EXPECT_NEAR(split.low_share, 0.2, 1e-9);
+  Module stale = fake_module({-2.5, 1.1, 1.09});
+  train_window(stale, window_of(stream), false, 0.1, 300);
+  const FreezeCheck clusters = feature_levels(stale, LevelSource::Clusters, low, high);
+  ASSERT_TRUE(clusters.ok);
+  EXPECT_NEAR(low(0), 1.09, 1e-9);  // the duplicates hold 32 % and 48 %: the "two main clusters"
+  EXPECT_LT(clusters.separation, 0.05);
+  EXPECT_TRUE(feature_levels(stale, LevelSource::Split, low, high).ok);
+  EXPECT_NEAR(low(0), -1.0, 0.01);
+}
+
 // The quantizer: sign of y[0], or the nearer of the two main cluster centres.
 TEST(Quantizer, SignAndThreshold) {
   Quantizer s;
@@ -383,7 +444,7 @@ TEST(Quantizer, TwoMeansMovesTheAnchorsToTheGroupMeans) {
 // The skill MDP of a hand-computed case: a 2 x 1 grid, feature states by sign; counts become P, eq.
 // (6) rewards average per (s, a), unvisited pairs have empty rows.
 TEST(SkillModel, HandComputedCase) {
-  AugmentedSpace sp{2, 1};
+  AugmentedSpace sp{2, 1, 1};  // the cell alone (no hand state)
   Quantizer q;
   q.kind = Quantizer::Kind::Sign;
   SkillModel model(sp, q, SkillReward::Raw);
@@ -423,7 +484,7 @@ TEST(SkillModel, HandComputedCase) {
 // The skill's policy walks to the bottleneck: on a 5 x 1 corridor where only stepping east out of
 // cell 3 changes the feature, the policy in every feature-0 cell west of it is East.
 TEST(SkillModel, PolicyWalksToTheBottleneck) {
-  AugmentedSpace sp{5, 1};
+  AugmentedSpace sp{5, 1, 1};
   Quantizer q;
   q.kind = Quantizer::Kind::Sign;
   SkillModel model(sp, q);
@@ -443,6 +504,78 @@ TEST(SkillModel, PolicyWalksToTheBottleneck) {
   EXPECT_TRUE(k.terminates(0, 1, 1));
   EXPECT_FALSE(k.terminates(0, 0, 29));
   EXPECT_TRUE(k.terminates(0, 0, 30));
+}
+
+// The hand command in the state: index layout feature state, then hand, then cell; a space with
+// one hand state maps a closed hand to the open one.
+TEST(SkillModel, HandStateIndexLayout) {
+  const AugmentedSpace sp{3, 2};
+  EXPECT_EQ(sp.hands, 2);
+  EXPECT_EQ(sp.states(), 24);
+  EXPECT_EQ(sp.index({2, 1}, false, 0), 5);
+  EXPECT_EQ(sp.index({2, 1}, true, 0), 11);
+  EXPECT_EQ(sp.index({2, 1}, true, 1), 23);
+  for (int s = 0; s < sp.states(); ++s)
+    EXPECT_EQ(sp.index(sp.cell(s), sp.hand_closed(s), sp.feature_state(s)), s);
+  const AugmentedSpace one{3, 2, 1};
+  EXPECT_EQ(one.states(), 12);
+  EXPECT_EQ(one.index({2, 1}, true, 1), one.index({2, 1}, false, 1));
+  EXPECT_FALSE(one.hand_closed(one.index({2, 1}, true, 1)));
+}
+
+// "Close, then push": on a 5 x 1 corridor where only a closed hand moving east out of cell 3
+// changes the feature, a skill with the hand in its state reaches the change from every open- and
+// closed-hand start (rolled out in the corridor's exact dynamics within 5 steps); without the hand
+// in its state the same samples give a skill that fails from the open starts.
+TEST(SkillModel, HandInTheStateLearnsCloseThenPush) {
+  Quantizer q;
+  q.kind = Quantizer::Kind::Sign;
+  auto y = [](double v) { return Eigen::VectorXd::Constant(1, v); };
+  auto step = [](GridCell c, bool closed, Action a, GridCell& to, bool& closed_to) {
+    to = neighbour(c, a);
+    if (to.x < 0 || to.x >= 5 || to.y != 0) to = c;
+    closed_to = a == Action::HandClose ? true : a == Action::HandOpen ? false : closed;
+    return closed && c.x == 3 && to.x == 4;  // the event
+  };
+  auto build = [&](int hands) {
+    SkillModel model(AugmentedSpace{5, 1, hands}, q);
+    for (int rep = 0; rep < 5; ++rep)
+      for (int x = 0; x < 5; ++x)
+        for (int h = 0; h < 2; ++h)
+          for (int a = 0; a < kNumActions; ++a) {
+            GridCell to;
+            bool closed_to = false;
+            const bool event = step({x, 0}, h == 1, static_cast<Action>(a), to, closed_to);
+            Transition t{{x, 0}, static_cast<Action>(a), to, y(-1.0), y(event ? 1.0 : -1.0)};
+            t.hand_from = h == 1;
+            t.hand_to = closed_to;
+            model.add(t);
+          }
+    TestValueIteration vi;
+    return build_skill(model, vi, 0.9, std::vector<char>(5, 1), 30);
+  };
+  auto reaches = [&](const Skill& k, GridCell c, bool closed) {
+    for (int t = 0; t < 5; ++t) {
+      GridCell to;
+      bool closed_to = false;
+      if (step(c, closed, k.act(c, closed, 0), to, closed_to)) return true;
+      c = to;
+      closed = closed_to;
+    }
+    return false;
+  };
+  const Skill with_hand = build(2);
+  const Skill without = build(1);
+  EXPECT_EQ(with_hand.initiation.size(), 20u);
+  int open_without = 0;
+  for (int x = 0; x <= 3; ++x) {
+    EXPECT_TRUE(reaches(with_hand, {x, 0}, false)) << "open start in cell " << x;
+    EXPECT_TRUE(reaches(with_hand, {x, 0}, true)) << "closed start in cell " << x;
+    EXPECT_EQ(with_hand.act({x, 0}, true, 0), Action::East) << "closed, cell " << x;
+    open_without += reaches(without, {x, 0}, false);
+  }
+  EXPECT_EQ(with_hand.act({3, 0}, false, 0), Action::HandClose);
+  EXPECT_LT(open_without, 4);
 }
 
 // Persistence: on a chained stream whose feature blips to + for two steps and later steps to + for
@@ -519,6 +652,7 @@ TEST(Evaluation, AgreementAndBaselines) {
     if (i == 0) s.feature_state = 0;
     s.cell = i < 5 ? 0 : 1;    // cell 0: all false; cell 1: 1 false, 4 true
     s.labels[2] = i % 2 == 0;  // hand_closed alternates
+    s.hand_closed = i == 5;    // the hand command: closed only on step 5 (cell 1, label false)
     steps.push_back(s);
   }
   const LabelMatch m = match_label(steps, 2, 0.005);
@@ -527,6 +661,8 @@ TEST(Evaluation, AgreementAndBaselines) {
   EXPECT_DOUBLE_EQ(m.score.agreement, 0.9);
   EXPECT_DOUBLE_EQ(m.score.chance, 0.6);
   EXPECT_DOUBLE_EQ(m.score.pose_only, 0.9);  // cell 0 → false (5/5), cell 1 → true (4/5)
+  // Cell and hand: (1, closed) holds step 5 alone (false), (1, open) the four true steps: 10/10.
+  EXPECT_DOUBLE_EQ(m.score.pose_hand, 1.0);
   // Labels that never vary (cup_grasped, interactor_active) are not candidates.
   EXPECT_DOUBLE_EQ(m.all[1].chance, 1.0);
 }
@@ -702,7 +838,7 @@ TEST(Store, RoundTripAndCorruption) {
   k.id = 1;
   k.abstraction = 1;
   k.option = "random_walk";
-  k.space = {10, 5};
+  k.space = {10, 5, 1};
   k.quantizer = m.quantizer;
   k.policy.assign(100, 3);
   k.initiation.assign(100, 1);
@@ -715,6 +851,21 @@ TEST(Store, RoundTripAndCorruption) {
   EXPECT_EQ(rk.skill.policy, k.policy);
   EXPECT_EQ(rk.skill.act({4, 2}, 1), Action::West);
   EXPECT_DOUBLE_EQ(rk.skill.q(7, 2), 1.5);
+  EXPECT_EQ(rk.skill.space.hands, 1);
+  // With the hand in the state (200 states) the layout survives the round trip.
+  k.id = 2;
+  k.space = {10, 5, 2};
+  k.policy.assign(200, 3);
+  k.policy[static_cast<std::size_t>(k.space.index({4, 2}, true, 1))] = 4;
+  k.initiation.assign(200, 1);
+  k.rewards.assign(1200, 0.25);
+  k.visits.assign(1200, 2);
+  k.q = Eigen::MatrixXd::Constant(200, 6, 1.5);
+  save_skill(tmp.path / "hands" / "skill_2", k, m, enc, clu);
+  const StoredSkill rh = read_skill(tmp.path / "hands" / "skill_2", {});
+  EXPECT_EQ(rh.skill.space.hands, 2);
+  EXPECT_EQ(rh.skill.act({4, 2}, true, 1), Action::HandClose);
+  EXPECT_EQ(rh.skill.act({4, 2}, false, 1), Action::West);
   const LoadedSet set = load_path(tmp.path / "run", {});
   EXPECT_EQ(set.abstractions.size(), 1u);
   EXPECT_EQ(set.skills.size(), 1u);

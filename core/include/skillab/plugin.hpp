@@ -34,7 +34,7 @@ bool parse_kind(std::string_view word, PluginKind& out);
 
 inline constexpr std::uint32_t kPluginMagic = 0x534B4C42u;  // "SKLB"
 /// Bumped whenever an interface or PluginArgs changes layout or meaning.
-inline constexpr std::uint32_t kPluginAbiVersion = 2;
+inline constexpr std::uint32_t kPluginAbiVersion = 3;
 
 #define SKILLAB_STRINGIFY_(x) #x
 #define SKILLAB_STRINGIFY(x) SKILLAB_STRINGIFY_(x)

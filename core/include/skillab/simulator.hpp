@@ -24,9 +24,13 @@ class Simulator {
   /// for another chain (chain_id differs) or has no nodes.
   virtual void set_roadmap(const Roadmap& roadmap) = 0;
 
-  /// Starts over: hand at `start` (hand open), cup at its home pose, interactor idle.
+  /// Starts over: hand at `start`, open or (`hand_closed`) closed as if the robot had commanded
+  /// Hand-close there before the episode, cup at its home pose, interactor idle. The hand is part
+  /// of the robot's proprioceptive state (what it last told its hand), so the caller chooses it.
   /// Throws std::logic_error before set_roadmap(), std::out_of_range for a cell off the grid.
-  virtual void reset(GridCell start) = 0;
+  virtual void reset(GridCell start, bool hand_closed) = 0;
+  /// reset() with the hand open, as a robot starts.
+  void reset(GridCell start) { reset(start, false); }
 
   /// One control step: North/East/South/West move the hand to the neighbouring roadmap node (a move
   /// off the grid leaves the pose unchanged); HandClose/HandOpen close or open the hand. The world

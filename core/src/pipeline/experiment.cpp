@@ -168,6 +168,17 @@ void append_num(std::string& s, double v) {
 }
 void append_int(std::string& s, std::int64_t v) { s += std::to_string(v); }
 
+// Evaluation's verdict (ground truth, after learning; never fed back): the matched label's
+// agreement stands at least kMeaningfulMargin above the best baseline (chance, the cell, the cell
+// and the hand command).
+constexpr double kMeaningfulMargin = 0.05;
+double best_baseline(const LabelScore& s) {
+  return std::max({s.chance, s.pose_only, s.pose_hand});
+}
+bool meaningful(const LabelMatch& m) {
+  return m.label >= 0 && m.score.agreement >= best_baseline(m.score) + kMeaningfulMargin;
+}
+
 double peak_rss_mb() {
   std::ifstream f("/proc/self/status");
   std::string line;
@@ -196,10 +207,12 @@ struct SkillInfo {
 };
 
 struct AbstractionEval {
-  LabelMatch match;
+  LabelMatch match;  // on a fresh run of the abstraction's option
   int option = -1;
   std::int64_t samples = 0;
   bool evaluated = false;
+  LabelMatch walk;  // on a fresh random walk (when the option is not one)
+  bool walk_evaluated = false;
 };
 
 class Experiment {
@@ -225,6 +238,7 @@ class Experiment {
   void build_skill_for(int frozen_index, int iteration);
   void evaluate();
   void write_outputs();
+  std::string outcome() const;
   Module new_adaptive();
   void progress(bool final);
   std::vector<const Module*> frozen_ptrs() const {
@@ -277,7 +291,8 @@ class Experiment {
   std::vector<Eigen::VectorXf> window_;
   struct StepRecord {
     GridCell from, to;
-    int action = -1;  // -1: no action (noise)
+    bool hand_from = false, hand_to = false;  // the robot's hand command before and after
+    int action = -1;                          // -1: no action (noise)
     GroundTruth gt;
   };
   std::vector<StepRecord> records_;
@@ -436,6 +451,7 @@ void Experiment::execute_window(const OptionSpec& opt) {
   for (int t = 0; t < tau; ++t) {
     StepRecord& r = records_[static_cast<std::size_t>(t)];
     r.from = world_->cell();
+    r.hand_from = world_->hand().closed;
     if (window_[static_cast<std::size_t>(t)].size() != spec_.size())
       window_[static_cast<std::size_t>(t)].resize(spec_.size());
     if (opt.kind == OptionKind::Noise) {
@@ -448,6 +464,7 @@ void Experiment::execute_window(const OptionSpec& opt) {
       window_[static_cast<std::size_t>(t)] = world_->observe();
     }
     r.to = world_->cell();
+    r.hand_to = world_->hand().closed;
     r.gt = world_->truth();
   }
 }
@@ -456,7 +473,8 @@ void Experiment::curiosity() {
   const auto& opts = settings_.options;
   const auto& cs = settings_.curiosity;
   const FreezeRule rule{cs.delta,          cs.min_samples,  cs.min_share,
-                        cs.min_separation, cs.min_contrast, cs.max_flip_rate};
+                        cs.min_separation, cs.min_contrast, cs.max_flip_rate,
+                        cs.levels};
   chosen_.assign(opts.size(), 0);
   chosen_after_first_.assign(opts.size(), 0);
   gated_count_.assign(opts.size(), 0);
@@ -607,6 +625,8 @@ void Experiment::curiosity() {
             tn.from = r.from;
             tn.action = static_cast<Action>(r.action);
             tn.to = r.to;
+            tn.hand_from = r.hand_from;
+            tn.hand_to = r.hand_to;
             tn.y_from = t > 0 ? tr.outputs[t - 1] : last_trained_y_;
             tn.y_to = tr.outputs[t];
             tn.chained = !log.empty() && log.back().to == tn.from && t > 0;
@@ -674,7 +694,14 @@ void Experiment::curiosity() {
           std::deque<Eigen::VectorXd> own;
           for (std::size_t t = 0; t < recent_option_.size(); ++t)
             if (recent_option_[t] == top_option) own.push_back(adaptive_.recent[t]);
-          const FreezeCheck oc = two_cluster_structure(*adaptive_.clusterer, own);
+          FreezeCheck oc;
+          if (cs.levels == LevelSource::Clusters) {
+            oc = two_cluster_structure(*adaptive_.clusterer, own);
+          } else {
+            Eigen::VectorXd low, high;
+            feature_levels(adaptive_, cs.levels, low, high);
+            oc = level_structure(own, low, high);
+          }
           if (!oc.ok || oc.low != fc.low || oc.high != fc.high ||
               std::min(oc.low_share, oc.high_share) < cs.min_share ||
               oc.flip_rate > cs.max_flip_rate)
@@ -737,14 +764,15 @@ void Experiment::freeze(int iteration) {
   std::vector<std::int64_t> cnt(settings_.options.size(), 0);
   for (int o : recent_option_) ++cnt[static_cast<std::size_t>(o)];
   f.option = static_cast<int>(std::max_element(cnt.begin(), cnt.end()) - cnt.begin());
-  const FreezeCheck fc = two_cluster_structure(*f.module.clusterer, f.module.recent);
+  Eigen::VectorXd low, high;
+  const FreezeCheck fc = feature_levels(f.module, cs.levels, low, high);
   const auto centers = f.module.clusterer->centers();
   Quantizer q;
   q.kind =
       settings_.skills.quantizer == "sign" ? Quantizer::Kind::Sign : Quantizer::Kind::Threshold;
   if (fc.ok) {
-    q.low = centers[static_cast<std::size_t>(fc.low)];
-    q.high = centers[static_cast<std::size_t>(fc.high)];
+    q.low = low;
+    q.high = high;
     if (settings_.skills.quantizer == "means") refine_two_means(f.module.recent, q.low, q.high);
     q.hysteresis = settings_.skills.hysteresis;
   }
@@ -795,7 +823,8 @@ void Experiment::build_skill_for(int fi, int iteration) {
                  opt.name);
     return;
   }
-  SkillModel model(AugmentedSpace{cols_, rows_}, f.meta.quantizer,
+  SkillModel model(AugmentedSpace{cols_, rows_, settings_.skills.hand_state ? 2 : 1},
+                   f.meta.quantizer,
                    settings_.skills.reward == "raw"         ? SkillReward::Raw
                    : settings_.skills.reward == "quantized" ? SkillReward::Quantized
                                                             : SkillReward::Change,
@@ -824,9 +853,11 @@ void Experiment::build_skill_for(int fi, int iteration) {
     }
     for (int t = 0; t < opt.timeout && done < n; ++t, ++done) {
       const Action a = option_action(opt, prev, cols_, rows_, option_rng_, &world_->hand());
+      const bool hand_from = world_->hand().closed;
       world_->step(a);
       Eigen::VectorXd y = f.module.encoder->encode(world_->observe());
-      Transition tn{prev, a, world_->cell(), y_prev, y, t > 0 || chained_next};
+      Transition tn{prev, a, world_->cell(), y_prev, y, t > 0 || chained_next,
+                    hand_from, world_->hand().closed};
       model.add(tn);
       log_sample("skill", iteration, f.option, tn.to, static_cast<int>(a), f.module.id, false,
                  f.module.id, &y, NAN, NAN, world_->truth());
@@ -850,6 +881,13 @@ void Experiment::build_skill_for(int fi, int iteration) {
   skills_.push_back(std::move(k));
 }
 
+// One scored exploration run of an abstraction: `samples` steps of `opt` in a fresh `world` from a
+// random cell with the hand open, the feature state against every label.
+struct ScoredRun {
+  LabelMatch match;
+  std::string csv;
+};
+
 void Experiment::evaluate() {
   const auto& ev = settings_.evaluation;
   evals_.assign(frozen_.size(), {});
@@ -865,19 +903,22 @@ void Experiment::evaluate() {
     const int k = idx[eval_rng_.below(idx.size())];
     return GridCell{k % cols_, k / cols_};
   };
+  // The random walk the abstractions are also scored on: the run's first random-walk option, or
+  // the six actions uniformly with the paper's τ.
+  OptionSpec walk;
+  walk.name = "random_walk";
+  for (const auto& o : settings_.options)
+    if (o.kind == OptionKind::RandomWalk) {
+      walk = o;
+      break;
+    }
 
-  for (std::size_t fi = 0; fi < frozen_.size(); ++fi) {
-    FrozenInfo& f = frozen_[fi];
-    AbstractionEval& e = evals_[fi];
-    e.option = f.option >= 0 && settings_.options[static_cast<std::size_t>(f.option)].kind !=
-                                    OptionKind::Noise
-                   ? f.option
-                   : first_moving_option();
-    if (e.option < 0) continue;
-    const OptionSpec& opt = settings_.options[static_cast<std::size_t>(e.option)];
+  auto score = [&](const FrozenInfo& f, const OptionSpec& opt) {
+    ScoredRun out;
     std::vector<EvalStep> steps;
     steps.reserve(static_cast<std::size_t>(ev.samples));
-    std::string csv = "step,cell_x,cell_y,action,y0,feature_state";
+    std::string& csv = out.csv;
+    csv = "step,cell_x,cell_y,hand_command,action,y0,feature_state";
     for (auto n : kLabelNames) {
       csv += ',';
       csv += n;
@@ -899,6 +940,7 @@ void Experiment::evaluate() {
       s.feature_state = f.meta.quantizer.state(y, eval_fs);
       eval_fs = s.feature_state;
       s.cell = gt.hand.y * cols_ + gt.hand.x;
+      s.hand_closed = eval.hand().closed;
       for (std::size_t l = 0; l < kLabelNames.size(); ++l) s.labels[l] = label_value(gt, l);
       steps.push_back(s);
       append_int(csv, t);
@@ -906,7 +948,7 @@ void Experiment::evaluate() {
       append_int(csv, gt.hand.x);
       csv += ',';
       append_int(csv, gt.hand.y);
-      csv += ',';
+      csv += s.hand_closed ? ",closed," : ",open,";
       csv += action_name(a);
       csv += ',';
       append_num(csv, y.size() ? y(0) : NAN);
@@ -916,18 +958,44 @@ void Experiment::evaluate() {
       csv += '\n';
       ++eval_samples_;
     }
-    e.match = match_label(steps, cells, ev.min_minority);
+    out.match = match_label(steps, cells, ev.min_minority);
+    return out;
+  };
+
+  for (std::size_t fi = 0; fi < frozen_.size(); ++fi) {
+    FrozenInfo& f = frozen_[fi];
+    AbstractionEval& e = evals_[fi];
+    e.option = f.option >= 0 && settings_.options[static_cast<std::size_t>(f.option)].kind !=
+                                    OptionKind::Noise
+                   ? f.option
+                   : first_moving_option();
+    if (e.option < 0) continue;
+    const OptionSpec& opt = settings_.options[static_cast<std::size_t>(e.option)];
+    const fs::path dir =
+        req_.out_dir / "abstractions" / ("abstraction_" + std::to_string(f.module.id));
+    ScoredRun run = score(f, opt);
+    e.match = std::move(run.match);
     e.samples = ev.samples;
     e.evaluated = true;
-    write_file_atomic(req_.out_dir / "abstractions" /
-                          ("abstraction_" + std::to_string(f.module.id)) / "evaluation.csv",
-                      csv);
+    write_file_atomic(dir / "evaluation.csv", run.csv);
     spdlog::info(
-        "abstraction {}: encodes '{}' with agreement {:.3f} (chance {:.3f}, pose-only {:.3f}) on "
-        "{} "
-        "samples of '{}'",
+        "abstraction {}: encodes '{}' with agreement {:.3f} (chance {:.3f}, pose-only {:.3f}, "
+        "pose and hand {:.3f}) on {} samples of '{}'",
         f.module.id, e.match.name(), e.match.score.agreement, e.match.score.chance,
-        e.match.score.pose_only, ev.samples, opt.name);
+        e.match.score.pose_only, e.match.score.pose_hand, ev.samples, opt.name);
+    if (ev.random_walk && opt.kind != OptionKind::RandomWalk) {
+      ScoredRun w = score(f, walk);
+      e.walk = std::move(w.match);
+      e.walk_evaluated = true;
+      write_file_atomic(dir / "evaluation_random_walk.csv", w.csv);
+      if (e.match.label >= 0) {
+        const LabelScore& ws = e.walk.all[static_cast<std::size_t>(e.match.label)];
+        spdlog::info(
+            "abstraction {} on the random walk: '{}' agreement {:.3f} (chance {:.3f}, pose-only "
+            "{:.3f}, pose and hand {:.3f})",
+            f.module.id, e.match.name(), ws.agreement, ws.chance, ws.pose_only, ws.pose_hand);
+      }
+    }
   }
 
   for (auto& k : skills_) {
@@ -944,12 +1012,20 @@ void Experiment::evaluate() {
       }
     if (std::none_of(init_cells.begin(), init_cells.end(), [](char c) { return c != 0; }))
       std::fill(init_cells.begin(), init_cells.end(), 1);
-    std::vector<GridCell> starts;
-    for (int i = 0; i < ev.episodes; ++i) starts.push_back(random_cell(init_cells));
+    // Initiation states: a cell of the initiation set and the hand open or closed, both drawn.
+    struct Start {
+      GridCell cell;
+      bool hand_closed = false;
+    };
+    std::vector<Start> starts;
+    for (int i = 0; i < ev.episodes; ++i) {
+      const GridCell c = random_cell(init_cells);
+      starts.push_back({c, eval_rng_.below(2) == 1});
+    }
     // The event: the matched label changes from its value at the start (or, when no label matched,
     // the feature state changes).
-    auto episode = [&](GridCell start, bool use_skill, int& steps_to_event) {
-      eval.reset(start);
+    auto episode = [&](const Start& start, bool use_skill, int& steps_to_event) {
+      eval.reset(start.cell, start.hand_closed);
       Eigen::VectorXd y = f.module.encoder->encode(eval.observe());
       FeatureTracker tracker(k.skill.quantizer, k.skill.persistence);
       const int fs0 = tracker.reset(y);
@@ -958,11 +1034,11 @@ void Experiment::evaluate() {
       const bool debug = use_skill && spdlog::should_log(spdlog::level::debug);
       std::string trace = debug ? fmt::format(" y(0)={:.3f}", y.size() ? y(0) : NAN) : "";
       for (int t = 1; t <= horizon; ++t) {
-        const Action a = use_skill ? k.skill.act(eval.cell(), fs)
+        const Action a = use_skill ? k.skill.act(eval.cell(), eval.hand().closed, fs)
                                    : static_cast<Action>(eval_rng_.below(kNumActions));
         if (debug)
-          trace += fmt::format(" ({},{})f{}{}", eval.cell().x, eval.cell().y, fs,
-                               action_name(a).substr(0, 2));
+          trace += fmt::format(" ({},{}){}f{}{}", eval.cell().x, eval.cell().y,
+                               eval.hand().closed ? "c" : "o", fs, action_name(a).substr(0, 2));
         eval.step(a);
         ++eval_samples_;
         y = f.module.encoder->encode(eval.observe());
@@ -977,20 +1053,20 @@ void Experiment::evaluate() {
         if (use_skill && k.skill.terminates(fs0, fs, t)) {
           if (debug)
             spdlog::debug("skill {} episode from ({},{}) ended by {} without the event:{}",
-                          k.skill.id, start.x, start.y,
+                          k.skill.id, start.cell.x, start.cell.y,
                           fs != fs0 ? "a feature change" : "its time-out", trace);
           return false;
         }
       }
       if (debug)
-        spdlog::debug("skill {} episode from ({},{}) timed out:{}", k.skill.id, start.x, start.y,
-                      trace);
+        spdlog::debug("skill {} episode from ({},{}) timed out:{}", k.skill.id, start.cell.x,
+                      start.cell.y, trace);
       return false;
     };
     auto stats = [&](bool use_skill) {
       EpisodeStats st;
       double steps_sum = 0.0;
-      for (const GridCell s : starts) {
+      for (const Start& s : starts) {
         int steps = 0;
         ++st.episodes;
         if (episode(s, use_skill, steps)) {
@@ -1027,6 +1103,23 @@ void Experiment::progress(bool final) {
   std::fflush(stderr);
 }
 
+std::string Experiment::outcome() const {
+  const auto& cs = settings_.curiosity;
+  std::string s;
+  if (new_modules_ == 0 && frozen_.empty())
+    return "No abstraction was found: within " + std::to_string(samples_) +
+           " curiosity samples (max_samples " + std::to_string(cs.max_samples) +
+           ") no module's output became a two-level slow feature that passed the freezing rule, "
+           "so no skill was built.";
+  s = std::to_string(new_modules_) + " new abstraction" + (new_modules_ == 1 ? "" : "s") +
+      " frozen in " + std::to_string(samples_) + " curiosity samples";
+  if (cs.target_modules > 0 && new_modules_ < cs.target_modules)
+    s += " (" + std::to_string(cs.target_modules) + " wanted; the run stopped at max_samples " +
+         std::to_string(cs.max_samples) + ")";
+  s += ", " + std::to_string(skills_.size()) + " skill" + (skills_.size() == 1 ? "" : "s") + ".";
+  return s;
+}
+
 void Experiment::write_outputs() {
   metrics_.commit();
   samples_csv_.commit();
@@ -1037,12 +1130,21 @@ void Experiment::write_outputs() {
   for (std::size_t i = 0; i < frozen_.size(); ++i) {
     const FrozenInfo& f = frozen_[i];
     const AbstractionEval& e = evals_.size() > i ? evals_[i] : AbstractionEval{};
-    std::vector<std::pair<std::string, Json>> labels;
-    for (std::size_t l = 0; l < e.match.all.size(); ++l)
-      labels.push_back({std::string(kLabelNames[l]),
-                        Json::object({{"agreement", Json::number(e.match.all[l].agreement)},
-                                      {"chance", Json::number(e.match.all[l].chance)},
-                                      {"pose_only", Json::number(e.match.all[l].pose_only)}})});
+    auto label_table = [](const LabelMatch& m) {
+      std::vector<std::pair<std::string, Json>> labels;
+      for (std::size_t l = 0; l < m.all.size(); ++l)
+        labels.push_back({std::string(kLabelNames[l]),
+                          Json::object({{"agreement", Json::number(m.all[l].agreement)},
+                                        {"chance", Json::number(m.all[l].chance)},
+                                        {"pose_only", Json::number(m.all[l].pose_only)},
+                                        {"pose_hand", Json::number(m.all[l].pose_hand)}})});
+      return Json::object(labels);
+    };
+    // The matched label's scores on the random walk (the option's own run when it is one).
+    const LabelMatch& wm = e.walk_evaluated ? e.walk : e.match;
+    const bool have_walk = e.evaluated && e.match.label >= 0;
+    const LabelScore ws =
+        have_walk ? wm.all[static_cast<std::size_t>(e.match.label)] : LabelScore{};
     std::vector<Json> centers;
     for (const auto& c : f.meta.centers) centers.push_back(Json::vector(c));
     abstractions.push_back(Json::object({
@@ -1060,6 +1162,18 @@ void Experiment::write_outputs() {
         {"agreement", Json::number(e.evaluated ? e.match.score.agreement : NAN)},
         {"chance", Json::number(e.evaluated ? e.match.score.chance : NAN)},
         {"pose_only", Json::number(e.evaluated ? e.match.score.pose_only : NAN)},
+        {"pose_hand", Json::number(e.evaluated ? e.match.score.pose_hand : NAN)},
+        {"above_baselines",
+         Json::number(e.evaluated ? e.match.score.agreement - best_baseline(e.match.score) : NAN)},
+        {"meaningful", Json::boolean(e.evaluated && meaningful(e.match))},
+        {"random_walk",
+         Json::object({{"evaluated_on", Json::string(e.walk_evaluated ? "random_walk"
+                                                                       : "the option's run")},
+                       {"agreement", Json::number(have_walk ? ws.agreement : NAN)},
+                       {"chance", Json::number(have_walk ? ws.chance : NAN)},
+                       {"pose_only", Json::number(have_walk ? ws.pose_only : NAN)},
+                       {"pose_hand", Json::number(have_walk ? ws.pose_hand : NAN)},
+                       {"labels", e.walk_evaluated ? label_table(e.walk) : Json::object({})}})},
         {"evaluated_on",
          Json::string(e.option >= 0 ? settings_.options[static_cast<std::size_t>(e.option)].name
                                     : "")},
@@ -1068,7 +1182,7 @@ void Experiment::write_outputs() {
                                     {"low", Json::vector(f.meta.quantizer.low)},
                                     {"high", Json::vector(f.meta.quantizer.high)}})},
         {"centers", Json::array(centers)},
-        {"labels", Json::object(labels)},
+        {"labels", label_table(e.match)},
     }));
   }
   std::vector<Json> skills;
@@ -1125,6 +1239,7 @@ void Experiment::write_outputs() {
       {"grid", Json::object({{"cols", Json::integer(cols_)}, {"rows", Json::integer(rows_)}})},
       {"delta", Json::number(settings_.curiosity.delta)},
       {"gate_delta", Json::number(settings_.curiosity.gate_delta)},
+      {"outcome", Json::string(outcome())},
       {"abstractions", Json::array(abstractions)},
       {"skills", Json::array(skills)},
       {"options", Json::array(options)},

@@ -232,6 +232,117 @@ FreezeCheck two_cluster_structure(const Clusterer& clusterer,
   return c;
 }
 
+bool split_two_groups(const std::deque<Eigen::VectorXd>& recent, Eigen::VectorXd& low,
+                      Eigen::VectorXd& high) {
+  if (recent.size() < 2) return false;
+  const Eigen::Index d = recent.front().size();
+  if (d < 1) return false;
+  for (const auto& y : recent)
+    if (y.size() != d) return false;
+  const double n = static_cast<double>(recent.size());
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(d);
+  for (const auto& y : recent) mean += y;
+  mean /= n;
+  // The axis to split along: the first coordinate, or the principal axis (power iteration on the
+  // covariance) for more dimensions.
+  Eigen::VectorXd axis = Eigen::VectorXd::Unit(d, 0);
+  if (d > 1) {
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
+    for (const auto& y : recent) cov += (y - mean) * (y - mean).transpose();
+    axis = Eigen::VectorXd::Ones(d).normalized();
+    for (int it = 0; it < 100; ++it) {
+      Eigen::VectorXd next = cov * axis;
+      const double norm = next.norm();
+      if (!(norm > 0.0)) break;
+      axis = next / norm;
+    }
+  }
+  std::vector<std::pair<double, std::size_t>> proj;
+  proj.reserve(recent.size());
+  for (std::size_t i = 0; i < recent.size(); ++i) proj.push_back({recent[i].dot(axis), i});
+  std::sort(proj.begin(), proj.end());
+  if (!(proj.back().first > proj.front().first)) return false;
+  // Otsu: the threshold between sorted positions k-1 and k that maximises n1 n2 (m1 - m2)^2.
+  double total = 0.0;
+  for (const auto& p : proj) total += p.first;
+  double left = 0.0, best = -1.0;
+  std::size_t best_k = 1;
+  for (std::size_t k = 1; k < proj.size(); ++k) {
+    left += proj[k - 1].first;
+    if (proj[k].first == proj[k - 1].first) continue;  // not a threshold between two values
+    const double n1 = static_cast<double>(k), n2 = n - n1;
+    const double m1 = left / n1, m2 = (total - left) / n2;
+    const double between = n1 * n2 * (m1 - m2) * (m1 - m2);
+    if (between > best) {
+      best = between;
+      best_k = k;
+    }
+  }
+  low = Eigen::VectorXd::Zero(d);
+  high = Eigen::VectorXd::Zero(d);
+  for (std::size_t k = 0; k < proj.size(); ++k)
+    (k < best_k ? low : high) += recent[proj[k].second];
+  low /= static_cast<double>(best_k);
+  high /= n - static_cast<double>(best_k);
+  if (d > 1) refine_two_means(recent, low, high);
+  if (low(0) > high(0)) std::swap(low, high);
+  return true;
+}
+
+FreezeCheck level_structure(const std::deque<Eigen::VectorXd>& recent, const Eigen::VectorXd& low,
+                            const Eigen::VectorXd& high) {
+  FreezeCheck c;
+  if (recent.empty()) {
+    c.reason = "no recent outputs";
+    return c;
+  }
+  std::int64_t count[2] = {0, 0};
+  double dist[2] = {0.0, 0.0};
+  std::int64_t pairs = 0, flips = 0;
+  int prev = -1;
+  for (const auto& y : recent) {
+    const double dl = squared_distance(y, low), dh = squared_distance(y, high);
+    const int k = dl <= dh ? 0 : 1;
+    ++count[k];
+    dist[k] += std::sqrt(k == 0 ? dl : dh);
+    if (prev >= 0) {
+      ++pairs;
+      flips += k != prev;
+    }
+    prev = k;
+  }
+  const double n = static_cast<double>(recent.size());
+  c.low = 0;
+  c.high = 1;
+  c.low_share = static_cast<double>(count[0]) / n;
+  c.high_share = static_cast<double>(count[1]) / n;
+  c.separation = std::sqrt(squared_distance(low, high));
+  c.spread = (dist[0] + dist[1]) / n;
+  c.contrast = c.spread > 0 ? c.separation / c.spread : std::numeric_limits<double>::infinity();
+  c.flip_rate = pairs ? static_cast<double>(flips) / static_cast<double>(pairs) : 0.0;
+  c.ok = true;
+  return c;
+}
+
+FreezeCheck feature_levels(const Module& m, LevelSource source, Eigen::VectorXd& low,
+                           Eigen::VectorXd& high) {
+  if (source == LevelSource::Clusters) {
+    FreezeCheck c = two_cluster_structure(*m.clusterer, m.recent);
+    if (c.ok) {
+      const auto centers = m.clusterer->centers();
+      low = centers[static_cast<std::size_t>(c.low)];
+      high = centers[static_cast<std::size_t>(c.high)];
+    }
+    return c;
+  }
+  if (!split_two_groups(m.recent, low, high)) {
+    FreezeCheck c;
+    c.reason = "the recent outputs do not split into two groups (constant output)";
+    return c;
+  }
+  return level_structure(m.recent, low, high);
+}
+
 FreezeCheck may_freeze(const Module& m, const FreezeRule& rule) {
   FreezeCheck c;
   if (!m.smoothed_started || !(m.smoothed_error < rule.delta)) {
@@ -242,7 +353,8 @@ FreezeCheck may_freeze(const Module& m, const FreezeRule& rule) {
     c.reason = "fewer than min_samples trained samples";
     return c;
   }
-  c = two_cluster_structure(*m.clusterer, m.recent);
+  Eigen::VectorXd low, high;
+  c = feature_levels(m, rule.levels, low, high);
   if (!c.ok) return c;
   if (std::min(c.low_share, c.high_share) < rule.min_share) {
     c.ok = false;

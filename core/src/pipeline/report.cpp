@@ -131,9 +131,11 @@ void write_report(const fs::path& run_dir) {
       << ") it was frozen and a skill was built on it. Ground-truth labels were used only below, "
          "to say "
          "what each abstraction turned out to encode.</p>\n";
+    if (const ConfigNode* o = s.find("outcome"); o && o->is_scalar())
+      h << "<p><b>" << html_escape(o->text()) << "</b></p>\n";
     h << "<h2>Abstractions</h2>\n<table><tr><th>id</th><th>option</th><th>samples until frozen</th>"
          "<th>encodes</th><th>agreement</th><th>chance</th><th>pose "
-         "only</th><th>loaded</th></tr>\n";
+         "only</th><th>pose and hand</th><th>on the random walk</th><th>loaded</th></tr>\n";
     const ConfigNode* abs = s.find("abstractions");
     if (abs && abs->is_sequence())
       for (const auto& a : abs->items())
@@ -143,12 +145,16 @@ void write_report(const fs::path& run_dir) {
           << html_escape(text_of(a.find("matched_label"))) << "</b></td><td><b>"
           << fixed(a.find("agreement"), 3) << "</b></td><td>" << fixed(a.find("chance"), 3)
           << "</td><td>" << fixed(a.find("pose_only"), 3) << "</td><td>"
-          << text_of(a.find("loaded")) << "</td></tr>\n";
+          << fixed(a.find("pose_hand"), 3) << "</td><td>"
+          << (a.find("random_walk") ? fixed(a.find("random_walk")->find("agreement"), 3) : "–")
+          << "</td><td>" << text_of(a.find("loaded")) << "</td></tr>\n";
     h << "</table>\n<p class=\"note\">agreement: the share of a fresh exploration run in which the "
          "quantized "
          "feature equals the label (best sign). chance: always guessing the majority value. pose "
          "only: the "
-         "best any function of the hand's grid cell can do.</p>\n";
+         "best any function of the hand's grid cell can do; pose and hand: the best any function "
+         "of the cell and the robot's hand command can do. on the random walk: the agreement with "
+         "the same label on a fresh random walk.</p>\n";
     h << "<h2>Skills</h2>\n<table><tr><th>id</th><th>abstraction</th><th>event</th><th>success</th>"
          "<th>mean steps</th><th>random walk success</th><th>random walk "
          "steps</th><th>episodes</th>"

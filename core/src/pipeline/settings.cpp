@@ -114,12 +114,17 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.min_option_share = r.number("min_option_share", c.min_option_share, Bounds::range(0.0, 1.0));
     c.max_flip_rate = r.number("max_flip_rate", c.max_flip_rate, Bounds::range(0.0, 1.0));
     c.min_contrast = r.number("min_contrast", c.min_contrast, Bounds::at_least(0.0));
+    c.levels = r.text("levels", "clusters", {"clusters", "split"}) == "split" ? LevelSource::Split
+                                                                            : LevelSource::Clusters;
     c.restart_samples = r.integer("restart_samples", c.restart_samples, Bounds::at_least(0));
     c.max_samples = r.integer("max_samples", c.max_samples, Bounds::range(1, 1e10));
     c.target_modules =
         static_cast<int>(r.integer("target_modules", c.target_modules, Bounds::range(0, 1000)));
     c.extra_iterations =
         static_cast<int>(r.integer("extra_iterations", c.extra_iterations, Bounds::range(0, 1e8)));
+    if (c.min_samples > c.max_samples)
+      r.fail("min_samples", "is " + std::to_string(c.min_samples) + ", more than max_samples (" +
+                                std::to_string(c.max_samples) + "): no module could ever freeze");
     if (r.has("start") && r.section()->find("start") && !r.section()->find("start")->is_null())
       c.start = read_cell(r, "start", {0, 0});
     else
@@ -134,6 +139,7 @@ PipelineSettings read_settings(const ConfigNode& root) {
     k.hysteresis = r.number("hysteresis", k.hysteresis, Bounds::range(0.0, 0.95));
     k.reward = r.text("reward", k.reward, {"change", "quantized", "raw"});
     k.terminal = r.flag("terminal", k.terminal);
+    k.hand_state = r.flag("hand_state", k.hand_state);
     k.persistence =
         static_cast<int>(r.integer("persistence", k.persistence, Bounds::range(1, 1e6)));
     k.logged_samples =
@@ -152,6 +158,7 @@ PipelineSettings read_settings(const ConfigNode& root) {
     e.episodes = static_cast<int>(r.integer("episodes", e.episodes, Bounds::range(1, 1e7)));
     e.horizon = static_cast<int>(r.integer("horizon", e.horizon, Bounds::range(0, 1e6)));
     e.min_minority = r.number("min_minority", e.min_minority, Bounds::range(0.0, 0.5));
+    e.random_walk = r.flag("random_walk", e.random_walk);
     r.finish();
   }
   {

@@ -281,9 +281,13 @@ void save_skill(const fs::path& dir, const Skill& k, const AbstractionMeta& meta
       {"option", Json::string(k.option)},
       {"cols", Json::integer(k.space.cols)},
       {"rows", Json::integer(k.space.rows)},
+      {"hand_states", Json::integer(k.space.hands)},
       {"feature_states", Json::integer(2)},
       {"actions", Json::integer(kNumActions)},
-      {"state_index", Json::string("feature_state * cols * rows + y * cols + x")},
+      {"state_index",
+       Json::string(k.space.hands > 1
+                        ? "feature_state * 2 * cols * rows + hand_closed * cols * rows + y * cols + x"
+                        : "feature_state * cols * rows + y * cols + x")},
       {"timeout", Json::integer(k.timeout)},
       {"persistence", Json::integer(k.persistence)},
       {"termination",
@@ -315,6 +319,10 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   k.space.rows = static_cast<int>(f.integer("rows"));
   if (k.space.cols < 1 || k.space.rows < 1 || k.space.cols * k.space.rows > 1000000)
     bad(where, mf, "corrupted: bad grid size");
+  // Skills saved before the hand command was part of the state plan on the cell alone.
+  k.space.hands = root.find("hand_states") ? static_cast<int>(f.integer("hand_states")) : 1;
+  if (k.space.hands != 1 && k.space.hands != 2)
+    bad(where, mf, "corrupted: hand_states must be 1 or 2");
   k.timeout = static_cast<int>(f.integer("timeout"));
   // Skills saved before persistence existed count every change at once.
   k.persistence = root.find("persistence") ? static_cast<int>(f.integer("persistence")) : 1;

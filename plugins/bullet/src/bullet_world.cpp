@@ -67,7 +67,6 @@ struct Config {
   int interactor_reach_steps = 4, interactor_carry_steps = 4, interactor_retract_steps = 4;
   double eye_fov_deg = 30.0;
   float cup_shade = 0.95f, table_shade = 0.55f, interactor_shade = 0.75f, background = 0.55f;
-  bool reset_hand_closed = true;
 };
 
 Config read_config(const PluginArgs& args) {
@@ -96,9 +95,6 @@ Config read_config(const PluginArgs& args) {
   g.grip_yaw_deg = r.number("grip_yaw_deg", g.grip_yaw_deg, Bounds::range(-180, 180));
   g.eye_separation = r.number("eye_separation", g.eye_separation, Bounds::range(0.0, 0.15));
   g.left_hand_radius = r.number("left_hand_radius", g.left_hand_radius, Bounds::positive());
-  const auto gaze_target =
-      r.numbers("gaze_target", {g.gaze_target.x(), g.gaze_target.y(), g.gaze_target.z()}, 3);
-  g.gaze_target = {gaze_target[0], gaze_target[1], gaze_target[2]};
   c.eye_fov_deg = r.number("eye_fov_deg", c.eye_fov_deg, Bounds::open(1, 170));
   c.cup_mass = r.number("cup_mass", c.cup_mass, Bounds::range(0.005, 2.0));
   c.cup_radius = r.number("cup_radius", c.cup_radius, Bounds::range(0.02, 0.04));
@@ -115,6 +111,17 @@ Config read_config(const PluginArgs& args) {
   c.cup_home_cell = {static_cast<int>(home[0]), static_cast<int>(home[1])};
   if (c.cup_home_cell[0] >= g.cols || c.cup_home_cell[1] >= g.rows)
     r.fail("cup_home_cell", "is off the 10 x 5 grid");
+  // The gaze follows the cup's home unless it is given: 3 cm east of the home cell's centre, on the
+  // table (for the default home (2, 2): [0.07, 0.32, 0.70]), so moving the cup keeps it in view.
+  const ConfigNode* gaze_node = r.section() ? r.section()->find("gaze_target") : nullptr;
+  if (gaze_node && !gaze_node->is_null()) {
+    const auto gaze_target = r.numbers("gaze_target", {}, 3);
+    g.gaze_target = {gaze_target[0], gaze_target[1], gaze_target[2]};
+  } else {
+    r.allow("gaze_target");
+    g.gaze_target = {g.grid_origin.x() + c.cup_home_cell[0] * g.cell + 0.03,
+                     g.grid_origin.y() + c.cup_home_cell[1] * g.cell, g.table_top};
+  }
   c.cup_home_jitter = r.number("cup_home_jitter", c.cup_home_jitter, Bounds::range(0, 0.01));
   c.topple_deg = r.number("topple_deg", c.topple_deg, Bounds::open(0, 90));
   c.grasp = r.flag("grasp", c.grasp);
@@ -128,7 +135,18 @@ Config read_config(const PluginArgs& args) {
   const auto delay = r.integers("interactor_delay", {100, 300}, 2, Bounds::at_least(0));
   if (delay[1] < delay[0]) r.fail("interactor_delay", "needs [min, max] with min <= max");
   c.interactor_delay = {static_cast<int>(delay[0]), static_cast<int>(delay[1])};
-  const auto region = r.integers("interactor_hand_cells", {5, 0, 9, 4}, 4, Bounds::at_least(0));
+  // By default the interactor acts while the hand is in the half of the grid away from the cup's
+  // home (the eastern half for the default home (2, 2)), so its arm and the robot's do not meet.
+  const bool home_west = 2 * c.cup_home_cell[0] < g.cols;
+  const std::vector<std::int64_t> away_half =
+      home_west ? std::vector<std::int64_t>{g.cols / 2, 0, g.cols - 1, g.rows - 1}
+                : std::vector<std::int64_t>{0, 0, (g.cols + 1) / 2 - 1, g.rows - 1};
+  const ConfigNode* region_node =
+      r.section() ? r.section()->find("interactor_hand_cells") : nullptr;
+  if (!region_node || region_node->is_null()) r.allow("interactor_hand_cells");
+  const auto region = region_node && !region_node->is_null()
+                          ? r.integers("interactor_hand_cells", away_half, 4, Bounds::at_least(0))
+                          : away_half;
   if (region[2] < region[0] || region[3] < region[1])
     r.fail("interactor_hand_cells", "needs [x_min, y_min, x_max, y_max] with min <= max");
   c.interactor_hand_cells.assign(region.begin(), region.end());
@@ -151,7 +169,6 @@ Config read_config(const PluginArgs& args) {
   c.interactor_shade =
       static_cast<float>(r.number("interactor_shade", c.interactor_shade, Bounds::range(0, 1)));
   c.background = static_cast<float>(r.number("background", c.background, Bounds::range(0, 1)));
-  c.reset_hand_closed = r.text("reset_hand", "closed", {"open", "closed"}) == "closed";
   r.finish();
   g.table_top = 0.70;
   return c;
@@ -260,7 +277,8 @@ class BulletWorld final : public Simulator {
     has_roadmap_ = true;
   }
 
-  void reset(GridCell start) override {
+  using Simulator::reset;
+  void reset(GridCell start, bool hand_closed) override {
     if (!has_roadmap_) throw std::logic_error("bullet: reset() before set_roadmap()");
     if (!roadmap_.contains(start))
       throw std::out_of_range("bullet: start cell (" + std::to_string(start.x) + ", " +
@@ -268,12 +286,12 @@ class BulletWorld final : public Simulator {
     phys_.reset();
     phys_ = std::make_unique<Physics>();
     cell_ = start;
-    // reset_hand: closed starts with a closed hand, built with the fingers closed, so the first
-    // frame and the first push look and act as after a HandClose (built open and closed during the
-    // first step, a push from a cell next to the cup only tilted it 7-25 degrees). Only in the
-    // cup's own cell, where closed fingers would be built inside the cup, are they built open and
-    // closed during the first control step.
-    hand_closed_ = cfg_.reset_hand_closed;
+    // A closed hand at reset is built with the fingers closed, so the first frame and the first
+    // push look and act as after a HandClose (built open and closed during the first step, a push
+    // from a cell next to the cup only tilted it 7-25 degrees). Only in the cup's own cell, where
+    // closed fingers would be built inside the cup, are they built open and closed during the
+    // first control step.
+    hand_closed_ = hand_closed;
     finger_target_ = hand_closed_ ? cfg_.geometry.finger_travel : 0.0;
     const bool in_cup_cell = start.x == cfg_.cup_home_cell[0] && start.y == cfg_.cup_home_cell[1];
     close_on_first_step_ = hand_closed_ && in_cup_cell;

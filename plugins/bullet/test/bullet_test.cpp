@@ -31,13 +31,11 @@ PluginLoader& loader() {
   return l;
 }
 
-// The physics tests script the hand from an open start (`reset_hand: open`); a closed start differs
-// only until the first action (the fingers close during it), see
-// ResetHandClosedTopplesOnFirstEntry.
-World make_world(const std::string& yaml = "", std::uint64_t seed = 1, bool open_start = true) {
+// The physics tests script the hand from an open start (reset(start) opens it); a closed start is
+// reset(start, true), see ResetHandClosedTopplesOnFirstEntry.
+World make_world(const std::string& yaml = "", std::uint64_t seed = 1) {
   static std::map<std::string, Roadmap> cache;
-  const std::string text = (open_start ? std::string("reset_hand: open\n") : std::string()) + yaml;
-  ConfigNode cfg = ConfigNode::parse(text, "test");
+  ConfigNode cfg = ConfigNode::parse(yaml.empty() ? std::string("{}") : yaml, "test");
   PluginArgs args;
   args.config = &cfg;
   args.section = "simulator";
@@ -142,7 +140,7 @@ TEST(BulletConfig, GroupFileMatchesDefaults) {
   args.section = "simulator";
   args.seed = 5;
   auto from_file = loader().create<Simulator>("bullet", args);
-  World defaults = make_world("", 5, false);
+  World defaults = make_world("", 5);
   EXPECT_EQ(from_file->kinematics().chain_id(), defaults.sim->kinematics().chain_id());
   from_file->set_roadmap(defaults.roadmap);
   from_file->reset({0, 2});
@@ -181,7 +179,7 @@ TEST(BulletPhysics, PalmFollowsTheRoadmap) {
   EXPECT_LT(worst, 0.003);
 }
 
-// With the default `reset_hand: closed` the hand is closed from the first frame: one move into the
+// Reset with a closed hand, the hand is closed from the first frame: one move into the
 // cup's cell from any side, straight after a reset next to it, tips the cup past its balance point
 // (about 31 degrees for r 3 cm, centre of mass 5 cm up), in every seed; it does not stand back up
 // when the hand moves out. (With this test's IK roadmap 2 of the 12 cups come to rest at 45-55
@@ -196,9 +194,9 @@ TEST(BulletPhysics, ResetHandClosedTopplesOnFirstEntry) {
        {Case{{1, 2}, Action::East, Action::West}, Case{{3, 2}, Action::West, Action::East},
         Case{{2, 1}, Action::North, Action::South}, Case{{2, 3}, Action::South, Action::North}})
     for (std::uint64_t seed : {1u, 2u, 3u}) {
-      World w = make_world("interactor: false", seed, false);
+      World w = make_world("interactor: false", seed);
       Simulator& s = *w.sim;
-      s.reset(c.start);
+      s.reset(c.start, true);
       EXPECT_TRUE(s.ground_truth().hand_closed);
       run(s, {c.in, c.out, c.out});
       idle(s, 30);

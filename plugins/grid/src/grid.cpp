@@ -159,8 +159,29 @@ GridConfig read_config(const PluginArgs& args) {
     c.delay_min = static_cast<int>(d[0]);
     c.delay_max = static_cast<int>(d[1]);
     if (c.delay_min > c.delay_max) q.fail("delay", "the range is [min, max] with min <= max");
-    const auto k = q.integers("keep_out", {0, c.cols / 2 - 1, 0, c.rows - 1}, 4);
-    for (int i = 0; i < 4; ++i) c.keep_out[i] = static_cast<int>(k[static_cast<std::size_t>(i)]);
+    // Default: the half of the grid that holds the cup's home (the west half for (2, 2)).
+    const bool home_west = 2 * c.cup_home.x < c.cols;
+    const std::vector<std::int64_t> home_half =
+        home_west ? std::vector<std::int64_t>{0, c.cols / 2 - 1, 0, c.rows - 1}
+                  : std::vector<std::int64_t>{(c.cols + 1) / 2, c.cols - 1, 0, c.rows - 1};
+    // `keep_out: []`: nowhere (the interactor never waits for the hand).
+    const ConfigNode* ko = q.section() ? q.section()->find("keep_out") : nullptr;
+    if (ko && ko->is_sequence() && ko->items().empty()) {
+      q.allow("keep_out");
+      c.keep_out[0] = 0;
+      c.keep_out[1] = -1;
+      c.keep_out[2] = 0;
+      c.keep_out[3] = -1;
+    } else {
+      const auto k = q.integers("keep_out", home_half, 4);
+      if (k[1] < k[0] || k[3] < k[2])
+        q.fail("keep_out", "needs [x_min, x_max, y_min, y_max] with min <= max (got [" +
+                               std::to_string(k[0]) + ", " + std::to_string(k[1]) + ", " +
+                               std::to_string(k[2]) + ", " + std::to_string(k[3]) +
+                               "]); [] for nowhere");
+      for (int i = 0; i < 4; ++i)
+        c.keep_out[i] = static_cast<int>(k[static_cast<std::size_t>(i)]);
+    }
     c.arm_steps = static_cast<int>(q.integer("arm_steps", c.arm_steps, Bounds::range(1, 1000)));
     c.returns_displaced = q.text("returns", "toppled", {"toppled", "displaced"}) == "displaced";
     c.interactor_shoulder = to3(q.numbers("shoulder", {-0.05, 0.85, 0.30}, 3));
@@ -357,14 +378,15 @@ class GridWorld final : public Simulator {
     started_ = false;
   }
 
-  void reset(GridCell start) override {
+  using Simulator::reset;
+  void reset(GridCell start, bool hand_closed) override {
     if (!has_roadmap_) throw std::logic_error("grid: reset() before set_roadmap()");
     if (!on_grid(start))
       throw std::out_of_range("grid: start cell (" + std::to_string(start.x) + ", " +
                               std::to_string(start.y) + ") is off the " + std::to_string(cols_) +
                               " x " + std::to_string(rows_) + " grid");
     hand_ = start;
-    closed_ = false;
+    closed_ = hand_closed;
     cup_ = Cup::Upright;
     cup_cell_ = c_.cup_home;
     fall_ = Vector2d(0, 1);

@@ -171,7 +171,7 @@ TEST(GridWorld, OpenHandEntersAndDisplacedCupReturns) {
   for (const bool displaced : {false, true}) {
     SCOPED_TRACE(displaced ? "displaced" : "toppled");
     World w = make_world(std::string("cup: {grasp_probability: 1, safe_approach: any}\n") +
-                             "interactor: {delay: [3, 3], arm_steps: 2, keep_out: [0, -1, 0, -1]" +
+                             "interactor: {delay: [3, 3], arm_steps: 2, keep_out: []" +
                              (displaced ? ", returns: displaced}" : "}"),
                          6, {2, 0});
     Simulator& s = *w.sim;
@@ -393,7 +393,7 @@ TEST(GridWorld, ConfigErrors) {
 // the interactor's arm appears only while it acts; a following gaze moves the eyes' view, a fixed
 // one not.
 TEST(GridWorld, Scene) {
-  World w = make_world("interactor: {delay: [0, 0], keep_out: [0, -1, 0, -1]}", 1, {3, 2});
+  World w = make_world("interactor: {delay: [0, 0], keep_out: []}", 1, {3, 2});
   Simulator& s = *w.sim;
   SceneView sv;
   s.scene(sv);

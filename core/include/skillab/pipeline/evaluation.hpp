@@ -1,6 +1,6 @@
 // Evaluation against ground truth (after learning, never fed back): which label an abstraction's
-// feature state encodes, its agreement with it, and the two baselines of the same run (chance and
-// pose-only).
+// feature state encodes, its agreement with it, and the three baselines of the same run (chance,
+// the best function of the cell, the best function of the cell and the hand command).
 #pragma once
 
 #include <array>
@@ -11,10 +11,12 @@
 
 namespace skillab::pipeline {
 
-/// One evaluated step: the abstraction's feature state, the hand's cell index, the labels.
+/// One evaluated step: the abstraction's feature state, the hand's cell index, the robot's hand
+/// command, the labels.
 struct EvalStep {
   int feature_state = 0;
   int cell = 0;
+  bool hand_closed = false;  ///< what the robot last commanded its hand (not the ground truth)
   std::array<bool, kLabelNames.size()> labels{};
 };
 
@@ -24,6 +26,7 @@ struct LabelScore {
   bool inverted = false;   ///< the best choice is "feature state 0 ⇔ label true"
   double chance = 0.0;     ///< the share of the label's majority value
   double pose_only = 0.0;  ///< the best agreement of any function of the hand's cell
+  double pose_hand = 0.0;  ///< the best agreement of any function of the cell and the hand command
   double minority = 0.0;   ///< the share of the label's minority value
 };
 

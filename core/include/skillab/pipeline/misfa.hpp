@@ -113,6 +113,12 @@ struct TrainResult {
 TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, bool continues,
                          double smoothing, int recent_capacity);
 
+/// Where the freezing rule and the quantizer take the two feature levels from.
+enum class LevelSource {
+  Clusters,  ///< the clusterer's two most occupied centres among the recent outputs
+  Split,     ///< the best two-group split of the recent outputs themselves (split_two_groups)
+};
+
 /// The freezing rule's settings.
 struct FreezeRule {
   double delta = 0.3;
@@ -122,6 +128,7 @@ struct FreezeRule {
   double min_contrast = 0.0;  ///< separation / mean distance of the recent outputs to their centre
   double max_flip_rate =
       1.0;  ///< most share of consecutive recent outputs whose main cluster differs
+  LevelSource levels = LevelSource::Clusters;
 };
 
 /// Why a module may (or may not) be frozen.
@@ -150,6 +157,26 @@ FreezeCheck two_cluster_structure(const Clusterer& clusterer,
 /// are.
 void refine_two_means(const std::deque<Eigen::VectorXd>& recent, Eigen::VectorXd& low,
                       Eigen::VectorXd& high, int iterations = 50);
+
+/// The best split of `recent` into two groups (the largest between-group sum of squares): for
+/// one-dimensional outputs the exact optimum over all thresholds (Otsu's rule), for more dimensions
+/// the same along the outputs' principal axis, then two-means rounds in the full space. `low` and
+/// `high` receive the two group means, ordered by the first coordinate. Returns false when fewer
+/// than two distinct outputs exist. Unlike a clusterer's amnesic prototypes, the means cannot sit
+/// in a tail or on top of each other.
+bool split_two_groups(const std::deque<Eigen::VectorXd>& recent, Eigen::VectorXd& low,
+                      Eigen::VectorXd& high);
+
+/// The structure of `recent` around two given levels: each output goes to the nearer level;
+/// shares, separation, spread, contrast and flip rate as in two_cluster_structure (low/high are
+/// 0 and 1).
+FreezeCheck level_structure(const std::deque<Eigen::VectorXd>& recent, const Eigen::VectorXd& low,
+                            const Eigen::VectorXd& high);
+
+/// The two feature levels of module `m` under `source`: the clusterer's two main centres, or the
+/// two-group split of the recent outputs. Returns the structure around them.
+FreezeCheck feature_levels(const Module& m, LevelSource source, Eigen::VectorXd& low,
+                           Eigen::VectorXd& high);
 
 /// The freezing rule: smoothed error below δ, at least min_samples trained, and a two-cluster
 /// structure (each of the two main clusters holds ≥ min_share of the recent outputs, centres ≥

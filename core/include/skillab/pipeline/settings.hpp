@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "skillab/config.hpp"
+#include "skillab/pipeline/misfa.hpp"
 #include "skillab/types.hpp"
 
 namespace skillab::pipeline {
@@ -65,6 +66,9 @@ struct CuriositySettings {
   double max_flip_rate =
       0.05;                   ///< and consecutive outputs switch between the two at most this often
   double min_contrast = 5.0;  ///< and that far apart relative to the outputs' mean distance to them
+  /// Where the two feature levels (for the tests above and the skill's quantizer) come from: the
+  /// clusterer's two main centres, or the best two-group split of the recent outputs.
+  LevelSource levels = LevelSource::Clusters;
   std::int64_t restart_samples =
       0;  ///< an adaptive module that trained this long unfrozen is replaced (0: never)
   std::int64_t max_samples = 100000;  ///< stop after this many curiosity samples
@@ -84,6 +88,9 @@ struct SkillSettings {
   std::string reward = "change";  ///< eq. (6) on the "raw" output, the "quantized" (−1/+1) output,
                                   ///< or the raw output at feature-state "change"s only
   bool terminal = true;  ///< model the termination: feature-state changes end the option
+  /// The robot's hand command (open / closed) is part of the skill's state (S† = cell x hand), so
+  /// a skill can plan "close, then push". false: the cell alone (the paper's S†).
+  bool hand_state = true;
   int persistence = 1;   ///< steps a new feature state must hold to count as a change (1: at once)
   int logged_samples =
       2000;  ///< the option's latest logged (s, a, s', y) samples used for the model
@@ -96,7 +103,9 @@ struct SkillSettings {
 struct EvaluationSettings {
   bool enabled = true;
   int samples = 3000;  ///< length of the fresh exploration run each abstraction is scored on
-  int episodes = 100;  ///< skill episodes from random initiation cells
+  int episodes = 100;  ///< skill episodes from random initiation states (cell and hand drawn)
+  /// Also score every abstraction on a fresh random walk when its option is not one.
+  bool random_walk = true;
   int horizon = 0;     ///< steps per episode (0: the skill's timeout)
   double min_minority =
       0.005;  ///< labels rarer than this in the run are not candidates for a match

@@ -90,20 +90,29 @@ struct Transition {
   Eigen::VectorXd y_to;    ///< and after it
   bool chained =
       false;  ///< follows the previous transition added to a model (its feature state carries on)
+  bool hand_from = false;  ///< the robot's hand command before the action (true: closed)
+  bool hand_to = false;    ///< and after it
 };
 
-/// The augmented state space S† × S^φ with two feature states: index = feature_state * cells +
-/// cell.
+/// The augmented state space S† × S^φ: S† is the roadmap cell times the robot's hand command
+/// (open / closed; `hands` = 2) and S^φ two feature states. index = feature_state * poses() +
+/// hand * cells() + cell. With `hands` = 1 the hand is not part of the state (skills saved before
+/// it was); every hand then maps to the open one.
 struct AugmentedSpace {
   int cols = 10;
   int rows = 5;
+  int hands = 2;
   int cells() const { return cols * rows; }
-  int states() const { return 2 * cells(); }
-  int index(GridCell c, int feature_state) const {
-    return feature_state * cells() + c.y * cols + c.x;
+  int poses() const { return hands * cells(); }  ///< |S†|
+  int states() const { return 2 * poses(); }
+  int index(GridCell c, bool hand_closed, int feature_state) const {
+    return feature_state * poses() + (hands > 1 && hand_closed ? cells() : 0) + c.y * cols + c.x;
   }
+  /// The state with the hand open.
+  int index(GridCell c, int feature_state) const { return index(c, false, feature_state); }
   GridCell cell(int s) const { return {(s % cells()) % cols, (s % cells()) / cols}; }
-  int feature_state(int s) const { return s / cells(); }
+  bool hand_closed(int s) const { return hands > 1 && (s % poses()) >= cells(); }
+  int feature_state(int s) const { return s / poses(); }
 };
 
 /// Which output eq. (6), r = ‖y(t) − y(t−1)‖, is taken on.
@@ -180,10 +189,13 @@ struct Skill {
   int persistence = 1;  ///< steps a new feature state must hold to count as a change
   std::int64_t model_samples = 0;
 
-  /// The skill's action in `cell` with feature state `fs`.
-  Action act(GridCell cell, int fs) const {
-    return static_cast<Action>(policy.at(static_cast<std::size_t>(space.index(cell, fs))));
+  /// The skill's action in `cell` with the hand command `hand_closed` and feature state `fs`.
+  Action act(GridCell cell, bool hand_closed, int fs) const {
+    return static_cast<Action>(
+        policy.at(static_cast<std::size_t>(space.index(cell, hand_closed, fs))));
   }
+  /// The same with the hand open.
+  Action act(GridCell cell, int fs) const { return act(cell, false, fs); }
   /// The option's termination: the feature state (FeatureTracker with `persistence`) differs from
   /// the one it started in, or time-out.
   bool terminates(int start_state, int current_state, int steps) const {
@@ -192,7 +204,8 @@ struct Skill {
 };
 
 /// Builds the skill from its model with `learner`. `initiation_cells` is the exploratory option's
-/// initiation set over S† (the skill's is that times both feature states). The skill keeps the
+/// initiation set over the cells (the skill's is that times both hand commands and both feature
+/// states). The skill keeps the
 /// model's quantizer and persistence.
 Skill build_skill(const SkillModel& model, Learner& learner, double gamma,
                   const std::vector<char>& initiation_cells, int timeout, bool terminal = false);

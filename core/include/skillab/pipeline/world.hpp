@@ -17,9 +17,9 @@
 namespace skillab::pipeline {
 
 /// What the robot last commanded its hand (its own motor command, not the world's ground truth).
-/// After a reset it is taken as closed at an unknown cell, the assumption that moves least.
+/// A reset sets it: the robot chooses the hand it starts with.
 struct HandCommand {
-  bool closed = true;
+  bool closed = false;
   GridCell closed_at{-1, -1};  ///< the cell where the hand-close was commanded; (-1, -1): unknown
 };
 
@@ -27,9 +27,11 @@ struct HandCommand {
 class World {
  public:
   World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer, int cols, int rows);
-  void reset(GridCell start) {
-    sim_->reset(start);
-    hand_ = HandCommand{};
+  /// Starts over at `start` with the hand open or closed (a closed start holds nothing: the cell
+  /// it was closed at is unknown).
+  void reset(GridCell start, bool hand_closed = false) {
+    sim_->reset(start, hand_closed);
+    hand_ = HandCommand{hand_closed, {-1, -1}};
   }
   void step(Action a);
   const HandCommand& hand() const { return hand_; }
