@@ -829,6 +829,7 @@ void Experiment::build_skill_for(int fi, int iteration) {
                    : settings_.skills.reward == "quantized" ? SkillReward::Quantized
                                                             : SkillReward::Change,
                    settings_.skills.persistence);
+  model.set_reward_prior(settings_.skills.reward_prior);
   std::int64_t logged = 0;
   for (const auto& t : logs_[static_cast<std::size_t>(f.option)]) {
     model.add(t);

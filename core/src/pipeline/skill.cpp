@@ -101,7 +101,7 @@ void SkillModel::record(const Transition& t, int f1, int f2) {
 
 double SkillModel::mean_reward(int s, int a) const {
   const std::size_t sa = static_cast<std::size_t>(s) * kNumActions + a;
-  return visits_[sa] ? reward_sum_[sa] / static_cast<double>(visits_[sa]) : 0.0;
+  return visits_[sa] ? reward_sum_[sa] / (static_cast<double>(visits_[sa]) + reward_prior_) : 0.0;
 }
 
 FiniteMdp SkillModel::mdp(double gamma, bool terminal) const {
@@ -122,7 +122,7 @@ FiniteMdp SkillModel::mdp(double gamma, bool terminal) const {
         else
           m.p(s, a, s2) = p;
       }
-      m.r(s, a) = reward_sum_[sa] / v;
+      m.r(s, a) = reward_sum_[sa] / (v + reward_prior_);
     }
   if (terminal)
     for (int a = 0; a < kNumActions; ++a) m.p(n, a, n) = 1.0;

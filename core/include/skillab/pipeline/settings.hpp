@@ -91,6 +91,8 @@ struct SkillSettings {
   /// The robot's hand command (open / closed) is part of the skill's state (S† = cell x hand), so
   /// a skill can plan "close, then push". false: the cell alone (the paper's S†).
   bool hand_state = true;
+  /// Pseudo-visits of zero reward per (s, a) in the mean eq. (6) reward (SkillModel).
+  double reward_prior = 0.0;
   int persistence = 1;   ///< steps a new feature state must hold to count as a change (1: at once)
   int logged_samples =
       2000;  ///< the option's latest logged (s, a, s', y) samples used for the model

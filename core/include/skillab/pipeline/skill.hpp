@@ -147,6 +147,10 @@ class SkillModel {
   }
   double mean_reward(int s, int a) const;
   std::int64_t samples() const { return samples_; }
+  /// Pseudo-visits of zero reward added to every (s, a) when the mean reward is taken: R = sum /
+  /// (visits + prior). A change seen once (a blip, an occlusion, a cup that slid) then weighs less
+  /// than one seen on every visit. 0: the plain mean.
+  void set_reward_prior(double prior) { reward_prior_ = std::max(prior, 0.0); }
   const AugmentedSpace& space() const { return space_; }
   const Quantizer& quantizer() const { return quantizer_; }
   int persistence() const { return persistence_; }
@@ -170,6 +174,7 @@ class SkillModel {
   std::vector<double> reward_sum_;
   std::vector<std::int64_t> visits_;
   std::int64_t samples_ = 0;
+  double reward_prior_ = 0.0;
 };
 
 /// A target option: the frozen abstraction (by module id), quantizer, policy over the augmented
