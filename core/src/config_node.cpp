@@ -4,9 +4,13 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
 
+#include <yaml-cpp/anchor.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "skillab/config.hpp"
@@ -60,41 +64,164 @@ SourceLoc loc_of(const YAML::Mark& m, const std::string& file, const std::string
   return l;
 }
 
-ConfigNode convert(const YAML::Node& y, const std::string& file, const std::string& ov) {
-  const SourceLoc loc = loc_of(y.Mark(), file, ov);
-  switch (y.Type()) {
-    case YAML::NodeType::Undefined:
-    case YAML::NodeType::Null: {
-      ConfigNode n;
-      n.set_loc(loc);
-      return n;
-    }
-    case YAML::NodeType::Scalar:
-      return ConfigNode::scalar(y.Scalar(), loc, y.Tag() == "!");
-    case YAML::NodeType::Sequence: {
-      ConfigNode n = ConfigNode::sequence(loc);
-      for (const auto& item : y) n.push_back(convert(item, file, ov));
-      return n;
-    }
-    case YAML::NodeType::Map: {
-      ConfigNode n = ConfigNode::map(loc);
-      for (const auto& kv : y) {
-        const SourceLoc kl = loc_of(kv.first.Mark(), file, ov);
-        if (!kv.first.IsScalar()) throw ConfigError(kl, "map keys must be plain words");
-        const std::string key = kv.first.Scalar();
-        if (n.find(key)) throw ConfigError(kl, "duplicate key '" + key + "'");
-        n.set(key, convert(kv.second, file, ov), kl);
-      }
-      return n;
-    }
-  }
-  return {};
-}
+// Builds a ConfigNode tree straight from the parser's events, so the limits (depth, aliases,
+// expanded nodes) are checked as the text is read: an alias is copied only once its size is known
+// to fit, and keys are checked for duplicates with a hash set per open map.
+class TreeBuilder final : public YAML::EventHandler {
+ public:
+  TreeBuilder(const std::string& file, const std::string& ov, const YamlLimits& limits)
+      : file_(file), ov_(ov), limits_(limits) {}
 
-ConfigNode parse_yaml(const std::string& text, const std::string& file, const std::string& ov) {
+  ConfigNode take() { return std::move(root_); }
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    ConfigNode n;
+    n.set_loc(loc(mark));
+    finish(std::move(n), anchor, 1, 0);
+  }
+
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = anchors_.find(anchor);
+    if (it == anchors_.end())
+      throw ConfigError(loc(mark),
+                        "an alias refers to a node that contains it (a recursive alias)");
+    if (++aliases_ > limits_.max_aliases)
+      throw ConfigError(loc(mark), "more than " + std::to_string(limits_.max_aliases) +
+                                       " aliases (*name) in one YAML text (the limit)");
+    const Anchored& a = it->second;
+    if (nodes_ + a.nodes > limits_.max_nodes)
+      throw ConfigError(loc(mark), "the YAML expands to more than " +
+                                       std::to_string(limits_.max_nodes) +
+                                       " nodes (the limit; an alias counts every node it copies)");
+    if (stack_.size() + a.height > limits_.max_depth)
+      throw ConfigError(loc(mark), "nested deeper than " + std::to_string(limits_.max_depth) +
+                                       " levels (the limit) where this alias is copied in");
+    nodes_ += a.nodes;
+    finish(ConfigNode(a.node), YAML::NullAnchor, a.nodes, a.height);
+  }
+
+  void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                const std::string& value) override {
+    count(mark);
+    finish(ConfigNode::scalar(value, loc(mark), tag == "!"), anchor, 1, 0);
+  }
+
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(ConfigNode::sequence(loc(mark)), mark, anchor);
+  }
+  void OnSequenceEnd() override { close(); }
+
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    open(ConfigNode::map(loc(mark)), mark, anchor);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Frame {
+    ConfigNode node;
+    YAML::anchor_t anchor = YAML::NullAnchor;
+    std::size_t nodes = 1;   // nodes in this subtree so far, itself included
+    std::size_t height = 1;  // levels of collections in this subtree, itself included
+    bool have_key = false;
+    std::string key;
+    SourceLoc key_loc;
+    std::unordered_map<std::string, int> seen;  // key -> line of its first occurrence
+  };
+  struct Anchored {
+    ConfigNode node;
+    std::size_t nodes = 1, height = 0;
+  };
+
+  SourceLoc loc(const YAML::Mark& m) const { return loc_of(m, file_, ov_); }
+
+  void count(const YAML::Mark& mark) {
+    if (++nodes_ > limits_.max_nodes)
+      throw ConfigError(loc(mark), "the YAML has more than " + std::to_string(limits_.max_nodes) +
+                                       " nodes (the limit)");
+  }
+
+  void open(ConfigNode n, const YAML::Mark& mark, YAML::anchor_t anchor) {
+    count(mark);
+    if (stack_.size() + 1 > limits_.max_depth)
+      throw ConfigError(loc(mark), "nested deeper than " + std::to_string(limits_.max_depth) +
+                                       " levels (the limit)");
+    Frame f;
+    f.node = std::move(n);
+    f.anchor = anchor;
+    stack_.push_back(std::move(f));
+  }
+
+  void close() {
+    Frame f = std::move(stack_.back());
+    stack_.pop_back();
+    if (f.have_key) {  // a key without a value cannot come from the parser, but be safe
+      f.node.entries().push_back(ConfigNode::Entry{f.key, f.key_loc, ConfigNode{}});
+    }
+    finish(std::move(f.node), f.anchor, f.nodes, f.height);
+  }
+
+  // A complete node: remember it under its anchor, then hand it to its parent.
+  void finish(ConfigNode n, YAML::anchor_t anchor, std::size_t nodes, std::size_t height) {
+    if (anchor != YAML::NullAnchor) anchors_[anchor] = Anchored{n, nodes, height};
+    if (stack_.empty()) {
+      root_ = std::move(n);
+      return;
+    }
+    Frame& p = stack_.back();
+    p.nodes += nodes;
+    p.height = std::max(p.height, height + 1);
+    if (p.node.is_sequence()) {
+      p.node.items().push_back(std::move(n));
+      return;
+    }
+    if (!p.have_key) {
+      if (!n.is_scalar()) throw ConfigError(n.loc(), "map keys must be plain words");
+      const auto [it, fresh] = p.seen.emplace(n.text(), n.loc().line);
+      if (!fresh)
+        throw ConfigError(
+            n.loc(),
+            "duplicate key '" + n.text() + "'" +
+                (it->second > 0 ? " (first at line " + std::to_string(it->second) + ")" : ""));
+      p.key = n.text();
+      p.key_loc = n.loc();
+      p.have_key = true;
+      return;
+    }
+    p.node.entries().push_back(
+        ConfigNode::Entry{std::move(p.key), std::move(p.key_loc), std::move(n)});
+    p.key.clear();
+    p.key_loc = {};
+    p.have_key = false;
+  }
+
+  const std::string& file_;
+  const std::string& ov_;
+  const YamlLimits& limits_;
+  std::vector<Frame> stack_;
+  std::unordered_map<YAML::anchor_t, Anchored> anchors_;
+  std::size_t nodes_ = 0, aliases_ = 0;
+  ConfigNode root_;
+};
+
+ConfigNode parse_yaml(const std::string& text, const std::string& file, const std::string& ov,
+                      const YamlLimits& limits) {
+  if (text.size() > limits.max_bytes) {
+    SourceLoc l = loc_of(YAML::Mark::null_mark(), file, ov);
+    throw ConfigError(l, "the YAML text is " + std::to_string(text.size()) +
+                             " bytes, more than the limit of " + std::to_string(limits.max_bytes) +
+                             " bytes");
+  }
   try {
-    const YAML::Node root = YAML::Load(text);
-    return convert(root, file, ov);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    TreeBuilder b(file, ov, limits);
+    if (!parser.HandleNextDocument(b)) return ConfigNode{};
+    return b.take();
   } catch (const YAML::Exception& e) {
     SourceLoc l = loc_of(e.mark, file, ov);
     throw ConfigError(l, "YAML syntax error: " + e.msg);
@@ -114,20 +241,29 @@ std::string lower(std::string s) {
 
 }  // namespace
 
-ConfigNode ConfigNode::parse(const std::string& text, const std::string& file) {
-  return parse_yaml(text, file, "");
+ConfigNode ConfigNode::parse(const std::string& text, const std::string& file,
+                             const YamlLimits& limits) {
+  return parse_yaml(text, file, "", limits);
 }
 
-ConfigNode ConfigNode::load_file(const std::string& path) {
+ConfigNode ConfigNode::load_file(const std::string& path, const YamlLimits& limits) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(SourceLoc{path, 0, 0, ""}, "cannot read the file");
+  // Refuse an oversized file before reading it into memory.
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > limits.max_bytes)
+    throw ConfigError(SourceLoc{path, 0, 0, ""},
+                      "the file is " + std::to_string(size) + " bytes, more than the limit of " +
+                          std::to_string(limits.max_bytes) + " bytes for a YAML file");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse(ss.str(), path);
+  return parse(ss.str(), path, limits);
 }
 
 ConfigNode ConfigNode::parse_value(const std::string& text, const SourceLoc& loc) {
-  ConfigNode n = parse_yaml(text, "", loc.override.empty() ? loc.describe() : loc.override);
+  ConfigNode n =
+      parse_yaml(text, "", loc.override.empty() ? loc.describe() : loc.override, YamlLimits{});
   return n;
 }
 

@@ -110,3 +110,20 @@ TEST(Cli, RunChecksBeforeWriting) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
+
+// A YAML alias bomb (nine levels of nine aliases) is refused at once with exit 2, naming the file,
+// line and column, and the limit (it used to expand until memory ran out).
+TEST(Cli, AliasBombExits2) {
+  skillab::test::TempDir dir;
+  std::string t = "l0: &l0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 9; ++i) {
+    t += "l" + std::to_string(i) + ": &l" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k) t += (k ? ", *l" : "*l") + std::to_string(i - 1);
+    t += "]\n";
+  }
+  const auto f = dir.write("bomb.yaml", t);
+  const auto r = run_skillab("validate " + f.string(), kEnv);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, f.string() + ":7:")) << r.output;
+  EXPECT_TRUE(has(r.output, "more than 1000000 nodes (the limit")) << r.output;
+}

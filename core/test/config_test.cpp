@@ -2,7 +2,11 @@
 // kind of bad value is reported at its location.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 
 #include "skillab/config.hpp"
@@ -49,6 +53,112 @@ TEST(ConfigNode, DuplicateKeyIsAnError) {
   const std::string e = error_of([] { parse("a: 1\nb: 2\na: 3\n"); });
   EXPECT_NE(e.find("exp.yaml:3:1"), std::string::npos) << e;
   EXPECT_NE(e.find("duplicate key 'a'"), std::string::npos) << e;
+}
+
+// A duplicate far down a map of 200,000 keys is found (by a hash set, not a scan per key) and
+// reported at its own line with the line of the first occurrence.
+TEST(ConfigNode, DuplicateKeyInBigMapHasLine) {
+  std::string text;
+  text.reserve(200'001 * 12);
+  for (int i = 0; i < 200'000; ++i) {
+    text += "k" + std::to_string(i) + ": " + std::to_string(i) + "\n";
+    if (i == 150'000) text += "k17: again\n";  // line 150,002
+  }
+  const std::string e = error_of([&] { parse(text); });
+  EXPECT_NE(e.find("exp.yaml:150002:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("duplicate key 'k17' (first at line 18)"), std::string::npos) << e;
+  // Without the duplicate every key is read, in order.
+  text.clear();
+  for (int i = 0; i < 200'000; ++i)
+    text += "k" + std::to_string(i) + ": " + std::to_string(i) + "\n";
+  const ConfigNode n = parse(text);
+  ASSERT_EQ(n.entries().size(), 200'000u);
+  EXPECT_EQ(n.entries()[123'456].key, "k123456");
+  EXPECT_EQ(n.find("k199999")->as_int(), 199'999);
+}
+
+// Duplicates are found in every map, nested ones and maps inside lists too; the same key in two
+// different maps is fine.
+TEST(ConfigNode, DuplicateKeyInNestedMaps) {
+  EXPECT_NE(error_of([] { parse("a:\n  x: 1\n  x: 2\n"); }).find("exp.yaml:3:3: duplicate key 'x'"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse("l:\n  - {x: 1, y: 2, x: 3}\n"); }).find("duplicate key 'x'"),
+            std::string::npos);
+  EXPECT_EQ(parse("a: {x: 1}\nb: {x: 2}\n").at_path("b.x")->as_int(), 2);
+}
+
+namespace {
+// Nine levels of nine aliases each: 9^9 (about 387 million) nodes once expanded, from 9 lines.
+std::string alias_bomb() {
+  std::string t = "l0: &l0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 9; ++i) {
+    const std::string prev = "*l" + std::to_string(i - 1);
+    t += "l" + std::to_string(i) + ": &l" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k) t += (k ? ", " : "") + prev;
+    t += "]\n";
+  }
+  return t;
+}
+}  // namespace
+
+// An alias bomb is refused before it is expanded: the error names the file, the line and column of
+// the alias that would pass the limit, and the limit.
+TEST(ConfigNode, AliasBombIsRefused) {
+  const std::string e = error_of([] { parse(alias_bomb()); });
+  EXPECT_NE(e.find("exp.yaml:7:"), std::string::npos) << e;
+  EXPECT_NE(e.find("more than 1000000 nodes (the limit"), std::string::npos) << e;
+}
+
+// Aliases within the limits are still copies of their anchor; an alias inside its own anchor is an
+// error, not an endless copy.
+TEST(ConfigNode, AliasesWithinLimits) {
+  const ConfigNode n = parse("base: &b {x: 1, l: [2, 3]}\nother: *b\nname: &s word\nagain: *s\n");
+  EXPECT_EQ(n.at_path("other.x")->as_int(), 1);
+  EXPECT_EQ(n.at_path("other.l")->items()[1].as_int(), 3);
+  EXPECT_EQ(n.find("again")->text(), "word");
+  const std::string e = error_of([] { parse("a: &a [1, *a]\n"); });
+  EXPECT_NE(e.find("exp.yaml:1:"), std::string::npos) << e;
+}
+
+// More alias uses than the limit are refused even when each copies one scalar.
+TEST(ConfigNode, TooManyAliasesAreRefused) {
+  std::string t = "s: &s x\nl: [";
+  for (int i = 0; i < 10'001; ++i) t += i ? ", *s" : "*s";
+  t += "]\n";
+  const std::string e = error_of([&] { parse(t); });
+  EXPECT_NE(e.find("exp.yaml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("more than 10000 aliases"), std::string::npos) << e;
+}
+
+// Nesting deeper than the limit is refused at the line and column where it passes the limit.
+TEST(ConfigNode, DeepNestingIsRefused) {
+  const std::string deep = "a: " + std::string(150, '[') + std::string(150, ']') + "\n";
+  const std::string e = error_of([&] { parse(deep); });
+  EXPECT_NE(e.find("exp.yaml:1:103"), std::string::npos) << e;
+  EXPECT_NE(e.find("deeper than 100 levels (the limit)"), std::string::npos) << e;
+  EXPECT_NO_THROW(parse("a: " + std::string(99, '[') + std::string(99, ']') + "\n"));
+}
+
+// A file larger than the limit is refused before it is read, naming the file and the limit; a text
+// over a smaller limit too.
+TEST(ConfigNode, OversizedFileIsRefused) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("skillab-big-" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << "a: 1\n#" << std::string((16u << 20) + 10, 'x') << "\n";
+  }
+  const std::string e = error_of([&] { ConfigNode::load_file(path.string()); });
+  std::filesystem::remove(path);
+  EXPECT_NE(e.find(path.string() + ": the file is 16777233 bytes, more than the limit of 16777216"),
+            std::string::npos)
+      << e;
+  skillab::YamlLimits small;
+  small.max_bytes = 10;
+  EXPECT_NE(error_of([&] {
+              ConfigNode::parse("a: 1\nb: 2\nc: 3\n", "s.yaml", small);
+            }).find("s.yaml: the YAML text is 15 bytes, more than the limit of 10 bytes"),
+            std::string::npos);
 }
 
 // Scalars convert to numbers, integers and booleans with YAML's spellings; quoted text stays a

@@ -37,6 +37,18 @@ class ConfigError : public std::runtime_error {
   SourceLoc where_;
 };
 
+/// Bounds on what one YAML text may cost to read; each is an error (ConfigError naming the file,
+/// and the line and column where known, and the limit) rather than unbounded memory or time.
+/// Aliases
+/// (`*name`) are expanded into copies, so a few lines of nested aliases could otherwise describe
+/// billions of nodes.
+struct YamlLimits {
+  std::size_t max_bytes = 16u << 20;  ///< size of the text (16 MiB)
+  std::size_t max_depth = 100;        ///< nesting of maps and lists
+  std::size_t max_aliases = 10'000;   ///< alias uses
+  std::size_t max_nodes = 1'000'000;  ///< nodes after expanding every alias (keys count too)
+};
+
 /// A node of the configuration tree (a YAML value with its source).
 class ConfigNode {
  public:
@@ -48,10 +60,12 @@ class ConfigNode {
   static ConfigNode map(SourceLoc loc = {});
   static ConfigNode sequence(SourceLoc loc = {});
 
-  /// Parses YAML text; `file` names the source in messages. Throws ConfigError on a syntax error.
-  static ConfigNode parse(const std::string& text, const std::string& file);
+  /// Parses YAML text; `file` names the source in messages. Throws ConfigError on a syntax error,
+  /// a duplicate key or a text beyond `limits`.
+  static ConfigNode parse(const std::string& text, const std::string& file,
+                          const YamlLimits& limits = {});
   /// Reads and parses a YAML file. Throws ConfigError if it cannot be read or parsed.
-  static ConfigNode load_file(const std::string& path);
+  static ConfigNode load_file(const std::string& path, const YamlLimits& limits = {});
   /// Parses one override value (YAML flow syntax: `3`, `[1, 2]`, `{a: 1}`); every node gets `loc`.
   static ConfigNode parse_value(const std::string& text, const SourceLoc& loc);
 
