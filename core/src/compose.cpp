@@ -2,6 +2,7 @@
 #include "skillab/compose.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <optional>
 
@@ -42,6 +43,22 @@ std::vector<std::string> split_path(const std::string& p) {
     start = dot + 1;
   }
   return parts;
+}
+
+// Group and choice names (configs/README.md): a letter, then letters, digits, '_' and '-'. So a
+// name is one file name in one group folder, never a path that leaves it.
+bool valid_group_name(const std::string& s) {
+  if (s.empty() || !std::isalpha(static_cast<unsigned char>(s.front()))) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+}
+
+void check_group_name(const std::string& what, const std::string& name, const SourceLoc& where) {
+  if (!valid_group_name(name))
+    throw ConfigError(where, "'" + name + "' is not a valid " + what +
+                                 " name: names have letters, digits, '_' and '-', and start "
+                                 "with a letter (see configs/README.md)");
 }
 
 std::vector<std::string> keys_of(const ConfigNode& n) {
@@ -253,6 +270,8 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
   };
   std::vector<Choice> choices;
   auto set_choice = [&](const std::string& g, const std::string& n, const SourceLoc& w) {
+    check_group_name("config group", g, w);
+    check_group_name(g + " config", n, w);
     for (auto& c : choices)
       if (c.group == g) {
         c.name = n;

@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "skillab/compose.hpp"
+#include "test_util.hpp"
 
 using skillab::ConfigError;
 using skillab::resolve_config;
@@ -121,6 +122,27 @@ TEST(Compose, UnknownGroupChoice) {
   EXPECT_NE(e.find("bad_group.yaml:1:10"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'test_good'"), std::string::npos) << e;
   EXPECT_NE(e.find("available:"), std::string::npos) << e;
+}
+
+// A group choice that is not a name (a path leaving the group's folder) is an error at the override
+// or at the file, line and column that gave it, with the rule.
+TEST(Compose, GroupChoiceMustBeAName) {
+  std::string e =
+      error_of([] { resolve_config(kDir + "good.yaml", {"encoder=../encoder/test_good"}); });
+  EXPECT_NE(e.find("override `encoder=../encoder/test_good`"), std::string::npos) << e;
+  EXPECT_NE(e.find("'../encoder/test_good' is not a valid encoder config name"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find("start with a letter"), std::string::npos) << e;
+  for (const char* bad : {"encoder=/tmp/x", "encoder=.hidden", "encoder=9lives", "encoder=a/b"})
+    EXPECT_NE(error_of([&] { resolve_config(kDir + "good.yaml", {bad}); }).find("not a valid"),
+              std::string::npos)
+        << bad;
+  const skillab::test::TempDir dir;
+  const auto f = dir.write("exp.yaml", "seed: 1\ndefaults:\n  encoder: ../encoder/test_good\n");
+  e = error_of([&] { resolve_config(f, {}); });
+  EXPECT_NE(e.find("exp.yaml:3:12"), std::string::npos) << e;
+  EXPECT_NE(e.find("not a valid encoder config name"), std::string::npos) << e;
+  EXPECT_NO_THROW(resolve_config(kDir + "good.yaml", {"encoder=test_other"}));
 }
 
 // A config file that does not exist is an error naming it.
