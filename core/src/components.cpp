@@ -2,6 +2,7 @@
 #include "skillab/components.hpp"
 
 #include <cstdlib>
+#include <limits>
 
 namespace skillab {
 
@@ -34,8 +35,17 @@ std::filesystem::path default_cache_dir() {
 std::uint64_t config_seed(const ConfigNode& root) {
   const ConfigNode* s = root.find("seed");
   if (!s || s->is_null()) return 0;
-  const std::int64_t v = s->as_int();
-  if (v < 0) throw ConfigError(s->loc(), "seed must be a non-negative integer");
+  const std::string range =
+      "a seed is an integer from 0 to " + std::to_string(std::numeric_limits<std::int64_t>::max());
+  if (!s->is_scalar() || s->quoted())
+    throw ConfigError(s->loc(), "expected a seed, got " + s->type_name() + "; " + range);
+  std::int64_t v = -1;
+  try {
+    v = s->as_int();
+  } catch (const ConfigError&) {
+    throw ConfigError(s->loc(), "seed '" + s->text() + "' is not valid: " + range);
+  }
+  if (v < 0) throw ConfigError(s->loc(), "seed '" + s->text() + "' is not valid: " + range);
   return static_cast<std::uint64_t>(v);
 }
 

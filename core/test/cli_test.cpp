@@ -111,6 +111,26 @@ TEST(Cli, RunChecksBeforeWriting) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// A --seed outside 0 .. 2^63 - 1 (too large, negative, not an integer) exits 2 with the valid
+// range, and so does the seed= override; the largest seed is accepted.
+TEST(Cli, SeedOutOfRange) {
+  const std::string range = "a seed is an integer from 0 to 9223372036854775807";
+  for (const std::string s : {"99999999999999999999", "-1", "1e3", "0x10", "''"}) {
+    const auto r = run_skillab("validate " + kDir + "valid.yaml --seed " + s, kEnv);
+    EXPECT_EQ(r.exit_code, 2) << s << ": " << r.output;
+    EXPECT_TRUE(has(r.output, "--seed") && has(r.output, range)) << r.output;
+    EXPECT_LT(r.output.size(), 400u) << r.output;
+  }
+  for (const std::string s : {"99999999999999999999", "-1", "1.5"}) {
+    const auto r = run_skillab("validate " + kDir + "valid.yaml seed=" + s, kEnv);
+    EXPECT_EQ(r.exit_code, 2) << s << ": " << r.output;
+    EXPECT_TRUE(has(r.output, "override `seed=" + s + "`") && has(r.output, range)) << r.output;
+  }
+  EXPECT_EQ(
+      run_skillab("validate " + kDir + "valid.yaml --seed 9223372036854775807", kEnv).exit_code, 0);
+  EXPECT_EQ(run_skillab("validate " + kDir + "valid.yaml --seed 0", kEnv).exit_code, 0);
+}
+
 // A YAML alias bomb (nine levels of nine aliases) is refused at once with exit 2, naming the file,
 // line and column, and the limit (it used to expand until memory ran out).
 TEST(Cli, AliasBombExits2) {
