@@ -70,6 +70,17 @@ int apply(const ApplyArgs& a) {
                        " values are not accepted by the encoder: " + e.what());
     }
     out_dim = encoder->output_dim();
+    // Slow features are directions in the input space: there are at most as many as the input has
+    // columns, and an encoder asked for more repeats features.
+    if (out_dim > static_cast<int>(cols)) {
+      const skillab::ConfigNode* n = resolved.root.at_path("encoder.output_dim");
+      throw UsageError("encoder.output_dim is " + std::to_string(out_dim) +
+                       (n ? " (" + n->loc().describe() + ")" : std::string()) + ", more than the " +
+                       std::to_string(cols) + " columns of " + a.input +
+                       ": an encoder finds at most as many features as its input has columns; "
+                       "set encoder.output_dim=" +
+                       std::to_string(cols) + " or less");
+    }
   }
   if (clusterer) clusterer->initialize(out_dim);
 

@@ -172,6 +172,31 @@ TEST_F(Commands, ApplyWithEncoder) {
   EXPECT_GE(y.shape[1], 3u);
 }
 
+// An encoder asked for more outputs than the input has columns exits 2 naming output_dim, where it
+// was set and the column count, and writes nothing (it used to return repeated features).
+TEST_F(Commands, ApplyOutputDimBeyondColumns) {
+  const fs::path so = skillab_binary().parent_path().parent_path() /
+                      "lib/skillab/plugins/skillab_encoder_incsfa.so";
+  if (!fs::exists(so) || !fs::exists(fs::path(SKILLAB_SOURCE_DIR) / "configs/encoder/incsfa.yaml"))
+    GTEST_SKIP() << "the incsfa encoder is not built";
+  skillab::Rng rng(5);
+  const std::size_t rows = 200, cols = 3;
+  std::vector<double> x(rows * cols);
+  for (auto& v : x) v = rng.normal();
+  skillab::write_npy(path("x.npy"), {rows, cols}, x.data());
+  const std::string cfg = file("c.yaml", "encoder: incsfa\n");
+  auto r = run("apply " + cfg + " encoder.output_dim=5 --input " + path("x.npy") + " --output " +
+               path("y.npy"));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "encoder.output_dim is 5 (override `encoder.output_dim=5`)") &&
+              has(r.output, "more than the 3 columns of " + path("x.npy")))
+      << r.output;
+  EXPECT_FALSE(fs::exists(path("y.npy")));
+  r = run("apply " + cfg + " encoder.output_dim=3 --input " + path("x.npy") + " --output " +
+          path("y.npy"));
+  EXPECT_EQ(r.code, 0) << r.output;
+}
+
 // Bad inputs exit 2 with a message naming the file (and the row for a bad value).
 TEST_F(Commands, ApplyBadInputs) {
   const std::string cfg = file("c.yaml", "clusterer: roc\n");
