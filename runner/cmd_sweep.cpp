@@ -192,6 +192,16 @@ int run_sweep(const SweepArgs& a) {
   }
 
   const SweepLock lock(sweep.root);
+  // A job whose process still runs (left by a sweep that was killed) would have its directory
+  // emptied under it.
+  for (const std::size_t i : todo) {
+    const sw::RunStatus st = sw::read_status(sweep, i);
+    if (st.status == "running" && sw::job_process_alive(st, sweep.job_dir(i)))
+      throw UsageError("job " + sweep.jobs[i].dir + " of " + sweep.root.string() +
+                       " is still running as process " + std::to_string(st.pid) +
+                       "; wait for it to end or stop it (kill " + std::to_string(st.pid) +
+                       "), then resume");
+  }
   sw::RunOptions o;
   o.workers = a.jobs > 0 ? a.jobs : sw::available_cpus();
   o.progress = !a.no_progress && skillab::cli::stderr_is_tty();

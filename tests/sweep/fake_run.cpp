@@ -4,8 +4,9 @@
 // follow from the config, so tables can be checked by hand:
 //   score = 10 * fake.a + seed,  samples = 100 * (seed + 1),
 //   skills[0].success_rate = fake.b.
-// fake.fail: exit 1; fake.crash: abort(); fake.sleep: seconds to sleep first; fake.spin: seconds of
-// busy computation first (a CPU-bound stand-in for benchmarks).
+// fake.fail: exit 1; fake.crash: abort(); fake.sleep: seconds to sleep first; fake.hold: a file to
+// wait on while it exists; fake.spin: seconds of busy computation first (a CPU-bound stand-in for
+// benchmarks).
 #include <unistd.h>
 
 #include <cmath>
@@ -57,6 +58,9 @@ int main(int argc, char** argv) {
                                ov.empty() ? "[]\n" : ov);
     const double sleep_s = num("fake.sleep", 0);
     if (sleep_s > 0) ::usleep(static_cast<useconds_t>(sleep_s * 1e6));
+    // fake.hold: a file; the run waits (up to 60 s) while it exists.
+    if (const skillab::ConfigNode* hold = root.at_path("fake.hold"))
+      for (int i = 0; i < 3000 && std::filesystem::exists(hold->as_string()); ++i) ::usleep(20'000);
     const double spin_s = num("fake.spin", 0);
     if (spin_s > 0) {  // CPU time, not wall time: a run slows down when the CPUs are shared
       const std::clock_t until = std::clock() + static_cast<std::clock_t>(spin_s * CLOCKS_PER_SEC);

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <fstream>
 #include <thread>
 
 #include "skillab/sweep/json.hpp"
@@ -210,6 +211,66 @@ TEST(SweepLocal, InterruptStopsCleanly) {
   // The interrupted ones are what --resume would run.
   const auto dry = run_skillab({"sweep", root.string(), "--dry-run"});
   EXPECT_NE(dry.out.find("4 job(s) missing or failed"), std::string::npos) << dry.out;
+}
+
+namespace {
+// True while process `pid` exists and is not a zombie.
+bool process_alive(int pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t paren = stat.rfind(')');
+  return paren != std::string::npos && paren + 2 < stat.size() && stat[paren + 2] != 'Z';
+}
+}  // namespace
+
+// A sweep killed with SIGKILL takes its running job with it (the job is not left running), the
+// job's stale "running" status reads as interrupted, and --resume runs it to ok.
+TEST(SweepLocal, JobsDieWithAKilledSweep) {
+  TempDir t;
+  const auto cfg = sweeptest::fake_config(t.path);
+  const fs::path hold = t.path / "hold";
+  sweeptest::write(hold, "x");
+  const fs::path root = t.path / "out" / "k";
+  std::vector<std::string> args = {
+      SKILLAB_BIN, "sweep",    cfg.string(), "--out",      (t.path / "out").string(),     "--name",
+      "k",         "--runner", FAKE_RUN,     "--no-plots", "++fake.hold=" + hold.string()};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t sweep_pid = fork();
+  ASSERT_GE(sweep_pid, 0);
+  if (sweep_pid == 0) {
+    freopen("/dev/null", "w", stderr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  // Wait until the job runs and its status names its process.
+  int job_pid = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < deadline && job_pid == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (status_of(root / "0000") == "running")
+      job_pid = static_cast<int>(
+          sw::Json::load((root / "0000" / "status.json").string()).get_number("pid", 0));
+  }
+  ASSERT_GT(job_pid, 0) << "the job's status.json never named its process";
+  kill(sweep_pid, SIGKILL);
+  int wst = 0;
+  waitpid(sweep_pid, &wst, 0);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until && process_alive(job_pid))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const bool orphan = process_alive(job_pid);
+  if (orphan) kill(job_pid, SIGKILL);
+  EXPECT_FALSE(orphan) << "the job outlived its killed sweep";
+  EXPECT_EQ(status_of(root / "0000"), "running");  // what the killed sweep left
+  const auto c = run_skillab({"sweep", "--collect", root.string(), "--no-plots"});
+  EXPECT_NE(c.out.find("1 interrupted, 0 running"), std::string::npos) << c.out;
+  fs::remove(hold);
+  const auto r = run_skillab({"sweep", root.string(), "--resume", "--no-plots"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("running 1 of 1 jobs"), std::string::npos) << r.out;
+  EXPECT_EQ(status_of(root / "0000"), "ok");
 }
 
 // --dry-run lists every job with its number and swept overrides, and runs

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -75,9 +76,16 @@ struct CArgv {
   }
 };
 
-// In the child after fork: only async-signal-safe calls.
-[[noreturn]] void exec_child(const CArgv& argv, int out_fd, const sigset_t& mask) {
+// In the child after fork: only async-signal-safe calls. With `parent` > 0 the child gets SIGTERM
+// when the parent dies (PR_SET_PDEATHSIG), and exits at once if the parent is already gone (it
+// died between fork and prctl).
+[[noreturn]] void exec_child(const CArgv& argv, int out_fd, const sigset_t& mask,
+                             pid_t parent = 0) {
   ::setpgid(0, 0);
+  if (parent > 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(128 + SIGTERM);
+  }
   struct sigaction dfl {};
   dfl.sa_handler = SIG_DFL;
   for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT}) ::sigaction(s, &dfl, nullptr);
@@ -165,6 +173,7 @@ Json RunStatus::to_json() const {
   j.set("finished", Json(finished));
   j.set("host", Json(host));
   if (!slurm_job.empty()) j.set("slurm_job", Json(slurm_job));
+  if (pid > 0) j.set("pid", Json(pid));
   if (!error.empty()) j.set("error", Json(error));
   return j;
 }
@@ -180,18 +189,39 @@ RunStatus RunStatus::from_json(const Json& j) {
   s.host = j.get_string("host");
   s.error = j.get_string("error");
   s.slurm_job = j.get_string("slurm_job");
+  s.pid = static_cast<int>(j.get_number("pid", 0));
   return s;
 }
 
+bool job_process_alive(const RunStatus& s, const fs::path& job_dir) {
+  if (s.pid <= 0 || s.host != hostname()) return false;
+  if (::kill(s.pid, 0) != 0 && errno == ESRCH) return false;
+  // The number may belong to another process by now, or to a zombie: the job's own process has
+  // its directory on its command line (`RUNNER run --out DIR ...`).
+  std::ifstream in("/proc/" + std::to_string(s.pid) + "/cmdline", std::ios::binary);
+  if (!in) return true;
+  std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return cmdline.find(job_dir.string()) != std::string::npos;
+}
+
 RunStatus read_status(const Sweep& sweep, std::size_t i) {
-  const fs::path f = sweep.job_dir(i) / kStatusFile;
+  const fs::path dir = sweep.job_dir(i);
+  const fs::path f = dir / kStatusFile;
   std::error_code ec;
   if (!fs::is_regular_file(f, ec)) return {};
+  RunStatus s;
   try {
-    return RunStatus::from_json(Json::load(f.string()));
+    s = RunStatus::from_json(Json::load(f.string()));
   } catch (const std::exception&) {
     return {};
   }
+  // "running" written by a sweep that died: its process is gone, so the job is not finished.
+  if (s.status == "running" && s.pid > 0 && s.host == hostname() && !job_process_alive(s, dir)) {
+    s.status = "interrupted";
+    s.error = "its process (" + std::to_string(s.pid) +
+              ") is gone: the sweep that ran it was stopped or killed";
+  }
+  return s;
 }
 
 void write_status(const fs::path& job_dir, const RunStatus& status) {
@@ -276,6 +306,7 @@ RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
   bool stopping = false;
   Clock::time_point kill_deadline{};
   const std::string host = hostname();
+  const pid_t self = ::getpid();
   std::string slurm_job;
   if (const char* a = std::getenv("SLURM_ARRAY_JOB_ID")) {
     slurm_job = a;
@@ -326,9 +357,11 @@ RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
       ::close(fd);
       throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
     }
-    if (pid == 0) exec_child(argv, fd, signals.old_mask());
+    if (pid == 0) exec_child(argv, fd, signals.old_mask(), self);
     ::setpgid(pid, pid);
     ::close(fd);
+    st.pid = static_cast<int>(pid);
+    write_status(dir, st);
     running[pid] = Running{i, Clock::now(), st, false};
   };
   auto signal_all = [&](int sig) {

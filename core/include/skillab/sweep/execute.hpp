@@ -30,12 +30,18 @@ struct RunStatus {
   std::string host;
   std::string error;      ///< the last line the run printed, for failed runs
   std::string slurm_job;  ///< "<array job>_<task>" when run as a Slurm array task
+  int pid = 0;            ///< the run's process while it runs (0: unknown)
   Json to_json() const;
   static RunStatus from_json(const Json& j);
 };
 
-/// The status of job `i` ("missing" when there is no readable status file).
+/// The status of job `i` ("missing" when there is no readable status file). A "running" status
+/// whose process was on this host and is gone (the sweep that ran it was killed) reads as
+/// "interrupted", so --resume runs the job again.
 RunStatus read_status(const Sweep& sweep, std::size_t i);
+
+/// True when the process recorded in a "running" status still runs on this host as that job.
+bool job_process_alive(const RunStatus& status, const std::filesystem::path& job_dir);
 void write_status(const std::filesystem::path& job_dir, const RunStatus& status);
 
 /// The jobs whose status is not "ok", in job order.
@@ -60,11 +66,11 @@ struct RunReport {
 };
 
 /// Runs the given jobs (indices into sweep.jobs) with up to `workers` at once.
-/// Each job's directory is emptied before it starts. On SIGINT, SIGTERM or
-/// SIGHUP no new job starts, running jobs get SIGTERM (SIGKILL after the grace
-/// period or on a second signal) and are marked "interrupted"; finished jobs
-/// are left as they are. Signals are blocked in the calling thread while this
-/// runs.
+/// Each job's directory is emptied before it starts. A job's process gets SIGTERM when the
+/// process running this dies (PR_SET_PDEATHSIG), so no job outlives a killed sweep. On SIGINT,
+/// SIGTERM or SIGHUP no new job starts, running jobs get SIGTERM (SIGKILL after the grace period or
+/// on a second signal) and are marked "interrupted"; finished jobs are left as they are. Signals
+/// are blocked in the calling thread while this runs.
 RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs, const RunOptions& opt);
 
 /// Number of CPUs this process may run on.
