@@ -1,9 +1,24 @@
 // `skillab run CONFIG [overrides] [--out DIR] [--seed N]`: one experiment run into its own
 // directory.
+//
+// The directory says whether the run is complete: INCOMPLETE is written before anything else and
+// removed only when the run finished with exit code 0. run.log is flushed line by line, so a run
+// that is killed keeps its log. SIGINT and SIGTERM end the run with a last log line and exit codes
+// 130 and 143.
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
@@ -17,6 +32,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr const char* kIncomplete = "INCOMPLETE";
+
 std::string timestamp() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -26,11 +43,159 @@ std::string timestamp() {
   return buf;
 }
 
+std::string now_text() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S", &tm);
+  return buf;
+}
+
 std::string overrides_yaml(const std::vector<std::string>& overrides) {
   skillab::ConfigNode list = skillab::ConfigNode::sequence();
   for (const auto& o : overrides) list.push_back(skillab::ConfigNode::scalar(o, {}, true));
   return overrides.empty() ? "[]\n" : list.to_yaml();
 }
+
+// What a run writes into its directory (and so what --overwrite may remove).
+bool is_run_output(const fs::path& name) {
+  static const std::vector<std::string> names = {
+      "config.yaml", "overrides.yaml", "run.log",      "metrics.csv", "samples.csv", "summary.json",
+      "report.html", "figures",        "abstractions", "skills",      kIncomplete};
+  const std::string n = name.string();
+  if (std::find(names.begin(), names.end(), n) != names.end()) return true;
+  return name.extension() == ".partial";
+}
+
+struct DirContents {
+  std::vector<fs::path> run_files;  ///< a previous run's outputs
+  std::vector<fs::path> other;      ///< anything else
+};
+
+DirContents list_dir(const fs::path& dir) {
+  DirContents c;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    (is_run_output(e.path().filename()) ? c.run_files : c.other).push_back(e.path());
+  if (ec) throw std::runtime_error("cannot list " + dir.string() + ": " + ec.message());
+  std::sort(c.run_files.begin(), c.run_files.end());
+  std::sort(c.other.begin(), c.other.end());
+  return c;
+}
+
+std::string names_of(const std::vector<fs::path>& paths, std::size_t most = 5) {
+  std::string s;
+  for (std::size_t i = 0; i < paths.size() && i < most; ++i) {
+    std::error_code ec;
+    s += (i ? ", " : "") + paths[i].filename().string() +
+         (fs::is_directory(paths[i], ec) ? "/" : "");
+  }
+  if (paths.size() > most) s += ", ... (" + std::to_string(paths.size()) + " in all)";
+  return s;
+}
+
+// Makes `out` ready for a run: creates it, or (with --overwrite) removes the previous run's files
+// from it; refuses a directory that already holds a run without --overwrite, and one that holds
+// anything but a run's files with it.
+void prepare_out_dir(const fs::path& out, bool overwrite) {
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw skillab::cli::UsageError("--out " + out.string() + " exists and is not a directory");
+  if (!fs::exists(out, ec)) {
+    fs::create_directories(out);
+    return;
+  }
+  const DirContents c = list_dir(out);
+  if (c.run_files.empty()) return;
+  if (!overwrite)
+    throw skillab::cli::UsageError("output directory " + out.string() + " already holds a run (" +
+                                   names_of(c.run_files) +
+                                   "); choose another --out or pass --overwrite");
+  if (!c.other.empty())
+    throw skillab::cli::UsageError(
+        "--overwrite: " + out.string() + " holds files that a run does not write (" +
+        names_of(c.other) +
+        "); nothing was removed. Move them away or choose another --out (--overwrite removes "
+        "only a run's own files: config.yaml, overrides.yaml, run.log, metrics.csv, samples.csv, "
+        "summary.json, report.html, figures/, abstractions/, skills/, INCOMPLETE, *.partial)");
+  for (const auto& p : c.run_files) {
+    fs::remove_all(p, ec);
+    if (ec)
+      throw std::runtime_error("--overwrite: cannot remove " + p.string() + ": " + ec.message());
+  }
+}
+
+// SIGINT / SIGTERM while a run is going: the handler only writes the signal number into a pipe
+// (async-signal-safe); a watcher thread reads it, logs the interruption, marks the directory,
+// flushes run.log and exits with 128 + the signal. A second signal exits at once from the handler.
+int g_signal_pipe[2] = {-1, -1};
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_signal != 0) ::_exit(128 + sig);
+  g_signal = sig;
+  const unsigned char b = static_cast<unsigned char>(sig);
+  [[maybe_unused]] const ssize_t w = ::write(g_signal_pipe[1], &b, 1);
+}
+
+class StopSignals {
+ public:
+  explicit StopSignals(fs::path out_dir) : out_dir_(std::move(out_dir)) {
+    if (::pipe2(g_signal_pipe, O_CLOEXEC) != 0)
+      throw std::runtime_error(std::string("cannot create a pipe: ") + std::strerror(errno));
+    watcher_ = std::thread([this] { watch(); });
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+    const unsigned char zero = 0;  // tells the watcher to end
+    [[maybe_unused]] const ssize_t w = ::write(g_signal_pipe[1], &zero, 1);
+    watcher_.join();
+    ::close(g_signal_pipe[0]);
+    ::close(g_signal_pipe[1]);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  void watch() {
+    unsigned char b = 0;
+    for (;;) {
+      const ssize_t n = ::read(g_signal_pipe[0], &b, 1);
+      if (n == 1) break;
+      if (n < 0 && errno == EINTR) continue;
+      return;
+    }
+    if (b == 0) return;
+    const int sig = b;
+    const char* name = sig == SIGINT ? "SIGINT" : (sig == SIGTERM ? "SIGTERM" : "a signal");
+    try {
+      skillab::write_file_atomic(out_dir_ / kIncomplete,
+                                 "This run did not complete: it was interrupted by " +
+                                     std::string(name) + " at " + now_text() +
+                                     ". Its files are partial; run it again (with --overwrite).\n");
+    } catch (...) {
+    }
+    spdlog::error(
+        "run interrupted by {}: the run in {} is incomplete (marked by {}); there is no "
+        "resume, run it again with --overwrite",
+        name, out_dir_.string(), kIncomplete);
+    spdlog::default_logger()->flush();
+    std::_Exit(128 + sig);
+  }
+
+  fs::path out_dir_;
+  std::thread watcher_;
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
 
 struct RunArgs {
   skillab::cli::ConfigArgs config;
@@ -48,13 +213,12 @@ int run(const RunArgs& a) {
   fs::path out = a.out;
   if (out.empty())
     out = fs::path("runs") / (fs::path(a.config.config).stem().string() + "-" + timestamp());
-  if (fs::exists(out / "config.yaml") && !a.overwrite)
-    throw skillab::cli::UsageError(
-        "output directory " + out.string() +
-        " already holds a run (config.yaml); choose another --out or pass "
-        "--overwrite");
-  fs::create_directories(out);
+  prepare_out_dir(out, a.overwrite);
   req.out_dir = out;
+  skillab::write_file_atomic(
+      out / kIncomplete, "This run has not completed: `skillab run` started it at " + now_text() +
+                             " (process " + std::to_string(::getpid()) +
+                             "); the file is removed when the run finishes.\n");
   skillab::write_file_atomic(out / "config.yaml", req.config.root.to_yaml());
   std::vector<std::string> ovs = a.config.overrides;
   if (a.config.seed) ovs.push_back("seed=" + std::to_string(*a.config.seed));
@@ -63,11 +227,31 @@ int run(const RunArgs& a) {
   auto file_sink =
       std::make_shared<spdlog::sinks::basic_file_sink_mt>((out / "run.log").string(), true);
   file_sink->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
-  spdlog::default_logger()->sinks().push_back(file_sink);
+  auto logger = spdlog::default_logger();
+  logger->sinks().push_back(file_sink);
+  // Every line at info and above reaches run.log at once: a killed run keeps its log.
+  logger->flush_on(spdlog::level::info);
+  const StopSignals signals(out);
   spdlog::info("run directory: {}", out.string());
   req.progress = !a.no_progress && skillab::cli::stderr_is_tty();
-  const int code = skillab::run_experiment(req);
-  spdlog::default_logger()->flush();
+  int code = 1;
+  try {
+    code = skillab::run_experiment(req);
+  } catch (const std::exception& e) {
+    skillab::write_file_atomic(out / kIncomplete, "This run did not complete: it failed at " +
+                                                      now_text() + ": " + e.what() + "\n");
+    logger->flush();
+    throw;
+  }
+  if (code == 0) {
+    std::error_code ec;
+    fs::remove(out / kIncomplete, ec);
+  } else {
+    skillab::write_file_atomic(out / kIncomplete, "This run did not complete: it ended at " +
+                                                      now_text() + " with exit code " +
+                                                      std::to_string(code) + ".\n");
+  }
+  logger->flush();
   return code;
 }
 
@@ -76,11 +260,15 @@ skillab::cli::Command reg("run", 10, [](CLI::App& app) -> skillab::cli::Handler 
       "run",
       "Run an experiment: curiosity-driven abstraction learning, skills, evaluation, figures. "
       "Writes config.yaml, overrides.yaml, run.log, metrics.csv, samples.csv, abstractions/, "
-      "skills/, summary.json, figures and report.html into the output directory");
+      "skills/, summary.json, figures and report.html into the output directory; INCOMPLETE "
+      "stays there until the run has finished. SIGINT / SIGTERM stop the run (exit 130 / 143)");
   auto a = std::make_shared<RunArgs>();
   a->config.add_to(sub);
-  sub->add_option("--out", a->out, "Output directory (default: runs/<config>-<date>-<time>)");
-  sub->add_flag("--overwrite", a->overwrite, "Allow an output directory that already holds a run");
+  sub->add_option("--out", a->out, "Output directory (default: runs/<config>-<date>-<time>)")
+      ->check(skillab::cli::non_empty_path());
+  sub->add_flag("--overwrite", a->overwrite,
+                "Allow an output directory that already holds a run: its files are removed first "
+                "(refused if the directory holds anything else)");
   sub->add_flag("--no-progress", a->no_progress, "Do not draw the progress line");
   return [a] { return run(*a); };
 });

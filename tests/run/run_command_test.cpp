@@ -1,0 +1,184 @@
+// End-to-end tests of `skillab run` on the grid world: --overwrite removes the old run's files (or
+// refuses), INCOMPLETE marks a directory until its run has finished, run.log is written as the run
+// goes, and SIGINT / SIGTERM end a run with a line in its log and exit 130 / 143.
+#include <gtest/gtest.h>
+
+#include "shell.hpp"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path bin_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
+
+bool grid_built() {
+  for (const char* p :
+       {"skillab_simulator_grid.so", "skillab_renderer_sketch.so", "skillab_roadmap_grid_trm.so",
+        "skillab_encoder_incsfa.so", "skillab_clusterer_roc.so", "skillab_learner_lspi.so"})
+    if (!fs::exists(bin_dir().parent_path() / "lib" / "skillab" / "plugins" / p)) return false;
+  return true;
+}
+
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const std::string kTopple = std::string(SKILLAB_SOURCE_DIR) + "/configs/experiment/topple.yaml";
+const std::vector<std::string> kGrid = {"simulator=grid", "renderer=sketch", "roadmap=grid_trm",
+                                        "output.figures=false"};
+
+class RunCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!grid_built()) GTEST_SKIP() << "the grid-world plugins are not built";
+    std::random_device rd;
+    dir_ = fs::temp_directory_path() / ("skillab-run-test-" + std::to_string(rd()));
+    fs::create_directories(dir_ / "cache");
+  }
+  void TearDown() override {
+    std::error_code ec;
+    if (!dir_.empty()) fs::remove_all(dir_, ec);
+  }
+
+  // `skillab run` with the grid world and `extra`, to completion.
+  // Runs in dir_ (where the default runs/ would be).
+  skillab::test::ShellResult run(const std::string& extra) const {
+    std::string cmd = "cd " + dir_.string() + " && SKILLAB_CACHE_DIR=" + (dir_ / "cache").string() +
+                      " " + (bin_dir() / "skillab").string() + " run " + kTopple;
+    for (const auto& g : kGrid) cmd += " " + g;
+    return skillab::test::run_shell(cmd + " " + extra);
+  }
+
+  // Starts `skillab run` (grid world, never freezing a module, so it runs until stopped) into
+  // `out`, stderr to /dev/null; returns its pid.
+  pid_t start_endless(const fs::path& out) const {
+    std::vector<std::string> args = {(bin_dir() / "skillab").string(), "run", kTopple};
+    for (const auto& g : kGrid) args.push_back(g);
+    for (const char* a : {"curiosity.delta=1e-12", "curiosity.max_samples=1000000000", "--out"})
+      args.emplace_back(a);
+    args.push_back(out.string());
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const std::string cache = "SKILLAB_CACHE_DIR=" + (dir_ / "cache").string();
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::putenv(const_cast<char*>(cache.c_str()));
+      if (!std::freopen("/dev/null", "w", stderr)) ::_exit(126);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    return pid;
+  }
+
+  fs::path dir_;
+};
+
+// Waits until `file` holds `part` (up to `seconds`).
+bool wait_for(const fs::path& file, const std::string& part, double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < until) {
+    if (has(read(file), part)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+}  // namespace
+
+// --overwrite removes the previous run's files first: a stale abstraction, figure and partial file
+// do not survive into the new run, and the finished run leaves no INCOMPLETE.
+TEST_F(RunCommand, OverwriteRemovesTheOldRun) {
+  const fs::path out = dir_ / "run";
+  auto r = run("--out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "INCOMPLETE"));
+  EXPECT_TRUE(has(read(out / "run.log"), "run directory")) << read(out / "run.log");
+  // A stale run: an abstraction this run does not make, a figure, a partial file.
+  fs::create_directories(out / "abstractions" / "abstraction_2");
+  std::ofstream(out / "abstractions" / "abstraction_2" / "meta.json") << "{}";
+  fs::create_directories(out / "figures");
+  std::ofstream(out / "figures" / "abstraction_9.png") << "stale";
+  std::ofstream(out / "metrics.csv.partial") << "stale";
+  r = run("--out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "already holds a run") && has(r.output, "--overwrite")) << r.output;
+  r = run("seed=3 --overwrite --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "abstractions" / "abstraction_2"));
+  EXPECT_FALSE(fs::exists(out / "figures" / "abstraction_9.png"));
+  EXPECT_FALSE(fs::exists(out / "metrics.csv.partial"));
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(has(read(out / "config.yaml"), "seed: 3"));
+}
+
+// --overwrite refuses a directory that holds files a run does not write, names them, and removes
+// nothing.
+TEST_F(RunCommand, OverwriteRefusesForeignFiles) {
+  const fs::path out = dir_ / "mixed";
+  fs::create_directories(out / "data");
+  std::ofstream(out / "config.yaml") << "seed: 0\n";
+  std::ofstream(out / "notes.txt") << "mine";
+  const auto r = run("--overwrite --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "data/, notes.txt") && has(r.output, "nothing was removed"))
+      << r.output;
+  EXPECT_TRUE(fs::exists(out / "config.yaml"));
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
+}
+
+// An empty --out is an error before anything is written (not runs/<config>-<date>).
+TEST_F(RunCommand, EmptyOutIsRefused) {
+  const auto r = run("--out ''");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "--out: the path is empty")) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "runs"));
+}
+
+// While a run goes its log is on disk (flushed line by line) and INCOMPLETE marks the directory;
+// SIGTERM ends it with exit 143, SIGINT with 130, each with a last log line saying it was
+// interrupted and INCOMPLETE saying so.
+TEST_F(RunCommand, SignalsEndTheRunWithALogLine) {
+  for (const int sig : {SIGTERM, SIGINT}) {
+    const fs::path out = dir_ / ("sig" + std::to_string(sig));
+    const pid_t pid = start_endless(out);
+    ASSERT_GT(pid, 0);
+    const bool logged = wait_for(out / "run.log", "run directory", 60);
+    EXPECT_TRUE(logged) << "run.log stayed empty while the run went on";
+    EXPECT_TRUE(has(read(out / "INCOMPLETE"), "has not completed"));
+    ::kill(pid, sig);
+    int st = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    ::waitpid(pid, &st, 0);
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+    EXPECT_EQ(WEXITSTATUS(st), 128 + sig);
+    EXPECT_LT(took, 10.0);
+    const std::string log = read(out / "run.log");
+    const std::string name = sig == SIGTERM ? "SIGTERM" : "SIGINT";
+    EXPECT_TRUE(has(log, "run interrupted by " + name)) << log;
+    EXPECT_TRUE(has(read(out / "INCOMPLETE"), "interrupted by " + name))
+        << read(out / "INCOMPLETE");
+  }
+}
