@@ -314,7 +314,9 @@ cli::Command reg("render", 30, [](CLI::App& app) -> cli::Handler {
       "side by side), contact_sheet.png, video.avi (MJPG) and labels.csv (ground truth per frame)");
   auto a = std::make_shared<RenderArgs>();
   a->config.add_to(sub);
-  sub->add_option("--out", a->out, "Output directory")->required();
+  sub->add_option("--out", a->out, "Output directory")
+      ->required()
+      ->check(skillab::cli::non_empty_path());
   sub->add_option("--steps", a->steps,
                   "Control steps to run (default: 500 for the random policy, the file's length "
                   "for a policy file, which repeats when --steps is longer)")

@@ -17,6 +17,7 @@
 #include <spdlog/spdlog.h>
 
 #include "command.hpp"
+#include "config_args.hpp"
 #include "skillab/config.hpp"
 #include "skillab/io.hpp"
 #include "skillab/sweep/execute.hpp"
@@ -239,7 +240,8 @@ skillab::cli::Command reg("sweep", 20, [](CLI::App& app) -> skillab::cli::Handle
                   "'a.b=choice(x,y)'); quote parentheses for the shell");
   sub->add_flag("-m,--multirun", a->multirun,
                 "Accepted for Hydra habits (a sweep always multiruns)");
-  sub->add_option("--out", a->out, "Parent directory of the sweep (default: sweeps)");
+  sub->add_option("--out", a->out, "Parent directory of the sweep (default: sweeps)")
+      ->check(skillab::cli::non_empty_path());
   sub->add_option("--name", a->name,
                   "Sweep name (default: the spec's name:, the spec file's "
                   "stem, or the config's "

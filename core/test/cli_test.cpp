@@ -131,6 +131,19 @@ TEST(Cli, SeedOutOfRange) {
   EXPECT_EQ(run_skillab("validate " + kDir + "valid.yaml --seed 0", kEnv).exit_code, 0);
 }
 
+// An empty --out is an error (exit 2, naming the option), not the default directory under runs/.
+TEST(Cli, EmptyOutIsRefused) {
+  skillab::test::TempDir dir;
+  const auto r =
+      run_skillab("run " + kDir + "valid.yaml --out ''", "cd " + dir.path.string() + " && " + kEnv);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "--out") && has(r.output, "the path is empty")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "runs"));
+  const auto s = run_skillab("sweep " + kDir + "valid.yaml --out '' --dry-run", kEnv);
+  EXPECT_EQ(s.exit_code, 2) << s.output;
+  EXPECT_TRUE(has(s.output, "the path is empty")) << s.output;
+}
+
 // A YAML alias bomb (nine levels of nine aliases) is refused at once with exit 2, naming the file,
 // line and column, and the limit (it used to expand until memory ran out).
 TEST(Cli, AliasBombExits2) {
