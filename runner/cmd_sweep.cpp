@@ -17,6 +17,7 @@
 #include <spdlog/spdlog.h>
 
 #include "command.hpp"
+#include "config_args.hpp"
 #include "skillab/config.hpp"
 #include "skillab/io.hpp"
 #include "skillab/sweep/execute.hpp"
@@ -192,6 +193,16 @@ int run_sweep(const SweepArgs& a) {
   }
 
   const SweepLock lock(sweep.root);
+  // A job whose process still runs (left by a sweep that was killed) would have its directory
+  // emptied under it.
+  for (const std::size_t i : todo) {
+    const sw::RunStatus st = sw::read_status(sweep, i);
+    if (st.status == "running" && sw::job_process_alive(st, sweep.job_dir(i)))
+      throw UsageError("job " + sweep.jobs[i].dir + " of " + sweep.root.string() +
+                       " is still running as process " + std::to_string(st.pid) +
+                       "; wait for it to end or stop it (kill " + std::to_string(st.pid) +
+                       "), then resume");
+  }
   sw::RunOptions o;
   o.workers = a.jobs > 0 ? a.jobs : sw::available_cpus();
   o.progress = !a.no_progress && skillab::cli::stderr_is_tty();
@@ -229,7 +240,8 @@ skillab::cli::Command reg("sweep", 20, [](CLI::App& app) -> skillab::cli::Handle
                   "'a.b=choice(x,y)'); quote parentheses for the shell");
   sub->add_flag("-m,--multirun", a->multirun,
                 "Accepted for Hydra habits (a sweep always multiruns)");
-  sub->add_option("--out", a->out, "Parent directory of the sweep (default: sweeps)");
+  sub->add_option("--out", a->out, "Parent directory of the sweep (default: sweeps)")
+      ->check(skillab::cli::non_empty_path());
   sub->add_option("--name", a->name,
                   "Sweep name (default: the spec's name:, the spec file's "
                   "stem, or the config's "

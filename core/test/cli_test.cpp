@@ -110,3 +110,53 @@ TEST(Cli, RunChecksBeforeWriting) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
+
+// A --seed outside 0 .. 2^63 - 1 (too large, negative, not an integer) exits 2 with the valid
+// range, and so does the seed= override; the largest seed is accepted.
+TEST(Cli, SeedOutOfRange) {
+  const std::string range = "a seed is an integer from 0 to 9223372036854775807";
+  for (const std::string s : {"99999999999999999999", "-1", "1e3", "0x10", "''"}) {
+    const auto r = run_skillab("validate " + kDir + "valid.yaml --seed " + s, kEnv);
+    EXPECT_EQ(r.exit_code, 2) << s << ": " << r.output;
+    EXPECT_TRUE(has(r.output, "--seed") && has(r.output, range)) << r.output;
+    EXPECT_LT(r.output.size(), 400u) << r.output;
+  }
+  for (const std::string s : {"99999999999999999999", "-1", "1.5"}) {
+    const auto r = run_skillab("validate " + kDir + "valid.yaml seed=" + s, kEnv);
+    EXPECT_EQ(r.exit_code, 2) << s << ": " << r.output;
+    EXPECT_TRUE(has(r.output, "override `seed=" + s + "`") && has(r.output, range)) << r.output;
+  }
+  EXPECT_EQ(
+      run_skillab("validate " + kDir + "valid.yaml --seed 9223372036854775807", kEnv).exit_code, 0);
+  EXPECT_EQ(run_skillab("validate " + kDir + "valid.yaml --seed 0", kEnv).exit_code, 0);
+}
+
+// An empty --out is an error (exit 2, naming the option), not the default directory under runs/.
+TEST(Cli, EmptyOutIsRefused) {
+  skillab::test::TempDir dir;
+  const auto r =
+      run_skillab("run " + kDir + "valid.yaml --out ''", "cd " + dir.path.string() + " && " + kEnv);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "--out") && has(r.output, "the path is empty")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "runs"));
+  const auto s = run_skillab("sweep " + kDir + "valid.yaml --out '' --dry-run", kEnv);
+  EXPECT_EQ(s.exit_code, 2) << s.output;
+  EXPECT_TRUE(has(s.output, "the path is empty")) << s.output;
+}
+
+// A YAML alias bomb (nine levels of nine aliases) is refused at once with exit 2, naming the file,
+// line and column, and the limit (it used to expand until memory ran out).
+TEST(Cli, AliasBombExits2) {
+  skillab::test::TempDir dir;
+  std::string t = "l0: &l0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 9; ++i) {
+    t += "l" + std::to_string(i) + ": &l" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k) t += (k ? ", *l" : "*l") + std::to_string(i - 1);
+    t += "]\n";
+  }
+  const auto f = dir.write("bomb.yaml", t);
+  const auto r = run_skillab("validate " + f.string(), kEnv);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, f.string() + ":7:")) << r.output;
+  EXPECT_TRUE(has(r.output, "more than 1000000 nodes (the limit")) << r.output;
+}
