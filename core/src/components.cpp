@@ -3,6 +3,8 @@
 
 #include <cstdlib>
 
+#include "skillab/encoder_chain.hpp"
+
 namespace skillab {
 
 namespace {
@@ -61,6 +63,8 @@ std::string Components::plugin_name(PluginKind kind) const {
   const ConfigNode* p = s->find("plugin");
   if (!p || !p->is_scalar())
     throw ConfigError(s->loc(), "section '" + section + "' has no 'plugin:' naming its plugin");
+  // An encoder chain is named by its stages: "chain(histogram,incsfa)".
+  if (kind == PluginKind::Encoder && is_encoder_chain(*s)) return encoder_chain_name(*s, section);
   return p->text();
 }
 
@@ -79,6 +83,12 @@ std::shared_ptr<void> Components::make_raw(PluginKind kind, const std::string& s
   args.section = std::string(kind_name(kind));
   args.seed = derive_seed(seed_, args.section + "/" + stream);
   args.cache_dir = cache_dir_;
+  if (kind == PluginKind::Encoder && is_encoder_chain(*root_.find(args.section))) {
+    // Built by the kernel: the stages are plugins. The void pointer points at the Encoder base.
+    std::shared_ptr<Encoder> chain = make_encoder_chain(*root_.find(args.section), args.section,
+                                                        *loader_, args.seed, cache_dir_);
+    return std::static_pointer_cast<void>(chain);
+  }
   return loader_->create_raw(kind, name, args);
 }
 
