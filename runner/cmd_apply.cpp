@@ -1,6 +1,6 @@
-// `skillab apply CONFIG [overrides] --input X.npy --output Y.npy [--online]`: runs the config's
-// encoder (and its clusterer, if it names one) over the rows of a 2-D NPY file, rows being time
-// steps.
+// `skillab apply CONFIG [overrides] --input X.npy --output Y.npy [--online] [--stages DIR]`: runs
+// the config's encoder (and its clusterer, if it names one) over the rows of a 2-D NPY file, rows
+// being time steps. With --stages, every stage's output of an encoder chain is written to DIR.
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -15,6 +15,7 @@
 #include "skillab/clusterer.hpp"
 #include "skillab/components.hpp"
 #include "skillab/encoder.hpp"
+#include "skillab/encoder_chain.hpp"
 #include "skillab/npy.hpp"
 
 namespace {
@@ -26,6 +27,7 @@ struct ApplyArgs {
   std::string input;
   std::string output;
   bool online = false;
+  std::string stages;  // directory for each chain stage's output; empty: none
 };
 
 int apply(const ApplyArgs& a) {
@@ -94,6 +96,37 @@ int apply(const ApplyArgs& a) {
                                std::to_string(i) + " of " + a.input);
   };
 
+  // --stages: each stage's output per row (as during training with --online, else the final pass).
+  // A plain encoder is a chain of one.
+  auto* chain = dynamic_cast<skillab::EncoderChain*>(encoder.get());
+  std::vector<std::vector<double>> stage_out;
+  std::vector<std::size_t> stage_dim;
+  std::vector<Eigen::VectorXd> outs;
+  if (!a.stages.empty()) {
+    if (!encoder) throw UsageError("--stages needs an encoder in " + a.config.config);
+    if (chain)
+      for (std::size_t s = 0; s < chain->size(); ++s)
+        stage_dim.push_back(static_cast<std::size_t>(chain->stage(s).encoder->output_dim()));
+    else
+      stage_dim.push_back(static_cast<std::size_t>(out_dim));
+    for (std::size_t d : stage_dim) stage_out.emplace_back(rows * d);
+  }
+  auto put_stages = [&](std::size_t i, const Eigen::VectorXd& y) {
+    if (stage_out.empty()) return;
+    for (std::size_t s = 0; s < stage_out.size(); ++s) {
+      const Eigen::VectorXd& v = chain ? outs[s] : y;
+      std::copy(v.data(), v.data() + v.size(), stage_out[s].data() + i * stage_dim[s]);
+    }
+  };
+  auto train = [&](std::size_t i) {
+    if (chain && !stage_out.empty()) return chain->update_stages(row_f(i), i > 0, outs);
+    return encoder->update(row_f(i), i > 0);
+  };
+  auto apply_row = [&](std::size_t i) {
+    if (chain && !stage_out.empty()) return chain->encode_stages(row_f(i), outs);
+    return encoder->encode(row_f(i));
+  };
+
   const std::size_t extra = clusterer ? (a.online ? 3 : 2) : 0;
   const std::size_t width = static_cast<std::size_t>(out_dim) + extra;
   std::vector<double> out(rows * width);
@@ -106,8 +139,9 @@ int apply(const ApplyArgs& a) {
 
   // Training pass: online, one update per row.
   for (std::size_t i = 0; i < rows; ++i) {
-    Eigen::VectorXd y = encoder ? encoder->update(row_f(i), i > 0) : row_d(i);
+    Eigen::VectorXd y = encoder ? train(i) : row_d(i);
     check_output(y, i);
+    if (a.online) put_stages(i, y);
     if (clusterer) {
       const skillab::ClusterStep s = clusterer->update(y);
       if (a.online) put(i, y, {static_cast<double>(s.winner), s.error, s.total_error});
@@ -118,8 +152,9 @@ int apply(const ApplyArgs& a) {
   // Final pass: the learned abstraction applied to every row, without learning.
   if (!a.online)
     for (std::size_t i = 0; i < rows; ++i) {
-      Eigen::VectorXd y = encoder ? encoder->encode(row_f(i)) : row_d(i);
+      Eigen::VectorXd y = encoder ? apply_row(i) : row_d(i);
       check_output(y, i);
+      put_stages(i, y);
       if (clusterer)
         put(i, y, {static_cast<double>(clusterer->assign(y)), clusterer->distance(y)});
       else
@@ -127,6 +162,20 @@ int apply(const ApplyArgs& a) {
     }
 
   skillab::write_npy(a.output, {rows, width}, out.data());
+  if (!stage_out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.stages, ec);
+    if (ec) throw UsageError("--stages: cannot create " + a.stages + ": " + ec.message());
+    for (std::size_t s = 0; s < stage_out.size(); ++s) {
+      const std::string plugin =
+          chain ? chain->stage(s).name : comps.plugin_name(skillab::PluginKind::Encoder);
+      const auto f = std::filesystem::path(a.stages) /
+                     ("stage" + std::to_string(s + 1) + "_" + plugin + ".npy");
+      skillab::write_npy(f.string(), {rows, stage_dim[s]}, stage_out[s].data());
+      spdlog::info("stage {} ({}): {} outputs per row -> {}", s + 1, plugin, stage_dim[s],
+                   f.string());
+    }
+  }
   spdlog::info(
       "{}: {} rows x {} columns ({} output{}{}) -> {}", a.input, rows, cols, out_dim,
       out_dim == 1 ? "" : "s",
@@ -153,6 +202,9 @@ skillab::cli::Command reg("apply", 40, [](CLI::App& app) -> skillab::cli::Handle
       "--online", args->online,
       "Write the outputs as they were during training, with the clusterer's winner, error "
       "and total error per row");
+  sub->add_option("--stages", args->stages,
+                  "Also write each encoder stage's output to DIR/stage<i>_<name>.npy (a chain's "
+                  "stages in order; a plain encoder is one stage); rows as in --output");
   return [args] { return apply(*args); };
 });
 
