@@ -1,9 +1,11 @@
 # Experiment 1 in the paper's harder condition: the head (and so the view) moves with the arm pose, as on
-# the iCub. FINDINGS.md measured that this hides the cup from linear slow features (the slowest feature
-# becomes the hand's x position); this config has no acceptance threshold yet and is where the research
-# edge is.
+# the iCub. FINDINGS.md measured that this hides the cup from linear slow features of raw pixels (the
+# slowest feature becomes the hand's x position), so the encoder here is a chain: per-eye gray-level
+# histograms (which do not move with the view), IncSFA with three slow features, and the one of them with
+# the lowest excess kurtosis (configs/encoder/histogram_incsfa3_kurtosis.yaml; measured per seed in
+# plugins/kurtosis_select/README.md). `encoder=incsfa` runs the raw-pixel encoder.
 # One exploratory option, a random walk over the 10 x 5 pose grid; the cup stands near cell (2, 2) (the
-# simulator's cup home). Curious Dr. MISFA trains one IncSFA + ROC module on the stream until its
+# simulator's cup home). Curious Dr. MISFA trains one encoder-chain + ROC module on the stream until its
 # estimation error falls below delta, freezes it, and builds the topple skill on it.
 #
 #   skillab run configs/experiment/topple_moving_head.yaml         # the Bullet humanoid (default)
@@ -15,7 +17,8 @@ defaults:
   simulator: bullet      # Bullet humanoid at a table with a cup and an interactor
   renderer: osmesa       # two 100 x 75 gray eye images, I = 15000
   roadmap: nes_trm       # xNES task-relevant roadmap, cached
-  encoder: incsfa        # CCIPCA (at most 10 whitening dims, FINDINGS.md) + MCA, J = 1
+  encoder: histogram_incsfa3_kurtosis  # chain: histogram (32 bins per eye) -> IncSFA (J = 3) ->
+                                       # the lowest-kurtosis output
   clusterer: roc         # N_max = 3, beta = 0.01
   learner: lspi          # model-based LSPI (internal policy and skill policy)
 seed: 0
