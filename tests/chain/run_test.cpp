@@ -1,0 +1,101 @@
+// `skillab run` and `validate` with an encoder chain, on the grid world: the chain is made, trained
+// and stored like any encoder, and a stored chain is refused by a run with another encoder or stage
+// parameter (exit 2, naming what differs).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "shell.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kGrid = " simulator=grid renderer=sketch roadmap=grid_trm";
+
+std::string skillab_cmd(const std::string& args) {
+  return "cd " SKILLAB_SOURCE_DIR " && " + skillab::test::skillab_next_to_test().string() + " " +
+         args;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+class ChainRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("skillab_chain_run_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    const auto r = skillab::test::run_shell(
+        skillab_cmd("run configs/experiment/topple_moving_head.yaml" + kGrid +
+                    " seed=0 curiosity.max_samples=6000 evaluation.samples=500 "
+                    "evaluation.episodes=10 output.figures=false --out " +
+                    dir_.string()));
+    exit_code_ = r.exit_code;
+    output_ = r.output;
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static inline fs::path dir_;
+  static inline int exit_code_ = -1;
+  static inline std::string output_;
+};
+
+TEST_F(ChainRun, RunsAndRecordsTheChainsName) {
+  // Shows: the moving-head config (whose default encoder is a chain) runs on the grid world, and
+  // summary.json names the encoder by its stages.
+  ASSERT_EQ(exit_code_, 0) << output_;
+  EXPECT_NE(read(dir_ / "summary.json").find("\"chain(histogram,incsfa,kurtosis_select)\""),
+            std::string::npos);
+}
+
+TEST_F(ChainRun, AStoredChainIsRefusedByAnotherEncoder) {
+  // Shows: loading the run's abstractions under plain incsfa is a config error (exit 2) that names
+  // both encoders.
+  ASSERT_EQ(exit_code_, 0) << output_;
+  if (!fs::exists(dir_ / "abstractions") || fs::is_empty(dir_ / "abstractions"))
+    GTEST_SKIP() << "the short run froze no abstraction";
+  const auto r = skillab::test::run_shell(
+      skillab_cmd("validate configs/experiment/topple_moving_head.yaml" + kGrid +
+                  " encoder=incsfa abstractions.load=" + dir_.string()));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("chain(histogram,incsfa,kurtosis_select)"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("'incsfa'"), std::string::npos) << r.output;
+}
+
+TEST_F(ChainRun, AStoredChainIsRefusedByAnotherStageParameter) {
+  // Shows: the same chain with another incsfa parameter refuses the stored state, naming the stage
+  // and the parameter (exit 2); with the same parameters it loads (exit 0).
+  ASSERT_EQ(exit_code_, 0) << output_;
+  if (!fs::exists(dir_ / "abstractions") || fs::is_empty(dir_ / "abstractions"))
+    GTEST_SKIP() << "the short run froze no abstraction";
+  const auto bad = skillab::test::run_shell(
+      skillab_cmd("validate configs/experiment/topple_moving_head.yaml" + kGrid +
+                  " encoder.incsfa.max_whitening_dim=5 abstractions.load=" + dir_.string()));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("stage 2 (incsfa)"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("max_whitening_dim"), std::string::npos) << bad.output;
+  const auto good =
+      skillab::test::run_shell(skillab_cmd("validate configs/experiment/topple_moving_head.yaml" +
+                                           kGrid + " abstractions.load=" + dir_.string()));
+  EXPECT_EQ(good.exit_code, 0) << good.output;
+}
+
+TEST(ChainValidate, ABadStageInAnOverrideIsAConfigError) {
+  // Shows: a chain made a stage of a chain by an override is refused at the override (exit 2).
+  const auto r =
+      skillab::test::run_shell(skillab_cmd("validate configs/experiment/topple_moving_head.yaml" +
+                                           kGrid + " 'encoder.stages=[histogram, chain]'"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot itself be a chain"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("override"), std::string::npos) << r.output;
+}
+
+}  // namespace
