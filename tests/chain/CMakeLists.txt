@@ -9,7 +9,7 @@ if(TARGET encoder_chain_test)
   endforeach()
 endif()
 
-# `skillab run` / `validate` with a chain on the grid world (seconds), as a subprocess.
+# `skillab run` / `validate` with a chain on the grid world (seconds), and `apply --stages`, as subprocesses.
 skillab_add_test(encoder_chain_run_test SOURCES run_test.cpp)
 if(TARGET encoder_chain_run_test)
   target_compile_definitions(encoder_chain_run_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

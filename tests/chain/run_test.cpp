@@ -9,6 +9,8 @@
 #include <string>
 
 #include "shell.hpp"
+#include "skillab/npy.hpp"
+#include "skillab/rng.hpp"
 
 namespace fs = std::filesystem;
 
@@ -96,6 +98,42 @@ TEST(ChainValidate, ABadStageInAnOverrideIsAConfigError) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("cannot itself be a chain"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("override"), std::string::npos) << r.output;
+}
+
+TEST(ChainApply, StagesWritesEachStagesOutput) {
+  // Shows: `skillab apply --stages DIR` writes one NPY per stage (60 rows; 2 x 4 histogram shares,
+  // then IncSFA's one output), and the last stage's file equals the --output's encoder column.
+  const fs::path dir =
+      fs::temp_directory_path() / ("skillab_chain_apply_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    std::ofstream c(dir / "chain.yaml");
+    c << "encoder:\n  plugin: chain\n  stages: [histogram, incsfa]\n  histogram: {bins: 4}\n"
+         "  incsfa: {max_whitening_dim: 3}\n";
+  }
+  skillab::Rng rng(4);
+  std::vector<double> x(60 * 20);
+  for (double& v : x) v = rng.uniform();
+  skillab::write_npy(dir / "x.npy", {60, 20}, x.data());
+  const auto r = skillab::test::run_shell(
+      skillab::test::skillab_next_to_test().string() + " apply " + (dir / "chain.yaml").string() +
+      " --input " + (dir / "x.npy").string() + " --output " + (dir / "y.npy").string() +
+      " --stages " + (dir / "stages").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto h = skillab::read_npy(dir / "stages" / "stage1_histogram.npy", {2});
+  const auto s = skillab::read_npy(dir / "stages" / "stage2_incsfa.npy", {2});
+  const auto y = skillab::read_npy(dir / "y.npy", {2});
+  ASSERT_EQ(h.shape, (std::vector<std::size_t>{60, 8}));
+  ASSERT_EQ(s.shape, (std::vector<std::size_t>{60, 1}));
+  ASSERT_EQ(y.shape, (std::vector<std::size_t>{60, 1}));
+  EXPECT_EQ(s.data, y.data);
+  for (std::size_t i = 0; i < 60; ++i) {
+    double sum = 0;
+    for (std::size_t b = 0; b < 4; ++b) sum += h.data[i * 8 + b];
+    EXPECT_NEAR(sum, 1.0, 1e-12) << "row " << i;
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
