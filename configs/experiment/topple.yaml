@@ -42,6 +42,8 @@ curiosity:
                          # toppled 27 % (grid) to 40-60 % (bullet) of the time)
   min_separation: 1.0    # and their centres lie at least 1.0 apart (unit-variance feature)
   min_contrast: 5.0      # and 5 times as far apart as the outputs' mean distance to their centre
+  levels: clusters       # the two levels those tests look at: the clusterer's two main centres (or: split,
+                         # the best two-group split of the recent outputs)
   min_option_share: 0.8  # and 80 % of them came from one option (the module encodes one stream)
   max_flip_rate: 0.05    # and consecutive outputs switch between the two clusters at most 5 % of the time
   restart_samples: 10000 # replace an adaptive module that trained this long without freezing (0: never). Was 0:
@@ -59,6 +61,7 @@ skills:
   reward: change         # eq. (6) ||y(t) - y(t-1)|| counted on feature-state changes (or: raw, quantized)
   terminal: true         # a feature-state change ends the option (modelled as an absorbing state)
   hand_state: true       # the skill's state is cell x hand command (open / closed) x feature state
+  reward_prior: 0        # pseudo-visits of zero reward per (s, a) in the mean eq. (6) reward
   persistence: 10        # a new feature state counts only after it held 10 steps: the arm passing over the
                          # cup hides it for 1-8 steps, which reads as "toppled" (README, defaults)
   logged_samples: 500    # the option's latest logged (s, a, s', y) samples that enter the models

@@ -58,8 +58,10 @@ interactor_delay: [100, 300]   # uniform random delay [min, max] after a topple 
 interactor_hand_cells: null    # it acts only while the hand is in these cells [x_min, y_min, x_max, y_max];
                                # null: the half of the grid away from the cup's home ([5, 0, 9, 4] for the
                                # home (2, 2)); it waits while a closed hand is in the home cell
-interactor_returns: toppled    # toppled: it puts back a toppled cup; displaced: also a standing cup that a
-                               # release left more than half a cup radius from its home
+interactor_returns: displaced  # displaced: it puts back a toppled cup and a standing cup more than half a
+                               # cup radius from its home (pushed without toppling, or put down elsewhere);
+                               # toppled: only a toppled cup (a pushed cup then stood off its spot for 5-18 %
+                               # of a random walk and read as toppled; pipeline README)
 interactor_reach_steps: 4      # control steps its arm takes to reach the lying cup
 interactor_carry_steps: 4      # control steps it carries the cup to its home
 interactor_retract_steps: 4    # control steps its arm takes to withdraw (it is in the scene until then)

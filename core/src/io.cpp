@@ -125,6 +125,17 @@ void read_header(std::istream& in, std::string_view tag, std::uint64_t version) 
                              ", expected " + std::to_string(version));
 }
 
+std::string csv_field(std::string_view s) {
+  if (s.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(s);
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+  return out;
+}
+
 std::string html_escape(std::string_view s) {
   std::string o;
   o.reserve(s.size());

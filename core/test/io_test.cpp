@@ -38,3 +38,12 @@ TEST(Io, StateRoundTripAndErrors) {
   std::stringstream truncated(std::string("\x03\x00", 2));
   EXPECT_THROW(skillab::read_u64(truncated), std::runtime_error);
 }
+
+// CSV fields are quoted only when they must be, with inner quotes doubled (RFC 4180): an option
+// name with a comma, a quote or a newline stays one field.
+TEST(Io, CsvFieldQuotesWhatWouldSplitARow) {
+  EXPECT_EQ(skillab::csv_field("random_walk"), "random_walk");
+  EXPECT_EQ(skillab::csv_field("a,b\"c"), "\"a,b\"\"c\"");
+  EXPECT_EQ(skillab::csv_field("two\nlines"), "\"two\nlines\"");
+  EXPECT_EQ(skillab::csv_field(""), "");
+}

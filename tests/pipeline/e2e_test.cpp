@@ -115,11 +115,32 @@ TEST(EndToEnd, ToppleOnTheGridWorld) {
   EXPECT_GT(num(*totals, "peak_rss_mb"), 0);
 }
 
+// A run that finds no abstraction says so and builds no skill on noise: on the grid world with
+// a freezing rule that cannot be met (min_samples = max_samples and both halves of the output
+// required at 50 %), nothing freezes, summary.json's outcome and the report say so, and the run
+// still succeeds.
+TEST(EndToEnd, NoAbstractionFoundIsReported) {
+  const fs::path out = dirs().root / "nothing";
+  const Result r = run("run " + experiment("topple") + " " + kGrid +
+                       " curiosity.max_samples=2000 curiosity.min_samples=2000 "
+                       "curiosity.min_share=0.5 output.figures=false --no-progress --out " +
+                       out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const skillab::ConfigNode s = summary(out);
+  EXPECT_EQ(s.find("abstractions")->items().size(), 0u);
+  EXPECT_EQ(s.find("skills")->items().size(), 0u);
+  EXPECT_EQ(str(s, "outcome").rfind("No abstraction was found", 0), 0u) << str(s, "outcome");
+  std::ifstream report(out / "report.html");
+  const std::string html((std::istreambuf_iterator<char>(report)), {});
+  EXPECT_NE(html.find("No abstraction was found"), std::string::npos);
+}
+
 #ifdef SKILLAB_HAVE_BULLET_WORLD
 // The README's main job: Experiment 1 on the default plugins (Bullet humanoid, OSMesa, xNES
 // roadmap, IncSFA, ROC, LSPI), default seed, learns the topple abstraction and skill within 300 MB.
-// Measured on the development machine: cup_toppled at 0.970 (pose-only 0.727), skill 94 % against
-// the random walk's 14 %, 157 MB; the bounds leave room for another CPU's floating point.
+// Measured on the development machine: cup_toppled at 0.942 (pose-only 0.712, pose and hand
+// 0.716), skill 87 % from starts with the hand drawn against the random walk's 20 %, 158 MB; the
+// bounds leave room for another CPU's floating point.
 TEST(EndToEnd, ToppleOnTheBulletWorld) {
   const fs::path out = dirs().root / "topple_bullet";
   const Result r =

@@ -34,6 +34,9 @@ void read_header(std::istream& in, std::string_view tag, std::uint64_t version);
 
 /// `s` with &, <, > and " escaped, for HTML text and attribute values.
 std::string html_escape(std::string_view s);
+/// `s` as one CSV field (RFC 4180): unchanged unless it holds a comma, a double quote, a CR or a
+/// LF; then in double quotes with every double quote doubled.
+std::string csv_field(std::string_view s);
 
 /// FNV-1a 64-bit hash of bytes, as 16 hex digits (for cache keys).
 std::string hash_hex(std::string_view bytes);

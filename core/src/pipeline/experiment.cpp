@@ -417,7 +417,7 @@ void Experiment::log_sample(const char* phase, std::int64_t iteration, int optio
   s += ',';
   append_int(s, iteration);
   s += ',';
-  s += settings_.options[static_cast<std::size_t>(option)].name;
+  s += csv_field(settings_.options[static_cast<std::size_t>(option)].name);
   s += ',';
   append_int(s, cell.x);
   s += ',';
@@ -653,7 +653,7 @@ void Experiment::curiosity() {
       append_int(s, it);
       s += ',';
       append_int(s, oi);
-      s += ',' + opt.name + ',';
+      s += ',' + csv_field(opt.name) + ',';
       s += last_action == kStay ? "stay" : "switch";
       s += ',';
       append_int(s, g.module >= 0 ? frozen_[static_cast<std::size_t>(g.module)].module.id : 0);

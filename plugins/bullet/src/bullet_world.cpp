@@ -60,7 +60,7 @@ struct Config {
   bool interactor = true;
   std::vector<int> interactor_delay{100, 300};
   std::vector<int> interactor_hand_cells{5, 0, 9, 4};
-  bool interactor_returns_displaced = false;  // also a standing cup released away from home
+  bool interactor_returns_displaced = true;  // also a standing cup pushed or put away from home
   bool grasp_upright = false;                 // hold a grasped cup upright, set it down upright
   bool release_home = false;             // an upright release in the home cell sets the cup at home
   double interactor_return_radii = 0.5;  // displaced: farther than this many cup radii from home
@@ -157,7 +157,7 @@ Config read_config(const PluginArgs& args) {
   c.interactor_return_radii =
       r.number("interactor_return_radii", c.interactor_return_radii, Bounds::range(0.01, 10));
   c.interactor_returns_displaced =
-      r.text("interactor_returns", "toppled", {"toppled", "displaced"}) == "displaced";
+      r.text("interactor_returns", "displaced", {"toppled", "displaced"}) == "displaced";
   c.interactor_reach_steps =
       static_cast<int>(r.integer("interactor_reach_steps", 4, Bounds::range(1, 100)));
   c.interactor_carry_steps =

@@ -394,7 +394,8 @@ TEST(BulletPhysics, InteractorRestoresTheCup) {
 }
 
 // With interactor_returns: displaced a cup put down away from home is brought back, but not while
-// a closed hand is in the home cell (the cup would be set into the fingers); by default it stays.
+// a closed hand is in the home cell (the cup would be set into the fingers); with
+// interactor_returns: toppled it stays.
 TEST(BulletPhysics, InteractorReturnsADisplacedCup) {
   const std::string yaml = "interactor_delay: [5, 10]\ninteractor_hand_cells: [0, 0, 9, 4]\n";
   auto carry_off = [](Simulator& s) {
@@ -404,7 +405,8 @@ TEST(BulletPhysics, InteractorReturnsADisplacedCup) {
   };
   for (const bool displaced : {false, true}) {
     SCOPED_TRACE(displaced ? "displaced" : "toppled");
-    World w = make_world(yaml + (displaced ? "interactor_returns: displaced\n" : ""));
+    World w = make_world(yaml + (displaced ? "interactor_returns: displaced\n"
+                                           : "interactor_returns: toppled\n"));
     Simulator& s = *w.sim;
     carry_off(s);
     // Back to the home cell with a closed hand: the interactor must wait.
