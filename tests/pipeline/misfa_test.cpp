@@ -370,7 +370,8 @@ TEST(Freezing, SplitTwoGroupsHandComputed) {
 
 // Levels from the split do not depend on where the clusterer's prototypes sit: with two of three
 // prototypes on top of each other in the upper mode and the third in the lower mode's tail, the
-// cluster-based levels cut the lower mode in half while the split finds both modes.
+// cluster-based levels are the two duplicates (and the module cannot freeze) while the split
+// finds both modes (and it can).
 TEST(Freezing, SplitLevelsIgnoreStalePrototypes) {
   FreezeRule rule{0.3, 100, 0.1, 1.0, 0.0, 1.0, LevelSource::Split};
   // Lower mode around -1 (20 %), upper around +1.1 (80 %), each a few steps wide, slow.
@@ -395,6 +396,10 @@ TEST(Freezing, SplitLevelsIgnoreStalePrototypes) {
   EXPECT_LT(clusters.separation, 0.05);
   EXPECT_TRUE(feature_levels(stale, LevelSource::Split, low, high).ok);
   EXPECT_NEAR(low(0), -1.0, 0.01);
+  EXPECT_TRUE(may_freeze(stale, rule).ok) << may_freeze(stale, rule).reason;
+  FreezeRule by_clusters = rule;
+  by_clusters.levels = LevelSource::Clusters;
+  EXPECT_FALSE(may_freeze(stale, by_clusters).ok);
 }
 
 // The quantizer: sign of y[0], or the nearer of the two main cluster centres.
