@@ -172,9 +172,7 @@ void append_int(std::string& s, std::int64_t v) { s += std::to_string(v); }
 // agreement stands at least kMeaningfulMargin above the best baseline (chance, the cell, the cell
 // and the hand command).
 constexpr double kMeaningfulMargin = 0.05;
-double best_baseline(const LabelScore& s) {
-  return std::max({s.chance, s.pose_only, s.pose_hand});
-}
+double best_baseline(const LabelScore& s) { return std::max({s.chance, s.pose_only, s.pose_hand}); }
 bool meaningful(const LabelMatch& m) {
   return m.label >= 0 && m.score.agreement >= best_baseline(m.score) + kMeaningfulMargin;
 }
@@ -472,9 +470,8 @@ void Experiment::execute_window(const OptionSpec& opt) {
 void Experiment::curiosity() {
   const auto& opts = settings_.options;
   const auto& cs = settings_.curiosity;
-  const FreezeRule rule{cs.delta,          cs.min_samples,  cs.min_share,
-                        cs.min_separation, cs.min_contrast, cs.max_flip_rate,
-                        cs.levels};
+  const FreezeRule rule{cs.delta,        cs.min_samples,   cs.min_share, cs.min_separation,
+                        cs.min_contrast, cs.max_flip_rate, cs.levels};
   chosen_.assign(opts.size(), 0);
   chosen_after_first_.assign(opts.size(), 0);
   gated_count_.assign(opts.size(), 0);
@@ -857,8 +854,9 @@ void Experiment::build_skill_for(int fi, int iteration) {
       const bool hand_from = world_->hand().closed;
       world_->step(a);
       Eigen::VectorXd y = f.module.encoder->encode(world_->observe());
-      Transition tn{prev, a, world_->cell(), y_prev, y, t > 0 || chained_next,
-                    hand_from, world_->hand().closed};
+      Transition tn{prev, a, world_->cell(), y_prev, y, t > 0 || chained_next};
+      tn.hand_from = hand_from;
+      tn.hand_to = world_->hand().closed;
       model.add(tn);
       log_sample("skill", iteration, f.option, tn.to, static_cast<int>(a), f.module.id, false,
                  f.module.id, &y, NAN, NAN, world_->truth());
@@ -1168,13 +1166,13 @@ void Experiment::write_outputs() {
          Json::number(e.evaluated ? e.match.score.agreement - best_baseline(e.match.score) : NAN)},
         {"meaningful", Json::boolean(e.evaluated && meaningful(e.match))},
         {"random_walk",
-         Json::object({{"evaluated_on", Json::string(e.walk_evaluated ? "random_walk"
-                                                                       : "the option's run")},
-                       {"agreement", Json::number(have_walk ? ws.agreement : NAN)},
-                       {"chance", Json::number(have_walk ? ws.chance : NAN)},
-                       {"pose_only", Json::number(have_walk ? ws.pose_only : NAN)},
-                       {"pose_hand", Json::number(have_walk ? ws.pose_hand : NAN)},
-                       {"labels", e.walk_evaluated ? label_table(e.walk) : Json::object({})}})},
+         Json::object(
+             {{"evaluated_on", Json::string(e.walk_evaluated ? "random_walk" : "the option's run")},
+              {"agreement", Json::number(have_walk ? ws.agreement : NAN)},
+              {"chance", Json::number(have_walk ? ws.chance : NAN)},
+              {"pose_only", Json::number(have_walk ? ws.pose_only : NAN)},
+              {"pose_hand", Json::number(have_walk ? ws.pose_hand : NAN)},
+              {"labels", e.walk_evaluated ? label_table(e.walk) : Json::object({})}})},
         {"evaluated_on",
          Json::string(e.option >= 0 ? settings_.options[static_cast<std::size_t>(e.option)].name
                                     : "")},

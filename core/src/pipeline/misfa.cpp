@@ -280,8 +280,7 @@ bool split_two_groups(const std::deque<Eigen::VectorXd>& recent, Eigen::VectorXd
   }
   low = Eigen::VectorXd::Zero(d);
   high = Eigen::VectorXd::Zero(d);
-  for (std::size_t k = 0; k < proj.size(); ++k)
-    (k < best_k ? low : high) += recent[proj[k].second];
+  for (std::size_t k = 0; k < proj.size(); ++k) (k < best_k ? low : high) += recent[proj[k].second];
   low /= static_cast<double>(best_k);
   high /= n - static_cast<double>(best_k);
   if (d > 1) refine_two_means(recent, low, high);

@@ -285,9 +285,10 @@ void save_skill(const fs::path& dir, const Skill& k, const AbstractionMeta& meta
       {"feature_states", Json::integer(2)},
       {"actions", Json::integer(kNumActions)},
       {"state_index",
-       Json::string(k.space.hands > 1
-                        ? "feature_state * 2 * cols * rows + hand_closed * cols * rows + y * cols + x"
-                        : "feature_state * cols * rows + y * cols + x")},
+       Json::string(
+           k.space.hands > 1
+               ? "feature_state * 2 * cols * rows + hand_closed * cols * rows + y * cols + x"
+               : "feature_state * cols * rows + y * cols + x")},
       {"timeout", Json::integer(k.timeout)},
       {"persistence", Json::integer(k.persistence)},
       {"termination",

@@ -61,7 +61,7 @@ struct Config {
   std::vector<int> interactor_delay{100, 300};
   std::vector<int> interactor_hand_cells{5, 0, 9, 4};
   bool interactor_returns_displaced = true;  // also a standing cup pushed or put away from home
-  bool grasp_upright = false;                 // hold a grasped cup upright, set it down upright
+  bool grasp_upright = false;                // hold a grasped cup upright, set it down upright
   bool release_home = false;             // an upright release in the home cell sets the cup at home
   double interactor_return_radii = 0.5;  // displaced: farther than this many cup radii from home
   int interactor_reach_steps = 4, interactor_carry_steps = 4, interactor_retract_steps = 4;

@@ -405,8 +405,8 @@ TEST(BulletPhysics, InteractorReturnsADisplacedCup) {
   };
   for (const bool displaced : {false, true}) {
     SCOPED_TRACE(displaced ? "displaced" : "toppled");
-    World w = make_world(yaml + (displaced ? "interactor_returns: displaced\n"
-                                           : "interactor_returns: toppled\n"));
+    World w = make_world(
+        yaml + (displaced ? "interactor_returns: displaced\n" : "interactor_returns: toppled\n"));
     Simulator& s = *w.sim;
     carry_off(s);
     // Back to the home cell with a closed hand: the interactor must wait.

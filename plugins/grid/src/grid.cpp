@@ -179,8 +179,7 @@ GridConfig read_config(const PluginArgs& args) {
                                std::to_string(k[0]) + ", " + std::to_string(k[1]) + ", " +
                                std::to_string(k[2]) + ", " + std::to_string(k[3]) +
                                "]); [] for nowhere");
-      for (int i = 0; i < 4; ++i)
-        c.keep_out[i] = static_cast<int>(k[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < 4; ++i) c.keep_out[i] = static_cast<int>(k[static_cast<std::size_t>(i)]);
     }
     c.arm_steps = static_cast<int>(q.integer("arm_steps", c.arm_steps, Bounds::range(1, 1000)));
     c.returns_displaced = q.text("returns", "toppled", {"toppled", "displaced"}) == "displaced";

@@ -93,7 +93,7 @@ struct SkillSettings {
   bool hand_state = true;
   /// Pseudo-visits of zero reward per (s, a) in the mean eq. (6) reward (SkillModel).
   double reward_prior = 0.0;
-  int persistence = 1;   ///< steps a new feature state must hold to count as a change (1: at once)
+  int persistence = 1;  ///< steps a new feature state must hold to count as a change (1: at once)
   int logged_samples =
       2000;  ///< the option's latest logged (s, a, s', y) samples used for the model
   int extra_samples = 2000;  ///< further samples of the option under the frozen abstraction
@@ -108,7 +108,7 @@ struct EvaluationSettings {
   int episodes = 100;  ///< skill episodes from random initiation states (cell and hand drawn)
   /// Also score every abstraction on a fresh random walk when its option is not one.
   bool random_walk = true;
-  int horizon = 0;     ///< steps per episode (0: the skill's timeout)
+  int horizon = 0;  ///< steps per episode (0: the skill's timeout)
   double min_minority =
       0.005;  ///< labels rarer than this in the run are not candidates for a match
 };
