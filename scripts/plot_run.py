@@ -164,11 +164,12 @@ def plot_skill(run, k, figdir):
         p.set_xticks(range(cols))
         p.set_yticks(range(rows))
         hand = "" if hands == 1 else (", hand closed" if h else ", hand open")
-        p.set_title(f"feature state {fs}{hand}: reward (mean over actions) and policy")
+        p.set_title(f"feature state {fs}{hand}")
         p.set_xlabel("grid x (west → east)")
         p.set_ylabel("grid y (south → north)")
         fig.colorbar(im, ax=p, fraction=0.025)
-    fig.text(0.5, 0.01, "arrows: move; solid circle: hand-close; dotted circle: hand-open; dot: no data",
+    fig.text(0.5, 0.01, "colour: reward (mean over actions); the policy: arrows move, solid circle: hand-close, "
+             "dotted circle: hand-open; dot: no data",
              ha="center", fontsize=8)
     fig.tight_layout(rect=(0, 0.03, 1, 0.95))
     fig.savefig(os.path.join(figdir, f"skill_{k['id']}.png"), dpi=90)
