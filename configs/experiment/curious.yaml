@@ -31,7 +31,8 @@ curiosity:
   eta: 0.2
   reward: stream         # progress on the chosen option's own stream (pipeline README): with `total` the
                          # agent cycled through the three streams and nothing froze (0 of 4 grid seeds);
-                         # with `stream` all 4 grid and both bullet seeds froze cup_toppled first
+                         # with `stream` all 4 grid and both bullet seeds froze cup_toppled first; `progress`
+                         # (absolute learning progress) cycled in even thirds on 5 grid seeds
   epsilon: 1.0
   epsilon_decay: 0.995
   gamma: 0.9

@@ -308,6 +308,8 @@ class Experiment {
   double epsilon_ = 1.0;
   std::vector<std::int64_t> chosen_, chosen_after_first_, gated_count_;
   std::vector<double> stream_error_;  // per option: mean error of its latest trained window
+  // per option: mean errors of its latest trained windows under the current adaptive module
+  std::vector<std::deque<double>> window_errors_;
   std::int64_t iterations_after_first_ = 0;
   double curiosity_seconds_ = 0.0;
 
@@ -323,6 +325,7 @@ Module Experiment::new_adaptive() {
   m.clusterer->initialize(m.encoder->output_dim());
   m.trained_per_option.assign(settings_.options.size(), 0);
   recent_option_.clear();
+  window_errors_.assign(settings_.options.size(), {});
   return m;
 }
 
@@ -606,6 +609,14 @@ void Experiment::curiosity() {
         double& prev = stream_error_[static_cast<std::size_t>(oi)];
         reward = std::isfinite(prev) ? prev - mean : 0.0;
         prev = mean;
+      }
+      if (cs.progress_reward) {
+        double sum = 0.0;
+        for (const auto& st : tr.steps) sum += st.error;
+        auto& h = window_errors_[static_cast<std::size_t>(oi)];
+        h.push_back(tr.steps.empty() ? 0.0 : sum / static_cast<double>(tr.steps.size()));
+        while (h.size() > 2 * static_cast<std::size_t>(cs.progress_windows)) h.pop_front();
+        reward = absolute_progress(h, cs.progress_windows);
       }
       adaptive_.trained_per_option[static_cast<std::size_t>(oi)] +=
           static_cast<std::int64_t>(window_.size());

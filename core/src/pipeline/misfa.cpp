@@ -117,6 +117,17 @@ GateResult gate_window(const std::vector<const Module*>& frozen,
   return g;
 }
 
+double absolute_progress(const std::deque<double>& window_errors, int k) {
+  if (k < 1 || window_errors.size() < 2 * static_cast<std::size_t>(k)) return 0.0;
+  const std::size_t n = window_errors.size(), kk = static_cast<std::size_t>(k);
+  double older = 0.0, newer = 0.0;
+  for (std::size_t i = 0; i < kk; ++i) {
+    older += window_errors[n - 2 * kk + i];
+    newer += window_errors[n - kk + i];
+  }
+  return std::abs(older - newer) / static_cast<double>(k);
+}
+
 TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, bool continues,
                          double smoothing, int recent_capacity) {
   TrainResult t;

@@ -100,7 +100,11 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.delta = r.number("delta", c.delta, Bounds::positive());
     c.gate_delta = r.number("gate_delta", c.gate_delta, Bounds::positive());
     c.assign_options = r.flag("assign_options", c.assign_options);
-    c.stream_reward = r.text("reward", "total", {"total", "stream"}) == "stream";
+    const std::string reward = r.text("reward", "total", {"total", "stream", "progress"});
+    c.stream_reward = reward == "stream";
+    c.progress_reward = reward == "progress";
+    c.progress_windows = static_cast<int>(
+        r.integer("progress_windows", c.progress_windows, Bounds::range(1, 10000)));
     c.eta = r.number("eta", c.eta, Bounds::open(0.0, 1.0));
     c.epsilon = r.number("epsilon", c.epsilon, Bounds::range(0.0, 1.0));
     c.epsilon_decay = r.number("epsilon_decay", c.epsilon_decay, Bounds::range(0.0, 1.0));

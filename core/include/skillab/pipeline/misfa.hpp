@@ -97,6 +97,10 @@ GateResult gate_window(const std::vector<const Module*>& frozen,
                        const std::vector<Eigen::VectorXf>& window, double delta,
                        std::vector<std::vector<Eigen::VectorXd>>* outputs = nullptr);
 
+/// Absolute learning progress over the latest 2k window errors of one stream (oldest first):
+/// |mean of the older k − mean of the newer k|; 0 while fewer than 2k are known.
+double absolute_progress(const std::deque<double>& window_errors, int k);
+
 /// What one trained window did to the adaptive module.
 struct TrainResult {
   double error_before = 0.0;  ///< ξ before the window

@@ -52,6 +52,12 @@ struct CuriositySettings {
   /// Reward from the option's own stream (its previous trained window's mean estimation error minus
   /// this window's) instead of the window-summed decrease of the module's total error.
   bool stream_reward = false;
+  /// Absolute learning progress on the option's own stream: |mean error of its older
+  /// `progress_windows` trained windows − mean of its newer `progress_windows`| (0 until it has
+  /// 2 x that many windows under the current adaptive module). Pure noise shows no progress in
+  /// either direction; a learnable stream does until it is learned; forgetting is progress too.
+  bool progress_reward = false;
+  int progress_windows = 4;
   double eta = 0.2;      ///< η of R^I ← (1 − η) R^I + η · reward
   double epsilon = 1.0;  ///< initial ε of the ε-greedy internal policy (reset on a freeze)
   double epsilon_decay = 0.995;   ///< ε ← ε · decay per iteration
