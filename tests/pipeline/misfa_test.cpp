@@ -405,7 +405,7 @@ TEST(Freezing, SplitLevelsIgnoreStalePrototypes) {
 // Absolute learning progress, hand-computed: the newer half's mean error against the older half's,
 // in either direction, and nothing until both halves are full.
 TEST(Training, AbsoluteProgressOfAStream) {
-  EXPECT_EQ(absolute_progress({1.0, 0.8, 0.6}, 2), 0.0);  // 3 of 4 windows
+  EXPECT_EQ(absolute_progress({1.0, 0.8, 0.6}, 2), 0.0);                // 3 of 4 windows
   EXPECT_NEAR(absolute_progress({1.0, 0.8, 0.6, 0.4}, 2), 0.4, 1e-12);  // (0.9 - 0.5)
   EXPECT_NEAR(absolute_progress({0.4, 0.6, 0.8, 1.0}, 2), 0.4, 1e-12);  // forgetting counts too
   EXPECT_NEAR(absolute_progress({9.0, 0.5, 0.5, 0.5, 0.5}, 2), 0.0, 1e-12);  // the latest 4 only
