@@ -31,15 +31,20 @@ function(skillab_add_plugin target)
   endif()
 endfunction()
 
-# skillab_add_test(<target> SOURCES <files...> [LIBRARIES <libs...>])
-# A GoogleTest executable registered with CTest (only inside the skillab tree).
+# skillab_add_test(<target> SOURCES <files...> [LIBRARIES <libs...>] [LABELS <labels...>])
+# A GoogleTest executable registered with CTest (only inside the skillab tree). LABELS defaults to
+# `unit` (in-process, seconds); tests that run the `skillab` program or whole experiments say
+# `command` (`ctest -L unit` runs the fast ones only).
 function(skillab_add_test target)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBRARIES" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
   if(NOT SKILLAB_BUILD_TESTS)
     return()
   endif()
   add_executable(${target} ${T_SOURCES})
   target_link_libraries(${target} PRIVATE skillab_core GTest::gtest GTest::gtest_main ${T_LIBRARIES})
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS "${T_LABELS}")
 endfunction()
