@@ -42,8 +42,10 @@ curiosity:
                          # toppled 27 % (grid) to 40-60 % (bullet) of the time)
   min_separation: 1.0    # and their centres lie at least 1.0 apart (unit-variance feature)
   min_contrast: 5.0      # and 5 times as far apart as the outputs' mean distance to their centre
-  levels: clusters       # the two levels those tests look at: the clusterer's two main centres (or: split,
-                         # the best two-group split of the recent outputs)
+  levels: split          # the two levels those tests and the skill's quantizer look at: the best two-group
+                         # split of the recent outputs (or: clusters, the clusterer's two main centres;
+                         # split: cup_toppled >= 0.9 on 12 of 15 seeds, skills 84-93 %; clusters: 11 of
+                         # 15, skills 21-99 %; pipeline README)
   min_option_share: 0.8  # and 80 % of them came from one option (the module encodes one stream)
   max_flip_rate: 0.05    # and consecutive outputs switch between the two clusters at most 5 % of the time
   restart_samples: 10000 # replace an adaptive module that trained this long without freezing (0: never). Was 0:

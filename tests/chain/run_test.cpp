@@ -37,7 +37,7 @@ class ChainRun : public ::testing::Test {
     fs::remove_all(dir_);
     const auto r = skillab::test::run_shell(
         skillab_cmd("run configs/experiment/topple_moving_head.yaml" + kGrid +
-                    " seed=0 curiosity.max_samples=6000 evaluation.samples=500 "
+                    " seed=0 curiosity.max_samples=12000 evaluation.samples=500 "
                     "evaluation.episodes=10 output.figures=false --out " +
                     dir_.string()));
     exit_code_ = r.exit_code;
@@ -61,8 +61,8 @@ TEST_F(ChainRun, AStoredChainIsRefusedByAnotherEncoder) {
   // Shows: loading the run's abstractions under plain incsfa is a config error (exit 2) that names
   // both encoders.
   ASSERT_EQ(exit_code_, 0) << output_;
-  if (!fs::exists(dir_ / "abstractions") || fs::is_empty(dir_ / "abstractions"))
-    GTEST_SKIP() << "the short run froze no abstraction";
+  ASSERT_TRUE(fs::exists(dir_ / "abstractions") && !fs::is_empty(dir_ / "abstractions"))
+      << "the short run froze no abstraction, so there is nothing to refuse";
   const auto r = skillab::test::run_shell(
       skillab_cmd("validate configs/experiment/topple_moving_head.yaml" + kGrid +
                   " encoder=incsfa abstractions.load=" + dir_.string()));
@@ -76,8 +76,8 @@ TEST_F(ChainRun, AStoredChainIsRefusedByAnotherStageParameter) {
   // Shows: the same chain with another incsfa parameter refuses the stored state, naming the stage
   // and the parameter (exit 2); with the same parameters it loads (exit 0).
   ASSERT_EQ(exit_code_, 0) << output_;
-  if (!fs::exists(dir_ / "abstractions") || fs::is_empty(dir_ / "abstractions"))
-    GTEST_SKIP() << "the short run froze no abstraction";
+  ASSERT_TRUE(fs::exists(dir_ / "abstractions") && !fs::is_empty(dir_ / "abstractions"))
+      << "the short run froze no abstraction, so there is nothing to refuse";
   const auto bad = skillab::test::run_shell(
       skillab_cmd("validate configs/experiment/topple_moving_head.yaml" + kGrid +
                   " encoder.incsfa.max_whitening_dim=5 abstractions.load=" + dir_.string()));

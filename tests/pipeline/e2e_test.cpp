@@ -138,8 +138,8 @@ TEST(EndToEnd, NoAbstractionFoundIsReported) {
 #ifdef SKILLAB_HAVE_BULLET_WORLD
 // The README's main job: Experiment 1 on the default plugins (Bullet humanoid, OSMesa, xNES
 // roadmap, IncSFA, ROC, LSPI), default seed, learns the topple abstraction and skill within 300 MB.
-// Measured on the development machine: cup_toppled at 0.942 (pose-only 0.712, pose and hand
-// 0.716), skill 87 % from starts with the hand drawn against the random walk's 20 %, 158 MB; the
+// Measured on the development machine: cup_toppled at 0.949 (pose-only 0.712, pose and hand
+// 0.716), skill 90 % from starts with the hand drawn against the random walk's 18 %, 158 MB; the
 // bounds leave room for another CPU's floating point.
 TEST(EndToEnd, ToppleOnTheBulletWorld) {
   const fs::path out = dirs().root / "topple_bullet";

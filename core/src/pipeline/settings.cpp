@@ -118,7 +118,7 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.min_option_share = r.number("min_option_share", c.min_option_share, Bounds::range(0.0, 1.0));
     c.max_flip_rate = r.number("max_flip_rate", c.max_flip_rate, Bounds::range(0.0, 1.0));
     c.min_contrast = r.number("min_contrast", c.min_contrast, Bounds::at_least(0.0));
-    c.levels = r.text("levels", "clusters", {"clusters", "split"}) == "split"
+    c.levels = r.text("levels", "split", {"clusters", "split"}) == "split"
                    ? LevelSource::Split
                    : LevelSource::Clusters;
     c.restart_samples = r.integer("restart_samples", c.restart_samples, Bounds::at_least(0));

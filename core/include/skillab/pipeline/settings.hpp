@@ -74,7 +74,7 @@ struct CuriositySettings {
   double min_contrast = 5.0;  ///< and that far apart relative to the outputs' mean distance to them
   /// Where the two feature levels (for the tests above and the skill's quantizer) come from: the
   /// clusterer's two main centres, or the best two-group split of the recent outputs.
-  LevelSource levels = LevelSource::Clusters;
+  LevelSource levels = LevelSource::Split;
   std::int64_t restart_samples =
       0;  ///< an adaptive module that trained this long unfrozen is replaced (0: never)
   std::int64_t max_samples = 100000;  ///< stop after this many curiosity samples
