@@ -600,21 +600,21 @@ void Experiment::curiosity() {
       TrainResult tr =
           train_window(adaptive_, window_, continues, cs.error_smoothing, cs.structure_window);
       reward = tr.reward;
+      // The window's mean estimation error, for the rewards measured on the option's own stream.
+      double error_sum = 0.0;
+      for (const auto& st : tr.steps) error_sum += st.error;
+      const double window_error =
+          tr.steps.empty() ? 0.0 : error_sum / static_cast<double>(tr.steps.size());
       if (cs.stream_reward) {
         // Progress on this option's own stream: its previous trained window's mean estimation
         // error minus this window's (0 on its first window).
-        double sum = 0.0;
-        for (const auto& st : tr.steps) sum += st.error;
-        const double mean = tr.steps.empty() ? 0.0 : sum / static_cast<double>(tr.steps.size());
         double& prev = stream_error_[static_cast<std::size_t>(oi)];
-        reward = std::isfinite(prev) ? prev - mean : 0.0;
-        prev = mean;
+        reward = std::isfinite(prev) ? prev - window_error : 0.0;
+        prev = window_error;
       }
       if (cs.progress_reward) {
-        double sum = 0.0;
-        for (const auto& st : tr.steps) sum += st.error;
         auto& h = window_errors_[static_cast<std::size_t>(oi)];
-        h.push_back(tr.steps.empty() ? 0.0 : sum / static_cast<double>(tr.steps.size()));
+        h.push_back(window_error);
         while (h.size() > 2 * static_cast<std::size_t>(cs.progress_windows)) h.pop_front();
         reward = absolute_progress(h, cs.progress_windows);
       }
