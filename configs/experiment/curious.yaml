@@ -1,5 +1,5 @@
 # Beyond the paper: everything from nothing in one run. Three exploratory options -- the random walk,
-# "biased-init & explore" near the cup, and a stream of seeded noise (the robot "watching static") --
+# "biased-init & explore" made from the first skill learned, and a stream of seeded noise (the robot "watching static") --
 # and no abstraction to start with. Curiosity should learn the easier abstraction (toppling) first, then
 # the harder one (grasping), and learn to ignore the noise, which is unlearnable.
 defaults:
@@ -17,9 +17,9 @@ options:
     kind: random_walk
     timeout: 20
   - name: explore_cup
-    kind: biased_explore
-    center: [2, 2]
-    radius: 1
+    kind: skill_biased_explore # made from the first skill (the topple skill, once it exists): explore
+    skill: 1             # within one cell of where that skill found its reward; nobody tells the robot
+    radius: 1            # where the cup is
     timeout: 20
   - name: static
     kind: noise          # uniform noise observations; the robot does not move

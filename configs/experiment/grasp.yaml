@@ -1,16 +1,17 @@
 # Experiment 2 (paper, sec. IV-B): the robot learns to grasp the cup.
-# Two exploratory options: the random walk and "biased-init & explore" (start near the cup at (2, 2),
-# random-walk within one cell of it). The topple abstraction is in the abstraction set from the start:
-# the random walk, the option it was learned on, is assigned to it and not explored again
-# (curiosity.assign_options), and gating keeps toppling in explore_cup's windows from being learned again.
-# The new module encodes the grasp, not yet well enough (bullet seed 0: cup_grasped 0.863, pose-only
-# 0.694; the grasp skill fails): core/src/pipeline/README.md, "Known problems".
+# Two exploratory options: the random walk and "biased-init & explore" made from the topple skill: start
+# near the cell where the topple skill found its reward and random-walk within one cell of it. The topple
+# abstraction is in the abstraction set from the start: the random walk, the option it was learned on, is
+# assigned to it and not explored again (curiosity.assign_options), and gating keeps toppling in
+# explore_cup's windows from being learned again. The new module encodes the grasp, not yet well enough
+# (bullet seeds 0 / 1: cup_grasped 0.869 / 0.910; the grasp skill succeeds from every open-hand start and
+# from no closed one, 48 / 56 % in all): core/src/pipeline/README.md, "Known problems".
 #
 # Start from a topple run (recommended, the paper's set-up):
 #   skillab run configs/experiment/topple.yaml --out runs/topple
 #   skillab run configs/experiment/grasp.yaml abstractions.load=runs/topple --out runs/grasp
 # Without abstractions.load the run learns the topple abstraction first from the random walk alone (the
-# biased option joins the internal state set once one module is frozen: after_modules: 1), then the grasp.
+# biased option joins the internal state set once the topple skill exists), then the grasp.
 defaults:
   simulator: bullet
   renderer: osmesa
@@ -45,11 +46,13 @@ options:
     kind: random_walk
     timeout: 20
   - name: explore_cup
-    kind: biased_explore # walk (unobserved) into the region, then random-walk inside it
-    center: [2, 2]       # the cup's home cell
-    radius: 1            # Chebyshev radius: the 3 x 3 cells around the cup
+    kind: skill_biased_explore # made from the topple skill: walk (unobserved) into the region around the
+    skill: 1             # cell where skill 1 (the topple skill) found its reward, then random-walk inside
+                         # it; the option joins once that skill exists. The robot is not told where the
+                         # cup is: the topple skill's reward cell is the cup's home (2, 2) on all 20
+                         # bullet topple runs measured (core/src/pipeline/README.md)
+    radius: 1            # Chebyshev radius: the 3 x 3 cells around it
     timeout: 20
-    after_modules: 1     # available once the abstraction set holds one module (the topple abstraction)
     hand_rule: carry     # a hand closed away from the centre holds still (a closed hand moved into the
                          # cup's cell knocks it over); one closed in the centre carries what it holds
                          # and opens only back there, so a grasped cup is moved around and put back

@@ -7,11 +7,14 @@
 #include <unistd.h>
 #include "shell.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "skillab/config.hpp"
@@ -170,6 +173,16 @@ TEST(EndToEnd, GraspStartsFromTheToppleRun) {
   // The random walk is assigned to the loaded topple abstraction: only explore_cup runs.
   for (const auto& o : s.find("options")->items())
     EXPECT_EQ(num(o, "iterations") > 0, str(o, "name") == "explore_cup") << str(o, "name");
+  // explore_cup is made from the topple skill: its centre is where that skill found its reward,
+  // the cup's home cell in the grid world's config, (2, 2), which the robot was not told.
+  for (const auto& o : s.find("options")->items())
+    if (str(o, "name") == "explore_cup") {
+      EXPECT_EQ(str(o, "kind"), "skill_biased_explore");
+      const auto& c = o.find("center")->items();
+      ASSERT_EQ(c.size(), 2u);
+      EXPECT_EQ(c[0].as_double(), 2);
+      EXPECT_EQ(c[1].as_double(), 2);
+    }
   // No new module re-encodes toppling: its agreement with cup_toppled stays below 0.9 or within 0.1
   // of the pose-only baseline.
   for (std::size_t i = 1; i < abs.size(); ++i) {
@@ -261,4 +274,55 @@ TEST(EndToEnd, BadAbstractionPathsExitTwo) {
           topple_run().string() + " --out " + (base / "r4").string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("encoder"), std::string::npos) << r.output;
+}
+
+// A skill_chunk_explore option made from the topple skill joins once that skill exists and runs
+// it: nearly every one of its windows has the cup toppled at some step (the skill topples it),
+// far more than the random walk's windows before it (measured: 0.99 against 0.68).
+TEST(EndToEnd, SkillChunkOptionRunsTheSkill) {
+  const fs::path out = dirs().root / "chunk";
+  const Result r = run("run " + experiment("topple") + " " + kGrid +
+                       " 'options=[{name: random_walk, kind: random_walk}, {name: chunk, kind: "
+                       "skill_chunk_explore, skill: 1}]' curiosity.target_modules=2 "
+                       "curiosity.max_samples=30000 output.figures=false --out " +
+                       out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const skillab::ConfigNode s = summary(out);
+  const auto& opts = s.find("options")->items();
+  ASSERT_EQ(opts.size(), 2u);
+  EXPECT_EQ(str(opts[1], "kind"), "skill_chunk_explore");
+  EXPECT_GT(num(opts[1], "iterations"), 0);
+  // Per option: windows (iterations) and those with the cup toppled at some step.
+  std::ifstream in(out / "samples.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream hs(line);
+    for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
+  }
+  auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t phase = col("phase"), it = col("iteration"), opt = col("option"),
+                    toppled = col("cup_toppled");
+  ASSERT_LT(toppled, header.size());
+  std::map<std::string, std::map<std::string, bool>> windows;  // option -> iteration -> toppled
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string v; std::getline(ls, v, ',');) f.push_back(v);
+    if (f.size() <= toppled || f[phase] != "curiosity") continue;
+    bool& w = windows[f[opt]][f[it]];
+    w = w || f[toppled] == "1";
+  }
+  auto share = [&](const std::string& o) {
+    const auto& w = windows[o];
+    double n = 0;
+    for (const auto& [k, v] : w) n += v;
+    return w.empty() ? 0.0 : n / static_cast<double>(w.size());
+  };
+  ASSERT_FALSE(windows["chunk"].empty());
+  EXPECT_GE(share("chunk"), 0.9);
+  EXPECT_GE(share("chunk"), share("random_walk") + 0.15);
 }

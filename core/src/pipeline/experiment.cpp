@@ -24,6 +24,7 @@
 #include "skillab/pipeline/report.hpp"
 #include "skillab/pipeline/settings.hpp"
 #include "skillab/pipeline/skill.hpp"
+#include "skillab/pipeline/skill_options.hpp"
 #include "skillab/pipeline/store.hpp"
 #include "skillab/pipeline/world.hpp"
 #include "skillab/renderer.hpp"
@@ -219,6 +220,7 @@ class Experiment {
       : req_(req),
         root_(req.config.root),
         settings_(read_settings(root_)),
+        options_(settings_.options),
         seed_(config_seed(root_)),
         comps_(root_, seed_, default_cache_dir()),
         option_rng_(derive_seed(seed_, "pipeline/options")),
@@ -245,13 +247,35 @@ class Experiment {
     return p;
   }
   int option_index(const std::string& name) const {
-    for (std::size_t i = 0; i < settings_.options.size(); ++i)
-      if (settings_.options[i].name == name) return static_cast<int>(i);
+    for (std::size_t i = 0; i < options_.size(); ++i)
+      if (options_[i].name == name) return static_cast<int>(i);
     return -1;
   }
+  // The skill a skill option is made from, when it exists.
+  const SkillInfo* option_skill(const OptionSpec& o) const {
+    return o.skill > 0 && o.skill <= static_cast<int>(skills_.size())
+               ? &skills_[static_cast<std::size_t>(o.skill - 1)]
+               : nullptr;
+  }
+  OptionExecution execution(const OptionSpec& o) const {
+    const SkillInfo* k = option_skill(o);
+    return OptionExecution(
+        o, k ? &k->skill : nullptr,
+        k ? frozen_[static_cast<std::size_t>(k->frozen)].module.encoder.get() : nullptr);
+  }
+  // Binds every skill_biased_explore option whose skill now exists to the skill's reward cell.
+  void bind_skill_options() {
+    for (auto& o : options_) {
+      const SkillInfo* k = option_skill(o);
+      if (o.bound || !k) continue;
+      o = bind_option_to_skill(o, k->skill);
+      spdlog::info("option '{}' is made from skill {}: it explores within {} of cell ({}, {})",
+                   o.name, k->skill.id, o.radius, o.center.x, o.center.y);
+    }
+  }
   int first_moving_option() const {
-    for (std::size_t i = 0; i < settings_.options.size(); ++i)
-      if (settings_.options[i].kind != OptionKind::Noise) return static_cast<int>(i);
+    for (std::size_t i = 0; i < options_.size(); ++i)
+      if (options_[i].kind != OptionKind::Noise) return static_cast<int>(i);
     return -1;
   }
   void log_sample(const char* phase, std::int64_t iteration, int option, GridCell cell, int action,
@@ -261,6 +285,9 @@ class Experiment {
   const RunRequest& req_;
   const ConfigNode& root_;
   PipelineSettings settings_;
+  // The options as the run uses them: the configured ones, and skill_biased_explore options bound
+  // to their skill's reward cell once it exists (bind_skill_options).
+  std::vector<OptionSpec> options_;
   std::uint64_t seed_;
   Components comps_;
   Rng option_rng_, agent_rng_, noise_rng_, eval_rng_;
@@ -323,9 +350,9 @@ Module Experiment::new_adaptive() {
   m.clusterer = comps_.make<Clusterer>("module" + std::to_string(m.id));
   m.encoder->initialize(spec_.size());
   m.clusterer->initialize(m.encoder->output_dim());
-  m.trained_per_option.assign(settings_.options.size(), 0);
+  m.trained_per_option.assign(options_.size(), 0);
   recent_option_.clear();
-  window_errors_.assign(settings_.options.size(), {});
+  window_errors_.assign(options_.size(), {});
   return m;
 }
 
@@ -350,8 +377,8 @@ void Experiment::setup() {
   rows_ = roadmap_.rows;
   sim->set_roadmap(roadmap_);
   world_ = std::make_unique<World>(sim, ren, cols_, rows_);
-  for (const auto& o : settings_.options) {
-    if (o.kind == OptionKind::BiasedExplore) {
+  for (const auto& o : options_) {
+    if (o.kind == OptionKind::BiasedExplore && o.bound) {
       const auto m = option_cells(o, cols_, rows_);
       if (std::none_of(m.begin(), m.end(), [](char c) { return c != 0; }))
         throw ConfigError("option '" + o.name + "': no cell of its region lies on the " +
@@ -418,7 +445,7 @@ void Experiment::log_sample(const char* phase, std::int64_t iteration, int optio
   s += ',';
   append_int(s, iteration);
   s += ',';
-  s += csv_field(settings_.options[static_cast<std::size_t>(option)].name);
+  s += csv_field(options_[static_cast<std::size_t>(option)].name);
   s += ',';
   append_int(s, cell.x);
   s += ',';
@@ -449,6 +476,8 @@ void Experiment::execute_window(const OptionSpec& opt) {
   const int walked = approach(*world_, opt, option_rng_);
   approach_steps_ += walked;
   if (walked > 0) window_continuous_ = false;
+  OptionExecution exec = execution(opt);
+  if (opt.kind != OptionKind::Noise) exec.begin(*world_);
   for (int t = 0; t < tau; ++t) {
     StepRecord& r = records_[static_cast<std::size_t>(t)];
     r.from = world_->cell();
@@ -459,10 +488,11 @@ void Experiment::execute_window(const OptionSpec& opt) {
       r.action = -1;
       fill_noise(window_[static_cast<std::size_t>(t)], noise_rng_);
     } else {
-      const Action a = option_action(opt, r.from, cols_, rows_, option_rng_, &world_->hand());
+      const Action a = exec.next(*world_, option_rng_);
       world_->step(a);
       r.action = static_cast<int>(a);
       window_[static_cast<std::size_t>(t)] = world_->observe();
+      exec.after_step(*world_);
     }
     r.to = world_->cell();
     r.hand_to = world_->hand().closed;
@@ -471,7 +501,7 @@ void Experiment::execute_window(const OptionSpec& opt) {
 }
 
 void Experiment::curiosity() {
-  const auto& opts = settings_.options;
+  const auto& opts = options_;
   const auto& cs = settings_.curiosity;
   const FreezeRule rule{cs.delta,        cs.min_samples,   cs.min_share, cs.min_separation,
                         cs.min_contrast, cs.max_flip_rate, cs.levels};
@@ -487,11 +517,13 @@ void Experiment::curiosity() {
     return cs.assign_options && std::any_of(frozen_.begin(), frozen_.end(),
                                             [&](const FrozenInfo& f) { return f.option == i; });
   };
+  // A skill's option joins once its skill exists.
   auto wanted = [&] {
+    bind_skill_options();
     std::vector<int> w;
     for (std::size_t i = 0; i < opts.size(); ++i)
       if (opts[i].after_modules <= static_cast<int>(frozen_.size()) &&
-          !assigned(static_cast<int>(i)))
+          (opts[i].skill == 0 || option_skill(opts[i])) && !assigned(static_cast<int>(i)))
         w.push_back(static_cast<int>(i));
     return w;
   };
@@ -769,7 +801,7 @@ void Experiment::freeze(int iteration) {
   FrozenInfo f;
   f.module = std::move(adaptive_);
   // The option it encoded: the one that gave most of its recent training samples.
-  std::vector<std::int64_t> cnt(settings_.options.size(), 0);
+  std::vector<std::int64_t> cnt(options_.size(), 0);
   for (int o : recent_option_) ++cnt[static_cast<std::size_t>(o)];
   f.option = static_cast<int>(std::max_element(cnt.begin(), cnt.end()) - cnt.begin());
   Eigen::VectorXd low, high;
@@ -786,7 +818,7 @@ void Experiment::freeze(int iteration) {
   }
   AbstractionMeta& m = f.meta;
   m.id = f.module.id;
-  m.option = settings_.options[static_cast<std::size_t>(f.option)].name;
+  m.option = options_[static_cast<std::size_t>(f.option)].name;
   m.encoder_plugin = encoder_plugin_;
   m.clusterer_plugin = clusterer_plugin_;
   m.input_dim = spec_.size();
@@ -825,7 +857,7 @@ void Experiment::freeze(int iteration) {
 
 void Experiment::build_skill_for(int fi, int iteration) {
   FrozenInfo& f = frozen_[static_cast<std::size_t>(fi)];
-  const OptionSpec& opt = settings_.options[static_cast<std::size_t>(f.option)];
+  const OptionSpec& opt = options_[static_cast<std::size_t>(f.option)];
   if (opt.kind == OptionKind::Noise) {
     spdlog::warn("module {} encodes the noise stream '{}': no skill is built", f.module.id,
                  opt.name);
@@ -860,11 +892,14 @@ void Experiment::build_skill_for(int fi, int iteration) {
       y_prev = f.module.encoder->encode(world_->observe());
       have_prev = true;
     }
+    OptionExecution exec = execution(opt);
+    exec.begin(*world_);
     for (int t = 0; t < opt.timeout && done < n; ++t, ++done) {
-      const Action a = option_action(opt, prev, cols_, rows_, option_rng_, &world_->hand());
+      const Action a = exec.next(*world_, option_rng_);
       const bool hand_from = world_->hand().closed;
       world_->step(a);
       Eigen::VectorXd y = f.module.encoder->encode(world_->observe());
+      exec.after_step(*world_);
       Transition tn{prev, a, world_->cell(), y_prev, y, t > 0 || chained_next};
       tn.hand_from = hand_from;
       tn.hand_to = world_->hand().closed;
@@ -917,8 +952,8 @@ void Experiment::evaluate() {
   // the six actions uniformly with the paper's τ.
   OptionSpec walk;
   walk.name = "random_walk";
-  for (const auto& o : settings_.options)
-    if (o.kind == OptionKind::RandomWalk) {
+  for (const auto& o : options_)
+    if (is_random_walk(o)) {
       walk = o;
       break;
     }
@@ -937,14 +972,17 @@ void Experiment::evaluate() {
     eval.reset(random_cell(std::vector<char>(static_cast<std::size_t>(cells), 1)));
     int t_in_exec = 0;
     int eval_fs = -1;
+    OptionExecution exec = execution(opt);
     for (int t = 0; t < ev.samples; ++t) {
       if (t_in_exec == 0) {
         if (approach(eval, opt, eval_rng_) > 0) eval_fs = -1;
+        exec.begin(eval);
       }
       t_in_exec = (t_in_exec + 1) % opt.timeout;
-      const Action a = option_action(opt, eval.cell(), cols_, rows_, eval_rng_, &eval.hand());
+      const Action a = exec.next(eval, eval_rng_);
       eval.step(a);
       const Eigen::VectorXd y = f.module.encoder->encode(eval.observe());
+      exec.after_step(eval);
       const GroundTruth gt = eval.truth();
       EvalStep s;
       s.feature_state = f.meta.quantizer.state(y, eval_fs);
@@ -975,12 +1013,12 @@ void Experiment::evaluate() {
   for (std::size_t fi = 0; fi < frozen_.size(); ++fi) {
     FrozenInfo& f = frozen_[fi];
     AbstractionEval& e = evals_[fi];
-    e.option = f.option >= 0 && settings_.options[static_cast<std::size_t>(f.option)].kind !=
-                                    OptionKind::Noise
-                   ? f.option
-                   : first_moving_option();
+    e.option =
+        f.option >= 0 && options_[static_cast<std::size_t>(f.option)].kind != OptionKind::Noise
+            ? f.option
+            : first_moving_option();
     if (e.option < 0) continue;
-    const OptionSpec& opt = settings_.options[static_cast<std::size_t>(e.option)];
+    const OptionSpec& opt = options_[static_cast<std::size_t>(e.option)];
     const fs::path dir =
         req_.out_dir / "abstractions" / ("abstraction_" + std::to_string(f.module.id));
     ScoredRun run = score(f, opt);
@@ -993,7 +1031,7 @@ void Experiment::evaluate() {
         "pose and hand {:.3f}) on {} samples of '{}'",
         f.module.id, e.match.name(), e.match.score.agreement, e.match.score.chance,
         e.match.score.pose_only, e.match.score.pose_hand, ev.samples, opt.name);
-    if (ev.random_walk && opt.kind != OptionKind::RandomWalk) {
+    if (ev.random_walk && !is_random_walk(opt)) {
       ScoredRun w = score(f, walk);
       e.walk = std::move(w.match);
       e.walk_evaluated = true;
@@ -1185,8 +1223,7 @@ void Experiment::write_outputs() {
               {"pose_hand", Json::number(have_walk ? ws.pose_hand : NAN)},
               {"labels", e.walk_evaluated ? label_table(e.walk) : Json::object({})}})},
         {"evaluated_on",
-         Json::string(e.option >= 0 ? settings_.options[static_cast<std::size_t>(e.option)].name
-                                    : "")},
+         Json::string(e.option >= 0 ? options_[static_cast<std::size_t>(e.option)].name : "")},
         {"evaluation_samples", Json::integer(e.samples)},
         {"quantizer", Json::object({{"kind", Json::string(f.meta.quantizer.kind_name())},
                                     {"low", Json::vector(f.meta.quantizer.low)},
@@ -1217,11 +1254,11 @@ void Experiment::write_outputs() {
     }));
   }
   std::vector<Json> options;
-  for (std::size_t i = 0; i < settings_.options.size(); ++i) {
-    const auto& o = settings_.options[i];
-    options.push_back(Json::object({
+  for (std::size_t i = 0; i < options_.size(); ++i) {
+    const auto& o = options_[i];
+    std::vector<std::pair<std::string, Json>> fields = {
         {"name", Json::string(o.name)},
-        {"kind", Json::string(option_kind_name(o.kind))},
+        {"kind", Json::string(option_kind_label(o))},
         {"timeout", Json::integer(o.timeout)},
         {"iterations", Json::integer(chosen_.empty() ? 0 : chosen_[i])},
         {"gated_iterations", Json::integer(gated_count_.empty() ? 0 : gated_count_[i])},
@@ -1230,7 +1267,15 @@ void Experiment::write_outputs() {
          Json::number(iterations_after_first_
                           ? static_cast<double>(chosen_after_first_[i]) / iterations_after_first_
                           : NAN)},
-    }));
+    };
+    // A skill's option: the skill it is made from, and (biased) the cell it was bound to (null
+    // when the skill never existed in the run).
+    if (o.skill > 0) fields.emplace_back("skill", Json::integer(o.skill));
+    if (o.kind == OptionKind::BiasedExplore)
+      fields.emplace_back(
+          "center",
+          o.bound ? Json::array({Json::integer(o.center.x), Json::integer(o.center.y)}) : Json{});
+    options.push_back(Json::object(fields));
   }
   const Json summary = Json::object({
       {"config", Json::string(req_.config.source.string())},

@@ -19,6 +19,11 @@ std::string_view option_kind_name(OptionKind k) {
   return "?";
 }
 
+std::string_view option_kind_label(const OptionSpec& option) {
+  if (option.skill > 0) return option.chunk ? "skill_chunk_explore" : "skill_biased_explore";
+  return option_kind_name(option.kind);
+}
+
 bool OptionSpec::in_region(GridCell c) const {
   if (kind != OptionKind::BiasedExplore) return true;
   return std::abs(c.x - center.x) <= radius && std::abs(c.y - center.y) <= radius;
@@ -56,11 +61,19 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
     const ConfigNode& item = list->items()[i];
     ConfigReader r(item, "options[" + std::to_string(i) + "]");
     OptionSpec o;
-    const std::string kind =
-        r.text("kind", "random_walk", {"random_walk", "biased_explore", "noise"});
-    o.kind = kind == "random_walk"      ? OptionKind::RandomWalk
-             : kind == "biased_explore" ? OptionKind::BiasedExplore
-                                        : OptionKind::Noise;
+    const std::string kind = r.text(
+        "kind", "random_walk",
+        {"random_walk", "biased_explore", "noise", "skill_biased_explore", "skill_chunk_explore"});
+    const bool from_skill = kind == "skill_biased_explore" || kind == "skill_chunk_explore";
+    o.kind = kind == "random_walk" || kind == "skill_chunk_explore" ? OptionKind::RandomWalk
+             : kind == "biased_explore" || kind == "skill_biased_explore"
+                 ? OptionKind::BiasedExplore
+                 : OptionKind::Noise;
+    if (from_skill) {
+      o.skill = static_cast<int>(r.integer("skill", 1, Bounds::range(1, 1000)));
+      o.chunk = kind == "skill_chunk_explore";
+      o.bound = o.chunk;
+    }
     o.name = r.text("name", kind);
     o.timeout = static_cast<int>(r.integer("timeout", 20, Bounds::range(2, 100000)));
     o.after_modules = static_cast<int>(r.integer("after_modules", 0, Bounds::range(0, 1000)));
@@ -70,7 +83,8 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
         r.fail("action_weights", "must not all be 0");
     }
     if (o.kind == OptionKind::BiasedExplore) {
-      o.center = read_cell(r, "center", {2, 2});
+      // A skill's option takes its centre from the skill (there is no `center` key to set).
+      if (o.skill == 0) o.center = read_cell(r, "center", {2, 2});
       o.radius = static_cast<int>(r.integer("radius", 1, Bounds::range(0, 1000)));
       o.approach_hand_open = r.text("approach_hand", "open", {"open", "keep"}) == "open";
       o.carry = r.text("hand_rule", "free", {"free", "carry"}) == "carry";
@@ -83,8 +97,10 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
     out.push_back(o);
   }
   if (std::none_of(out.begin(), out.end(),
-                   [](const OptionSpec& o) { return o.after_modules == 0; }))
-    throw ConfigError(list->loc(), "options: at least one option must have after_modules: 0");
+                   [](const OptionSpec& o) { return o.after_modules == 0 && o.skill == 0; }))
+    throw ConfigError(list->loc(),
+                      "options: at least one option must be available from the start "
+                      "(after_modules: 0 and not made from a skill)");
   return out;
 }
 
@@ -118,9 +134,8 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.min_option_share = r.number("min_option_share", c.min_option_share, Bounds::range(0.0, 1.0));
     c.max_flip_rate = r.number("max_flip_rate", c.max_flip_rate, Bounds::range(0.0, 1.0));
     c.min_contrast = r.number("min_contrast", c.min_contrast, Bounds::at_least(0.0));
-    c.levels = r.text("levels", "split", {"clusters", "split"}) == "split"
-                   ? LevelSource::Split
-                   : LevelSource::Clusters;
+    c.levels = r.text("levels", "split", {"clusters", "split"}) == "split" ? LevelSource::Split
+                                                                           : LevelSource::Clusters;
     c.restart_samples = r.integer("restart_samples", c.restart_samples, Bounds::at_least(0));
     c.max_samples = r.integer("max_samples", c.max_samples, Bounds::range(1, 1e10));
     c.target_modules =

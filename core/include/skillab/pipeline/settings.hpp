@@ -38,9 +38,22 @@ struct OptionSpec {
   /// Relative weights of the six actions (north, east, south, west, hand-close, hand-open); empty:
   /// uniform. A biased option that rarely opens the hand keeps a grasp longer.
   std::vector<double> action_weights;
+  /// Skill reuse: the option is made from the run's `skill`-th skill (1: the first; skills loaded
+  /// with `abstractions.load` count first, in load order, then those learned in the run) and joins
+  /// the internal state set once that skill exists. 0: a configured option.
+  int skill = 0;
+  /// skill_chunk_explore (kind RandomWalk): each execution first runs the skill's policy until it
+  /// terminates, then random-walks for the rest of the τ steps.
+  bool chunk = false;
+  /// skill_biased_explore (kind BiasedExplore): `center` is not configured but taken from the
+  /// skill's reward model when the skill exists (bind_option_to_skill); false until then.
+  bool bound = true;
   /// Whether `c` is in the option's region (its initiation set over S†).
   bool in_region(GridCell c) const;
 };
+/// The option's kind as written in the config (random_walk, biased_explore, noise,
+/// skill_biased_explore, skill_chunk_explore).
+std::string_view option_kind_label(const OptionSpec& option);
 
 /// Curious Dr. MISFA's parameters.
 struct CuriositySettings {
