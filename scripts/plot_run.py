@@ -207,6 +207,63 @@ def plot_options(metrics, summary, figdir):
     plt.close(fig)
 
 
+def plot_skill_graph(summary, figdir):
+    """Which option each skill was learned on, in the order the skills came, and the options made
+    from skills (skill reuse): a small graph, drawn when the run has a skill."""
+    skills = summary.get("skills", [])
+    options = summary.get("options", [])
+    if not skills:
+        return
+    abstractions = {a["id"]: a for a in summary.get("abstractions", [])}
+
+    def order(k):
+        a = abstractions.get(k["abstraction"], {})
+        return (0 if k.get("loaded") else 1, a.get("samples_until_frozen") or 0, k["id"])
+
+    skills = sorted(skills, key=order)
+    width = max(len(skills), len(options), 2)
+    fig, ax = plt.subplots(figsize=(2.6 * width + 1, 3.6))
+    ax.set_xlim(-0.6, width - 0.4)
+    ax.set_ylim(-0.6, 1.6)
+    ax.axis("off")
+    opt_x = {o["name"]: i * (width - 1) / max(len(options) - 1, 1) for i, o in enumerate(options)}
+    skill_x = {k["id"]: i * (width - 1) / max(len(skills) - 1, 1) for i, k in enumerate(skills)}
+    box = dict(boxstyle="round,pad=0.4", lw=1)
+    for o in options:
+        text = f"option '{o['name']}'\n{o.get('kind', '')}"
+        if o.get("center") is not None:
+            text += f"\ncentre {tuple(o['center'])}"
+        ax.text(opt_x[o["name"]], 1.2, text, ha="center", va="center", fontsize=8,
+                bbox=dict(box, fc="#e8f0fb", ec="tab:blue"))
+    for n, k in enumerate(skills, 1):
+        rate = k.get("success_rate")
+        text = f"{n}. skill {k['id']} ({'loaded' if k.get('loaded') else 'learned'})\n" \
+               f"event: {k.get('event', '?')}"
+        if rate is not None:
+            text += f"\nsuccess {100 * rate:.0f} %"
+        ax.text(skill_x[k["id"]], -0.1, text, ha="center", va="center", fontsize=8,
+                bbox=dict(box, fc="#eef7ea", ec="tab:green"))
+        if k.get("option") in opt_x:
+            ax.annotate("", xy=(skill_x[k["id"]], 0.15), xytext=(opt_x[k["option"]], 0.95),
+                        arrowprops=dict(arrowstyle="->", color="tab:blue", lw=1.2))
+    # Skill ordinals (options[].skill) count the skills in id order.
+    by_ordinal = {i + 1: k for i, k in enumerate(sorted(summary.get("skills", []),
+                                                        key=lambda k: k["id"]))}
+    for o in options:
+        k = by_ordinal.get(o.get("skill") or 0)
+        if k is None:
+            continue
+        ax.annotate("", xy=(opt_x[o["name"]] + 0.08, 0.95), xytext=(skill_x[k["id"]] + 0.08, 0.15),
+                    arrowprops=dict(arrowstyle="->", color="tab:orange", lw=1.2, ls="--"))
+    ax.plot([], [], color="tab:blue", label="skill learned on the option's stream")
+    ax.plot([], [], color="tab:orange", ls="--", label="option made from the skill")
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=8, frameon=False)
+    ax.set_title("Skills in the order they were learned, and the options they came from")
+    fig.tight_layout()
+    fig.savefig(os.path.join(figdir, "skill_graph.png"), dpi=90)
+    plt.close(fig)
+
+
 def main():
     if len(sys.argv) != 2:
         print(__doc__)
@@ -224,6 +281,7 @@ def main():
     for k in summary.get("skills", []):
         plot_skill(run, k, figdir)
     plot_options(metrics, summary, figdir)
+    plot_skill_graph(summary, figdir)
     return 0
 
 
