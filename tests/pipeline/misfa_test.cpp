@@ -537,6 +537,23 @@ TEST(SkillModel, HandStateIndexLayout) {
   EXPECT_FALSE(one.hand_closed(one.index({2, 1}, true, 1)));
 }
 
+// With the hand's motion (3 hand states) a closed hand that moved since it closed is a third block
+// of cells: open 0-5, closed 6-11, closed and moved 12-17 per feature state; "moved" means nothing
+// for an open hand or a space with fewer hand states.
+TEST(SkillModel, HandMotionIndexLayout) {
+  const AugmentedSpace sp{3, 2, 3};
+  EXPECT_EQ(sp.states(), 36);
+  EXPECT_EQ(sp.index({2, 1}, false, 0, true), 5);
+  EXPECT_EQ(sp.index({2, 1}, true, 0, false), 11);
+  EXPECT_EQ(sp.index({2, 1}, true, 0, true), 17);
+  EXPECT_EQ(sp.index({2, 1}, true, 1, true), 35);
+  for (int s = 0; s < sp.states(); ++s)
+    EXPECT_EQ(sp.index(sp.cell(s), sp.hand_closed(s), sp.feature_state(s), sp.hand_moved(s)), s);
+  const AugmentedSpace two{3, 2, 2};
+  EXPECT_EQ(two.index({2, 1}, true, 0, true), two.index({2, 1}, true, 0, false));
+  EXPECT_FALSE(two.hand_moved(two.index({2, 1}, true, 0, true)));
+}
+
 // "Close, then push": on a 5 x 1 corridor where only a closed hand moving east out of cell 3
 // changes the feature, a skill with the hand in its state reaches the change from every open- and
 // closed-hand start (rolled out in the corridor's exact dynamics within 5 steps); without the hand

@@ -229,3 +229,28 @@ TEST(SkillOptions, ChunkExecutionRunsTheSkillThenExplores) {
   // Without its skill a chunk option cannot run.
   EXPECT_THROW(OptionExecution(o, nullptr, nullptr), std::logic_error);
 }
+
+// The robot's hand memory: closing starts "closed on the spot", a move to another cell makes it
+// "moved since it closed", a blocked move does not, and opening or a reset clears it.
+TEST(SkillOptions, HandCommandRemembersAMoveSinceClosing) {
+  World world(std::make_shared<CorridorSim>(), std::make_shared<SignRenderer>(), 4, 1);
+  world.reset({0, 0});
+  world.step(Action::HandClose);
+  EXPECT_TRUE(world.hand().closed);
+  EXPECT_FALSE(world.hand().moved);
+  world.step(Action::West);  // off the corridor: the arm stays
+  EXPECT_FALSE(world.hand().moved);
+  world.step(Action::East);
+  EXPECT_TRUE(world.hand().moved);
+  world.step(Action::HandClose);  // already closed: nothing changes
+  EXPECT_TRUE(world.hand().moved);
+  EXPECT_EQ(world.hand().closed_at, (GridCell{0, 0}));
+  world.step(Action::HandOpen);
+  EXPECT_FALSE(world.hand().closed);
+  EXPECT_FALSE(world.hand().moved);
+  world.step(Action::East);  // an open hand that moves is not "moved"
+  EXPECT_FALSE(world.hand().moved);
+  world.reset({1, 0}, true);
+  EXPECT_TRUE(world.hand().closed);
+  EXPECT_FALSE(world.hand().moved);
+}

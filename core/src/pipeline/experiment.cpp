@@ -316,8 +316,9 @@ class Experiment {
   std::vector<Eigen::VectorXf> window_;
   struct StepRecord {
     GridCell from, to;
-    bool hand_from = false, hand_to = false;  // the robot's hand command before and after
-    int action = -1;                          // -1: no action (noise)
+    bool hand_from = false, hand_to = false;    // the robot's hand command before and after
+    bool moved_from = false, moved_to = false;  // moved since the hand closed, before and after
+    int action = -1;                            // -1: no action (noise)
     GroundTruth gt;
   };
   std::vector<StepRecord> records_;
@@ -482,6 +483,7 @@ void Experiment::execute_window(const OptionSpec& opt) {
     StepRecord& r = records_[static_cast<std::size_t>(t)];
     r.from = world_->cell();
     r.hand_from = world_->hand().closed;
+    r.moved_from = world_->hand().moved;
     if (window_[static_cast<std::size_t>(t)].size() != spec_.size())
       window_[static_cast<std::size_t>(t)].resize(spec_.size());
     if (opt.kind == OptionKind::Noise) {
@@ -496,6 +498,7 @@ void Experiment::execute_window(const OptionSpec& opt) {
     }
     r.to = world_->cell();
     r.hand_to = world_->hand().closed;
+    r.moved_to = world_->hand().moved;
     r.gt = world_->truth();
   }
 }
@@ -667,6 +670,8 @@ void Experiment::curiosity() {
             tn.to = r.to;
             tn.hand_from = r.hand_from;
             tn.hand_to = r.hand_to;
+            tn.moved_from = r.moved_from;
+            tn.moved_to = r.moved_to;
             tn.y_from = t > 0 ? tr.outputs[t - 1] : last_trained_y_;
             tn.y_to = tr.outputs[t];
             tn.chained = !log.empty() && log.back().to == tn.from && t > 0;
@@ -863,7 +868,10 @@ void Experiment::build_skill_for(int fi, int iteration) {
                  opt.name);
     return;
   }
-  SkillModel model(AugmentedSpace{cols_, rows_, settings_.skills.hand_state ? 2 : 1},
+  SkillModel model(AugmentedSpace{cols_, rows_,
+                                  !settings_.skills.hand_state   ? 1
+                                  : settings_.skills.hand_motion ? 3
+                                                                 : 2},
                    f.meta.quantizer,
                    settings_.skills.reward == "raw"         ? SkillReward::Raw
                    : settings_.skills.reward == "quantized" ? SkillReward::Quantized
@@ -897,12 +905,15 @@ void Experiment::build_skill_for(int fi, int iteration) {
     for (int t = 0; t < opt.timeout && done < n; ++t, ++done) {
       const Action a = exec.next(*world_, option_rng_);
       const bool hand_from = world_->hand().closed;
+      const bool moved_from = world_->hand().moved;
       world_->step(a);
       Eigen::VectorXd y = f.module.encoder->encode(world_->observe());
       exec.after_step(*world_);
       Transition tn{prev, a, world_->cell(), y_prev, y, t > 0 || chained_next};
       tn.hand_from = hand_from;
       tn.hand_to = world_->hand().closed;
+      tn.moved_from = moved_from;
+      tn.moved_to = world_->hand().moved;
       model.add(tn);
       log_sample("skill", iteration, f.option, tn.to, static_cast<int>(a), f.module.id, false,
                  f.module.id, &y, NAN, NAN, world_->truth());
@@ -1082,8 +1093,9 @@ void Experiment::evaluate() {
       const bool debug = use_skill && spdlog::should_log(spdlog::level::debug);
       std::string trace = debug ? fmt::format(" y(0)={:.3f}", y.size() ? y(0) : NAN) : "";
       for (int t = 1; t <= horizon; ++t) {
-        const Action a = use_skill ? k.skill.act(eval.cell(), eval.hand().closed, fs)
-                                   : static_cast<Action>(eval_rng_.below(kNumActions));
+        const Action a = use_skill
+                             ? k.skill.act(eval.cell(), eval.hand().closed, fs, eval.hand().moved)
+                             : static_cast<Action>(eval_rng_.below(kNumActions));
         if (debug)
           trace += fmt::format(" ({},{}){}f{}{}", eval.cell().x, eval.cell().y,
                                eval.hand().closed ? "c" : "o", fs, action_name(a).substr(0, 2));

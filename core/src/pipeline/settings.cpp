@@ -160,6 +160,10 @@ PipelineSettings read_settings(const ConfigNode& root) {
     k.reward = r.text("reward", k.reward, {"change", "quantized", "raw"});
     k.terminal = r.flag("terminal", k.terminal);
     k.hand_state = r.flag("hand_state", k.hand_state);
+    k.hand_motion = r.flag("hand_motion", k.hand_motion);
+    if (k.hand_motion && !k.hand_state)
+      r.fail("hand_motion",
+             "needs skills.hand_state: true (the hand's motion is part of its state)");
     k.reward_prior = r.number("reward_prior", k.reward_prior, Bounds::range(0.0, 1e6));
     k.persistence =
         static_cast<int>(r.integer("persistence", k.persistence, Bounds::range(1, 1e6)));

@@ -77,8 +77,8 @@ void SkillModel::record(const Transition& t, int f1, int f2) {
     return c.x >= 0 && c.y >= 0 && c.x < space_.cols && c.y < space_.rows;
   };
   if (!inside(t.from) || !inside(t.to)) return;
-  const int s = space_.index(t.from, t.hand_from, f1);
-  const int s2 = space_.index(t.to, t.hand_to, f2);
+  const int s = space_.index(t.from, t.hand_from, f1, t.moved_from);
+  const int s2 = space_.index(t.to, t.hand_to, f2, t.moved_to);
   const int a = static_cast<int>(t.action);
   const std::size_t sa = static_cast<std::size_t>(s) * kNumActions + a;
   counts_[sa * static_cast<std::size_t>(space_.states()) + s2] += 1.0;

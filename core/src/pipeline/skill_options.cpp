@@ -62,7 +62,8 @@ void OptionExecution::begin(World& world) {
 }
 
 Action OptionExecution::next(const World& world, Rng& rng) const {
-  if (chunk_ && chunk_->running()) return *chunk_->next(world.cell(), world.hand().closed);
+  if (chunk_ && chunk_->running())
+    return *chunk_->next(world.cell(), world.hand().closed, world.hand().moved);
   return option_action(*option_, world.cell(), world.cols(), world.rows(), rng, &world.hand());
 }
 

@@ -286,7 +286,10 @@ void save_skill(const fs::path& dir, const Skill& k, const AbstractionMeta& meta
       {"actions", Json::integer(kNumActions)},
       {"state_index",
        Json::string(
-           k.space.hands > 1
+           k.space.hands > 2
+               ? "feature_state * 3 * cols * rows + hand * cols * rows + y * cols + x (hand: 0 "
+                 "open, 1 closed, 2 closed and moved since)"
+           : k.space.hands > 1
                ? "feature_state * 2 * cols * rows + hand_closed * cols * rows + y * cols + x"
                : "feature_state * cols * rows + y * cols + x")},
       {"timeout", Json::integer(k.timeout)},
@@ -322,8 +325,8 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
     bad(where, mf, "corrupted: bad grid size");
   // Skills saved before the hand command was part of the state plan on the cell alone.
   k.space.hands = root.find("hand_states") ? static_cast<int>(f.integer("hand_states")) : 1;
-  if (k.space.hands != 1 && k.space.hands != 2)
-    bad(where, mf, "corrupted: hand_states must be 1 or 2");
+  if (k.space.hands < 1 || k.space.hands > 3)
+    bad(where, mf, "corrupted: hand_states must be 1, 2 or 3");
   k.timeout = static_cast<int>(f.integer("timeout"));
   // Skills saved before persistence existed count every change at once.
   k.persistence = root.find("persistence") ? static_cast<int>(f.integer("persistence")) : 1;

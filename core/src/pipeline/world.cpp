@@ -13,9 +13,11 @@ World::World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer,
 }
 
 void World::step(Action a) {
-  if (a == Action::HandClose && !hand_.closed) hand_ = {true, sim_->hand_cell()};
-  if (a == Action::HandOpen) hand_ = {false, {-1, -1}};
+  if (a == Action::HandClose && !hand_.closed) hand_ = {true, sim_->hand_cell(), false};
+  if (a == Action::HandOpen) hand_ = {false, {-1, -1}, false};
+  const GridCell before = sim_->hand_cell();
   sim_->step(a);
+  if (hand_.closed && !(sim_->hand_cell() == before)) hand_.moved = true;
 }
 
 const Eigen::VectorXf& World::observe() {

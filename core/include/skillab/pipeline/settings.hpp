@@ -110,6 +110,10 @@ struct SkillSettings {
   /// The robot's hand command (open / closed) is part of the skill's state (S† = cell x hand), so
   /// a skill can plan "close, then push". false: the cell alone (the paper's S†).
   bool hand_state = true;
+  /// With hand_state: the closed hand is two states, closed on the spot and closed with the arm
+  /// moved since (S† = cell x 3), so a skill can tell a hand that closed where it is from one that
+  /// carries what it closed on.
+  bool hand_motion = false;
   /// Pseudo-visits of zero reward per (s, a) in the mean eq. (6) reward (SkillModel).
   double reward_prior = 0.0;
   int persistence = 1;  ///< steps a new feature state must hold to count as a change (1: at once)

@@ -90,14 +90,18 @@ struct Transition {
   Eigen::VectorXd y_to;    ///< and after it
   bool chained =
       false;  ///< follows the previous transition added to a model (its feature state carries on)
-  bool hand_from = false;  ///< the robot's hand command before the action (true: closed)
-  bool hand_to = false;    ///< and after it
+  bool hand_from = false;   ///< the robot's hand command before the action (true: closed)
+  bool hand_to = false;     ///< and after it
+  bool moved_from = false;  ///< the arm moved since the hand closed, before the action
+  bool moved_to = false;    ///< and after it
 };
 
-/// The augmented state space S† × S^φ: S† is the roadmap cell times the robot's hand command
-/// (open / closed; `hands` = 2) and S^φ two feature states. index = feature_state * poses() +
-/// hand * cells() + cell. With `hands` = 1 the hand is not part of the state (skills saved before
-/// it was); every hand then maps to the open one.
+/// The augmented state space S† × S^φ: S† is the roadmap cell times the robot's hand state
+/// and S^φ two feature states. index = feature_state * poses() + hand * cells() + cell, where
+/// hand is 0 (open) or 1 (closed) with `hands` = 2, and with `hands` = 3 also 2: closed, and the
+/// arm moved since the hand closed (the robot's own motor memory: a hand closed on the spot
+/// versus one that has carried whatever it closed on). With `hands` = 1 the hand is not part of
+/// the state (skills saved before it was); every hand then maps to the open one.
 struct AugmentedSpace {
   int cols = 10;
   int rows = 5;
@@ -105,13 +109,18 @@ struct AugmentedSpace {
   int cells() const { return cols * rows; }
   int poses() const { return hands * cells(); }  ///< |S†|
   int states() const { return 2 * poses(); }
-  int index(GridCell c, bool hand_closed, int feature_state) const {
-    return feature_state * poses() + (hands > 1 && hand_closed ? cells() : 0) + c.y * cols + c.x;
+  int hand_index(bool hand_closed, bool moved) const {
+    if (hands < 2 || !hand_closed) return 0;
+    return hands > 2 && moved ? 2 : 1;
+  }
+  int index(GridCell c, bool hand_closed, int feature_state, bool moved = false) const {
+    return feature_state * poses() + hand_index(hand_closed, moved) * cells() + c.y * cols + c.x;
   }
   /// The state with the hand open.
   int index(GridCell c, int feature_state) const { return index(c, false, feature_state); }
   GridCell cell(int s) const { return {(s % cells()) % cols, (s % cells()) / cols}; }
   bool hand_closed(int s) const { return hands > 1 && (s % poses()) >= cells(); }
+  bool hand_moved(int s) const { return hands > 2 && (s % poses()) >= 2 * cells(); }
   int feature_state(int s) const { return s / poses(); }
 };
 
@@ -194,10 +203,11 @@ struct Skill {
   int persistence = 1;  ///< steps a new feature state must hold to count as a change
   std::int64_t model_samples = 0;
 
-  /// The skill's action in `cell` with the hand command `hand_closed` and feature state `fs`.
-  Action act(GridCell cell, bool hand_closed, int fs) const {
+  /// The skill's action in `cell` with the hand command `hand_closed` and feature state `fs`;
+  /// `moved`: the arm moved since the hand closed (used when the skill's space has 3 hand states).
+  Action act(GridCell cell, bool hand_closed, int fs, bool moved = false) const {
     return static_cast<Action>(
-        policy.at(static_cast<std::size_t>(space.index(cell, hand_closed, fs))));
+        policy.at(static_cast<std::size_t>(space.index(cell, hand_closed, fs, moved))));
   }
   /// The same with the hand open.
   Action act(GridCell cell, int fs) const { return act(cell, false, fs); }

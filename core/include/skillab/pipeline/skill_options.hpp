@@ -50,9 +50,9 @@ class SkillChunk {
   }
   /// The skill's next action in `cell` with the hand command `hand_closed`; nullopt once the skill
   /// has terminated (or before start()).
-  std::optional<Action> next(GridCell cell, bool hand_closed) const {
+  std::optional<Action> next(GridCell cell, bool hand_closed, bool moved = false) const {
     if (!running_) return std::nullopt;
-    return skill_->act(cell, hand_closed, state_);
+    return skill_->act(cell, hand_closed, state_, moved);
   }
   /// Feeds the abstraction's output after the action next() gave.
   void observe(const Eigen::VectorXd& y) {

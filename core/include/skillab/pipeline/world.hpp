@@ -21,6 +21,7 @@ namespace skillab::pipeline {
 struct HandCommand {
   bool closed = false;
   GridCell closed_at{-1, -1};  ///< the cell where the hand-close was commanded; (-1, -1): unknown
+  bool moved = false;          ///< the hand is closed and the arm has moved to another cell since
 };
 
 /// A simulator and a renderer; observe() renders the current scene into x().
@@ -31,7 +32,7 @@ class World {
   /// it was closed at is unknown).
   void reset(GridCell start, bool hand_closed = false) {
     sim_->reset(start, hand_closed);
-    hand_ = HandCommand{hand_closed, {-1, -1}};
+    hand_ = HandCommand{hand_closed, {-1, -1}, false};
   }
   void step(Action a);
   const HandCommand& hand() const { return hand_; }
