@@ -1,6 +1,6 @@
 # The pipeline's tests: unit tests of Curious Dr. MISFA's internals with fakes, and end-to-end runs of the
 # experiments on the grid world through the skillab program.
-skillab_add_test(pipeline_unit_test SOURCES misfa_test.cpp)
+skillab_add_test(pipeline_unit_test SOURCES misfa_test.cpp curiosity_rules_test.cpp)
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/plugins/grid/CMakeLists.txt AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.cpp)
   skillab_add_test(pipeline_e2e_test SOURCES e2e_test.cpp LABELS command)

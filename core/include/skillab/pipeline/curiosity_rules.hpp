@@ -1,0 +1,69 @@
+// Two decisions of the curiosity loop as pure functions of their inputs (no world, no random draws,
+// no logging), so that tests can check them on hand-computed cases:
+// - the freezing decision: whether the adaptive module freezes on an iteration (the freezing rule
+//   of misfa.hpp plus the tests on the options its recent outputs came from);
+// - the active-option set: which options are the internal agent's states, given Φ, and how that
+//   set changes after a freeze.
+#pragma once
+
+#include <cstddef>
+#include <deque>
+#include <vector>
+
+#include "skillab/pipeline/misfa.hpp"
+#include "skillab/pipeline/settings.hpp"
+
+namespace skillab::pipeline {
+
+// The freezing decision ------------------------------------------------------------------------
+
+/// The freezing rule's settings (misfa.hpp) of the curiosity section.
+FreezeRule freeze_rule(const CuriositySettings& cs);
+
+/// The option that gave most of the adaptive module's recent outputs and its share of them.
+struct MainOption {
+  /// The lowest index among equally frequent options (0 when there are no outputs: all tie);
+  /// -1 when there are no options.
+  int option = -1;
+  double share = 0.0;  ///< its share of the outputs (0 when there are none)
+};
+/// `recent_option[t]`: the option (index < `options`) of recent output t.
+MainOption main_option(const std::deque<int>& recent_option, std::size_t options);
+
+/// Whether the adaptive module freezes on this iteration. Never when the window was `gated` (the
+/// module did not train) or the run is `stopping` (the target is reached and it counts down its
+/// extra iterations). Otherwise the freezing rule (may_freeze) must hold and, when the module has
+/// recent outputs, at least `min_option_share` of them came from one option; and once every
+/// recent output has its option (`recent_option` as long as `adaptive.recent`), that option's own
+/// outputs must show the same two main levels, each holding `min_share` of them and switching at
+/// most `max_flip_rate` of the time (else the feature may be "which stream"). The returned check
+/// is may_freeze's, with ok = false and a reason when a later test fails.
+FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recent_option,
+                            std::size_t options, const CuriositySettings& cs, bool gated,
+                            bool stopping);
+
+// The active-option set ------------------------------------------------------------------------
+
+/// Whether option `option` is assigned to a frozen module: with `assign_options`, when a module of
+/// Φ was learned (or loaded) on it. `frozen_options[m]`: module m's option index (-1: none of this
+/// run's).
+bool option_assigned(int option, const std::vector<int>& frozen_options, bool assign_options);
+
+/// The options that should be internal states now, in config order: those whose `after_modules`
+/// is at most |Φ| (= frozen_options.size()) and that are not assigned.
+std::vector<int> wanted_options(const std::vector<OptionSpec>& options,
+                                const std::vector<int>& frozen_options, bool assign_options);
+
+/// How the internal agent's state set changes when the wanted options change (after a freeze).
+struct ActiveChange {
+  std::vector<int> joined;  ///< wanted options not yet active, in wanted order
+  std::vector<int> left;    ///< active options no longer wanted, in active order
+  /// The new state set: when an option left, the wanted options (the agent starts over);
+  /// otherwise the active ones with the joined appended, so the existing state indices (and R^I)
+  /// stay valid. Empty: nothing is left to explore.
+  std::vector<int> active;
+  bool restart() const { return !left.empty(); }
+};
+ActiveChange change_active_options(const std::vector<int>& active, const std::vector<int>& wanted);
+
+}  // namespace skillab::pipeline

@@ -1,0 +1,375 @@
+// The curiosity stage: Curious Dr. MISFA's loop (README, "One iteration of Curious Dr. MISFA").
+// Each iteration runs the current internal state's option for one window, lets a frozen module
+// take it (gating) or trains the adaptive module on it, updates R^I, freezes the adaptive module
+// when the freezing decision (curiosity_rules.hpp) says so, and picks the next option.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include <spdlog/spdlog.h>
+
+#include "skillab/clusterer.hpp"
+#include "skillab/encoder.hpp"
+#include "skillab/pipeline/curiosity_rules.hpp"
+#include "stages.hpp"
+
+namespace skillab::pipeline {
+
+namespace {
+
+// A new adaptive module (the next id, fresh plugin instances); the bookkeeping that belongs to the
+// adaptive module starts over with it.
+Module new_adaptive(const PipelineSettings& settings, ExperimentState& st) {
+  Module m;
+  m.id = st.next_module_id;
+  m.encoder = st.comps.make<Encoder>("module" + std::to_string(m.id));
+  m.clusterer = st.comps.make<Clusterer>("module" + std::to_string(m.id));
+  m.encoder->initialize(st.spec.size());
+  m.clusterer->initialize(m.encoder->output_dim());
+  m.trained_per_option.assign(settings.options.size(), 0);
+  st.recent_option.clear();
+  st.window_errors.assign(settings.options.size(), {});
+  return m;
+}
+
+// The internal agent and where it stands: its states are the options in `active`.
+struct Explorer {
+  std::vector<int> active;
+  std::unique_ptr<InternalAgent> agent;
+  int state = 0;
+  int prev_state = 0;
+  int last_action = kStay;
+};
+
+// Runs `opt` for one window of τ steps into st.window / st.records (after a biased option's
+// unobserved approach).
+void execute_window(const OptionSpec& opt, ExperimentState& st) {
+  const int tau = opt.timeout;
+  st.window.resize(static_cast<std::size_t>(tau));
+  st.records.resize(static_cast<std::size_t>(tau));
+  st.window_continuous = true;
+  const int walked = approach(*st.world, opt, st.option_rng);
+  st.approach_steps += walked;
+  if (walked > 0) st.window_continuous = false;
+  for (int t = 0; t < tau; ++t) {
+    StepRecord& r = st.records[static_cast<std::size_t>(t)];
+    Eigen::VectorXf& x = st.window[static_cast<std::size_t>(t)];
+    r.from = st.world->cell();
+    r.hand_from = st.world->hand().closed;
+    if (x.size() != st.spec.size()) x.resize(st.spec.size());
+    if (opt.kind == OptionKind::Noise) {
+      r.action = -1;
+      fill_noise(x, st.noise_rng);
+    } else {
+      const Action a =
+          option_action(opt, r.from, st.cols, st.rows, st.option_rng, &st.world->hand());
+      st.world->step(a);
+      r.action = static_cast<int>(a);
+      x = st.world->observe();
+    }
+    r.to = st.world->cell();
+    r.hand_to = st.world->hand().closed;
+    r.gt = st.world->truth();
+  }
+}
+
+// A window taken by frozen module `g.module`: logged with that module's outputs, nothing trains.
+void record_gated_window(const PipelineSettings& settings, ExperimentState& st, std::int64_t it,
+                         int oi, const GateResult& g,
+                         const std::vector<std::vector<Eigen::VectorXd>>& gate_outputs) {
+  FrozenInfo& f = st.frozen[static_cast<std::size_t>(g.module)];
+  ++f.gated_windows;
+  ++st.gated_count[static_cast<std::size_t>(oi)];
+  for (std::size_t t = 0; t < st.window.size(); ++t) {
+    const auto& r = st.records[t];
+    log_sample(settings, st, "curiosity", it, oi, r.to, r.action, f.module.id, false, f.module.id,
+               &gate_outputs[static_cast<std::size_t>(g.module)][t], NAN, NAN, r.gt);
+    ++st.samples;
+  }
+}
+
+// Trains the adaptive module on the window of option `oi` that started at sample `first_step`,
+// logs the window's transitions for the option's skill model, and returns the curiosity reward.
+double train_on_window(const PipelineSettings& settings, ExperimentState& st, std::int64_t it,
+                       int oi, std::int64_t first_step) {
+  const auto& cs = settings.curiosity;
+  const OptionSpec& opt = settings.options[static_cast<std::size_t>(oi)];
+  // The time difference is taken across a switch of option (a switch is a fast change, so
+  // "which stream" cannot become the slowest feature), but not across a gap (gated windows, an
+  // approach).
+  const bool continues = st.window_continuous && st.last_trained_step == first_step - 1;
+  const bool same_stream = continues && st.last_trained_option == oi;
+  TrainResult tr =
+      train_window(st.adaptive, st.window, continues, cs.error_smoothing, cs.structure_window);
+  double reward = tr.reward;
+  // The window's mean estimation error, for the rewards measured on the option's own stream.
+  double error_sum = 0.0;
+  for (const auto& s : tr.steps) error_sum += s.error;
+  const double window_error =
+      tr.steps.empty() ? 0.0 : error_sum / static_cast<double>(tr.steps.size());
+  if (cs.stream_reward) {
+    // Progress on this option's own stream: its previous trained window's mean estimation
+    // error minus this window's (0 on its first window).
+    double& prev = st.stream_error[static_cast<std::size_t>(oi)];
+    reward = std::isfinite(prev) ? prev - window_error : 0.0;
+    prev = window_error;
+  }
+  if (cs.progress_reward) {
+    auto& h = st.window_errors[static_cast<std::size_t>(oi)];
+    h.push_back(window_error);
+    while (h.size() > 2 * static_cast<std::size_t>(cs.progress_windows)) h.pop_front();
+    reward = absolute_progress(h, cs.progress_windows);
+  }
+  st.adaptive.trained_per_option[static_cast<std::size_t>(oi)] +=
+      static_cast<std::int64_t>(st.window.size());
+  auto& log = st.logs[static_cast<std::size_t>(oi)];
+  for (std::size_t t = 0; t < st.window.size(); ++t) {
+    const auto& r = st.records[t];
+    st.recent_option.push_back(oi);
+    while (static_cast<int>(st.recent_option.size()) > cs.structure_window)
+      st.recent_option.pop_front();
+    if (opt.kind != OptionKind::Noise && settings.skills.logged_samples > 0) {
+      const bool has_prev = t > 0 || same_stream;
+      if (has_prev) {
+        Transition tn;
+        tn.from = r.from;
+        tn.action = static_cast<Action>(r.action);
+        tn.to = r.to;
+        tn.hand_from = r.hand_from;
+        tn.hand_to = r.hand_to;
+        tn.y_from = t > 0 ? tr.outputs[t - 1] : st.last_trained_y;
+        tn.y_to = tr.outputs[t];
+        tn.chained = !log.empty() && log.back().to == tn.from && t > 0;
+        if (t == 0 && same_stream && !log.empty()) tn.chained = true;
+        log.push_back(std::move(tn));
+        while (static_cast<int>(log.size()) > settings.skills.logged_samples) log.pop_front();
+      }
+    }
+    log_sample(settings, st, "curiosity", it, oi, r.to, r.action, st.adaptive.id, true, -1,
+               &tr.outputs[t], tr.steps[t].total_error, tr.smoothed[t], r.gt);
+    ++st.samples;
+  }
+  st.last_trained_option = oi;
+  st.last_trained_step = st.samples - 1;
+  st.last_trained_y = tr.outputs.back();
+  return reward;
+}
+
+// Freezes the adaptive module: it joins Φ with the option that gave most of its recent training
+// samples, is saved, gets a skill, and a new adaptive module starts.
+void freeze(const RunRequest& req, const PipelineSettings& settings, ExperimentState& st,
+            int iteration) {
+  const auto& cs = settings.curiosity;
+  FrozenInfo f;
+  f.option = main_option(st.recent_option, settings.options.size()).option;
+  f.module = std::move(st.adaptive);
+  Eigen::VectorXd low, high;
+  const FreezeCheck fc = feature_levels(f.module, cs.levels, low, high);
+  const auto centers = f.module.clusterer->centers();
+  Quantizer q;
+  q.kind = settings.skills.quantizer == "sign" ? Quantizer::Kind::Sign : Quantizer::Kind::Threshold;
+  if (fc.ok) {
+    q.low = low;
+    q.high = high;
+    if (settings.skills.quantizer == "means") refine_two_means(f.module.recent, q.low, q.high);
+    q.hysteresis = settings.skills.hysteresis;
+  }
+  AbstractionMeta& m = f.meta;
+  m.id = f.module.id;
+  m.option = settings.options[static_cast<std::size_t>(f.option)].name;
+  m.encoder_plugin = st.encoder_plugin;
+  m.clusterer_plugin = st.clusterer_plugin;
+  m.input_dim = st.spec.size();
+  m.output_dim = f.module.encoder->output_dim();
+  m.image = st.spec;
+  m.quantizer = q;
+  m.centers = centers;
+  m.samples_until_frozen = st.samples;
+  m.trained_samples = f.module.trained;
+  m.iteration_frozen = iteration;
+  m.smoothed_error = f.module.smoothed_error;
+  {
+    std::ostringstream es, css;
+    f.module.encoder->save(es);
+    f.module.clusterer->save(css);
+    f.encoder_state = es.str();
+    f.clusterer_state = css.str();
+  }
+  // Keep only what gating needs of the frozen module.
+  f.module.recent.clear();
+  spdlog::info(
+      "froze module {} at sample {} (iteration {}): option '{}', {} trained samples, smoothed "
+      "error {:.3f} "
+      "< δ {}, clusters {:.0f}% / {:.0f}% apart {:.2f} (contrast {:.1f}, flips {:.3f})",
+      m.id, st.samples, iteration, m.option, m.trained_samples, m.smoothed_error, cs.delta,
+      100 * fc.low_share, 100 * fc.high_share, fc.separation, fc.contrast, fc.flip_rate);
+  save_abstraction(req.out_dir / "abstractions" / ("abstraction_" + std::to_string(m.id)), m,
+                   f.encoder_state, f.clusterer_state);
+  st.frozen.push_back(std::move(f));
+  ++st.new_modules;
+  ++st.next_module_id;
+  if (settings.skills.build)
+    build_skill_for(req, settings, st, static_cast<int>(st.frozen.size()) - 1, iteration);
+  st.adaptive = new_adaptive(settings, st);
+  st.last_trained_option = -1;
+}
+
+// After a freeze: options that became available join (R^I kept); when an option was assigned and
+// leaves, the internal agent starts over on the remaining states. Returns false when no option is
+// left.
+bool update_active(const PipelineSettings& settings, ExperimentState& st, Explorer& ex) {
+  const auto& cs = settings.curiosity;
+  const ActiveChange c = change_active_options(
+      ex.active, wanted_options(settings.options, st.frozen_options(), cs.assign_options));
+  for (int i : c.joined)
+    spdlog::info("option '{}' joins the internal state set",
+                 settings.options[static_cast<std::size_t>(i)].name);
+  for (int i : c.left)
+    spdlog::info("option '{}' is assigned to module {}: it leaves the internal state set",
+                 settings.options[static_cast<std::size_t>(i)].name, st.frozen.back().module.id);
+  if (c.active.empty()) return false;
+  if (c.restart()) {
+    const int cur = ex.active[static_cast<std::size_t>(ex.state)];
+    ex.active = c.active;
+    ex.agent =
+        std::make_unique<InternalAgent>(static_cast<int>(ex.active.size()), cs.eta, cs.gamma);
+    const auto it = std::find(ex.active.begin(), ex.active.end(), cur);
+    ex.state = it != ex.active.end() ? static_cast<int>(it - ex.active.begin())
+                                     : static_cast<int>(st.agent_rng.below(ex.active.size()));
+    ex.prev_state = ex.state;
+    ex.last_action = kStay;
+  } else {
+    ex.active = c.active;
+    for (std::size_t k = 0; k < c.joined.size(); ++k) ex.agent->add_state();
+  }
+  ex.agent->solve(*st.learner);
+  return true;
+}
+
+}  // namespace
+
+void curiosity(const RunRequest& req, const PipelineSettings& settings, ExperimentState& st) {
+  const auto& opts = settings.options;
+  const auto& cs = settings.curiosity;
+  st.chosen.assign(opts.size(), 0);
+  st.chosen_after_first.assign(opts.size(), 0);
+  st.gated_count.assign(opts.size(), 0);
+  st.stream_error.assign(opts.size(), NAN);
+  st.logs.assign(opts.size(), {});
+
+  // Internal states: the options available now (after_modules ≤ |Φ|), in config order, without
+  // the options assigned to a frozen module (with assign_options: their stream is encoded).
+  Explorer ex;
+  ex.active = wanted_options(opts, st.frozen_options(), cs.assign_options);
+  for (std::size_t i = 0; i < opts.size(); ++i)
+    if (option_assigned(static_cast<int>(i), st.frozen_options(), cs.assign_options))
+      spdlog::info("option '{}' is assigned to a loaded abstraction: it is not explored",
+                   opts[i].name);
+  for (int i : ex.active)
+    spdlog::info("option '{}' joins the internal state set",
+                 opts[static_cast<std::size_t>(i)].name);
+  if (ex.active.empty()) {
+    spdlog::warn(
+        "every option is assigned to a loaded abstraction: curiosity has nothing to explore "
+        "(curiosity.assign_options: false explores them again)");
+    return;
+  }
+  ex.agent = std::make_unique<InternalAgent>(static_cast<int>(ex.active.size()), cs.eta, cs.gamma);
+  ex.agent->solve(*st.learner);
+
+  GridCell start = cs.start.value_or(
+      GridCell{static_cast<int>(st.option_rng.below(static_cast<std::uint64_t>(st.cols))),
+               static_cast<int>(st.option_rng.below(static_cast<std::uint64_t>(st.rows)))});
+  if (!st.world->contains(start))
+    throw ConfigError("curiosity.start: cell (" + std::to_string(start.x) + ", " +
+                      std::to_string(start.y) + ") is off the " + std::to_string(st.cols) + " x " +
+                      std::to_string(st.rows) + " grid");
+  st.world->reset(start);
+  st.adaptive = new_adaptive(settings, st);
+  st.epsilon = cs.epsilon;
+
+  ex.state = static_cast<int>(st.agent_rng.below(ex.active.size()));
+  ex.prev_state = ex.state;
+  ex.last_action = kStay;
+  int stop_countdown = -1;  // iterations left once the target is reached (-1: not reached)
+  std::vector<std::vector<Eigen::VectorXd>> gate_outputs;
+  const auto tc = Clock::now();
+
+  for (std::int64_t it = 0;; ++it) {
+    const int oi = ex.active[static_cast<std::size_t>(ex.state)];
+    const OptionSpec& opt = opts[static_cast<std::size_t>(oi)];
+    const std::int64_t first_step = st.samples;
+    execute_window(opt, st);
+    ++st.chosen[static_cast<std::size_t>(oi)];
+    if (st.new_modules > 0 || !st.frozen.empty()) {
+      ++st.chosen_after_first[static_cast<std::size_t>(oi)];
+      ++st.iterations_after_first;
+    }
+
+    const GateResult g = gate_window(st.frozen_modules(), st.window, cs.gate_delta, &gate_outputs);
+    const bool gated = g.module >= 0;
+    double reward = 0.0;
+    if (gated) {
+      record_gated_window(settings, st, it, oi, g, gate_outputs);
+      // R^I is still updated, with 0, so a stream that is already encoded loses its appeal.
+      ex.agent->update_reward(ex.prev_state, ex.last_action, ex.state, 0.0);
+    } else {
+      reward = train_on_window(settings, st, it, oi, first_step);
+      ex.agent->update_reward(ex.prev_state, ex.last_action, ex.state, reward);
+    }
+    ++st.iterations;
+    // The gate error is logged whether or not it gated: it shows how close a stream came to it.
+    log_iteration(settings, st, it, oi, ex.last_action,
+                  gated ? st.frozen[static_cast<std::size_t>(g.module)].module.id : 0,
+                  g.lowest_error, reward);
+
+    if (freeze_decision(st.adaptive, st.recent_option, opts.size(), cs, gated, stop_countdown >= 0)
+            .ok) {
+      freeze(req, settings, st, static_cast<int>(it));
+      st.epsilon = cs.epsilon;
+      const bool left = update_active(settings, st, ex);
+      if (cs.target_modules > 0 && st.new_modules >= cs.target_modules)
+        stop_countdown = cs.extra_iterations;
+      if (!left) {
+        spdlog::info("every option's stream is encoded: curiosity stops");
+        break;
+      }
+    }
+    if (!gated && stop_countdown < 0 && cs.restart_samples > 0 &&
+        st.adaptive.trained >= cs.restart_samples && st.adaptive.id == st.next_module_id) {
+      spdlog::info(
+          "module {} trained on {} samples without freezing (smoothed error {:.3f}): replaced by a "
+          "new one",
+          st.adaptive.id, st.adaptive.trained, st.adaptive.smoothed_error);
+      ++st.restarts;
+      st.adaptive = new_adaptive(settings, st);
+      st.last_trained_option = -1;
+      st.last_trained_step = -2;
+    }
+    if (req.progress) show_progress(st, false);
+    if (st.samples >= cs.max_samples) {
+      if (cs.target_modules > 0 && st.new_modules < cs.target_modules)
+        spdlog::warn("stopped at max_samples ({}) with {} of {} new modules frozen", cs.max_samples,
+                     st.new_modules, cs.target_modules);
+      break;
+    }
+    if (stop_countdown == 0) break;
+    if (stop_countdown > 0) --stop_countdown;
+
+    // The internal policy and the next option.
+    ex.agent->solve(*st.learner);
+    const int action = ex.agent->choose(ex.state, st.epsilon, st.agent_rng);
+    const int next = ex.agent->next_state(ex.state, action, st.agent_rng);
+    st.epsilon *= cs.epsilon_decay;
+    ex.prev_state = ex.state;
+    ex.last_action = action;
+    ex.state = next;
+  }
+  st.curiosity_seconds = std::chrono::duration<double>(Clock::now() - tc).count();
+  if (req.progress) show_progress(st, true);
+  spdlog::info("curiosity: {} iterations, {} samples, {} new modules, {:.1f} s", st.iterations,
+               st.samples, st.new_modules, st.curiosity_seconds);
+}
+
+}  // namespace skillab::pipeline

@@ -1,0 +1,141 @@
+// The mutable data of one experiment run (internal to the pipeline). In the MuJoCo sense this is
+// the "data" beside the immutable "model": the settings (PipelineSettings) and the request are read
+// by every stage and changed by none; everything a stage changes lives here, in one place, so what
+// a stage reads and writes is visible from its signature.
+//
+// The stages, in order (each in its own file, declared in stages.hpp): setup.cpp, curiosity.cpp
+// (with skill_builder.cpp on every freeze), evaluate.cpp, summary.cpp; run_log.cpp writes the CSV
+// logs on the way.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "run_log.hpp"
+#include "skillab/components.hpp"
+#include "skillab/learner.hpp"
+#include "skillab/pipeline/evaluation.hpp"
+#include "skillab/pipeline/misfa.hpp"
+#include "skillab/pipeline/skill.hpp"
+#include "skillab/pipeline/store.hpp"
+#include "skillab/pipeline/world.hpp"
+#include "skillab/rng.hpp"
+#include "skillab/roadmap.hpp"
+#include "skillab/run.hpp"
+
+namespace skillab::pipeline {
+
+using Clock = std::chrono::steady_clock;
+
+/// Bookkeeping of a frozen (or loaded) module.
+struct FrozenInfo {
+  Module module;
+  AbstractionMeta meta;
+  std::string encoder_state, clusterer_state;
+  bool loaded = false;
+  int option = -1;  ///< option index in this run, -1 if its option is not part of the run
+  std::int64_t gated_windows = 0;
+};
+
+/// A built (or loaded) skill and its evaluation.
+struct SkillInfo {
+  Skill skill;
+  int frozen = -1;  ///< index into ExperimentState::frozen
+  bool loaded = false;
+  EpisodeStats stats, random_walk;
+  int horizon = 0;
+  bool evaluated = false;
+};
+
+/// The evaluation of one abstraction.
+struct AbstractionEval {
+  LabelMatch match;  ///< on a fresh run of the abstraction's option
+  int option = -1;
+  std::int64_t samples = 0;
+  bool evaluated = false;
+  LabelMatch walk;  ///< on a fresh random walk (when the option is not one)
+  bool walk_evaluated = false;
+};
+
+/// One step of the current curiosity window (only what the window needs is kept).
+struct StepRecord {
+  GridCell from, to;
+  bool hand_from = false, hand_to = false;  ///< the robot's hand command before and after
+  int action = -1;                          ///< -1: no action (noise)
+  GroundTruth gt;
+};
+
+struct ExperimentState {
+  /// Reads the seed and makes the components and the run's four random streams from `req`'s
+  /// config (which must outlive the state).
+  explicit ExperimentState(const RunRequest& req);
+
+  // The declaration order is also the destruction order in reverse: every plugin object (world,
+  // learner, modules) goes before `comps`, whose loader holds the plugin libraries.
+  std::uint64_t seed;
+  Components comps;
+  // One stream per consumer, so that e.g. the evaluation's draws never shift the options'.
+  Rng option_rng, agent_rng, noise_rng, eval_rng;
+  Clock::time_point t0 = Clock::now();
+  Clock::time_point last_progress{};
+
+  // Made by setup.
+  std::shared_ptr<RoadmapBuilder> roadmap_builder;
+  Roadmap roadmap;
+  std::unique_ptr<World> world;
+  std::shared_ptr<Learner> learner;
+  ImageSpec spec;
+  int cols = 10, rows = 5;
+  std::string encoder_plugin, clusterer_plugin;
+
+  // Φ (loaded modules first, then in freezing order), the skills and their evaluations.
+  std::vector<FrozenInfo> frozen;
+  std::vector<SkillInfo> skills;
+  std::vector<AbstractionEval> evals;  ///< per frozen module, filled by evaluate
+
+  // The adaptive module and the curiosity loop's bookkeeping.
+  Module adaptive;
+  int next_module_id = 1;
+  int new_modules = 0;
+  int restarts = 0;
+  std::vector<std::deque<Transition>> logs;  ///< per option: the latest trained transitions
+  std::deque<int> recent_option;  ///< option of each of the adaptive module's recent outputs
+
+  // The window of the current iteration.
+  std::vector<Eigen::VectorXf> window;
+  std::vector<StepRecord> records;
+  bool window_continuous =
+      false;  ///< the window's first step follows the previous one in the world
+  int last_trained_option = -1;
+  std::int64_t last_trained_step = -2;
+  Eigen::VectorXd last_trained_y;
+
+  // Counters for the summary.
+  std::int64_t samples = 0;         ///< curiosity samples
+  std::int64_t skill_samples = 0;   ///< samples for skill models
+  std::int64_t eval_samples = 0;    ///< evaluation steps
+  std::int64_t approach_steps = 0;  ///< unobserved moves of biased options
+  std::int64_t iterations = 0;
+  double epsilon = 1.0;
+  std::vector<std::int64_t> chosen, chosen_after_first, gated_count;  ///< per option
+  std::vector<double> stream_error;  ///< per option: mean error of its latest trained window
+  /// per option: mean errors of its latest trained windows under the current adaptive module
+  std::vector<std::deque<double>> window_errors;
+  std::int64_t iterations_after_first = 0;
+  double curiosity_seconds = 0.0;
+
+  CsvFile metrics, samples_csv;
+
+  /// The frozen modules, for gating.
+  std::vector<const Module*> frozen_modules() const;
+  /// The option index of each frozen module (-1: not an option of this run).
+  std::vector<int> frozen_options() const;
+};
+
+}  // namespace skillab::pipeline
