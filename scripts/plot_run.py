@@ -163,7 +163,7 @@ def plot_skill(run, k, figdir):
                     p.add_patch(plt.Circle((x, y), 0.22, fill=False, color="w", lw=1, ls=":"))
         p.set_xticks(range(cols))
         p.set_yticks(range(rows))
-        hand = "" if hands == 1 else (", hand closed" if h else ", hand open")
+        hand = "" if hands == 1 else [", hand open", ", hand closed", ", hand closed, arm moved since"][h]
         p.set_title(f"feature state {fs}{hand}")
         p.set_xlabel("grid x (west → east)")
         p.set_ylabel("grid y (south → north)")

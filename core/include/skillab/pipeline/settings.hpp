@@ -112,8 +112,8 @@ struct SkillSettings {
   bool hand_state = true;
   /// With hand_state: the closed hand is two states, closed on the spot and closed with the arm
   /// moved since (S† = cell x 3), so a skill can tell a hand that closed where it is from one that
-  /// carries what it closed on.
-  bool hand_motion = false;
+  /// carries what it closed on. false: open / closed only.
+  bool hand_motion = true;
   /// Pseudo-visits of zero reward per (s, a) in the mean eq. (6) reward (SkillModel).
   double reward_prior = 0.0;
   int persistence = 1;  ///< steps a new feature state must hold to count as a change (1: at once)

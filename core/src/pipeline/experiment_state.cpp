@@ -1,0 +1,52 @@
+// The per-run data's construction, its two views of Φ and the options made from skills (see
+// experiment_state.hpp).
+#include "experiment_state.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace skillab::pipeline {
+
+ExperimentState::ExperimentState(const RunRequest& req)
+    : seed(config_seed(req.config.root)),
+      comps(req.config.root, seed, default_cache_dir()),
+      option_rng(derive_seed(seed, "pipeline/options")),
+      agent_rng(derive_seed(seed, "pipeline/agent")),
+      noise_rng(derive_seed(seed, "pipeline/noise")),
+      eval_rng(derive_seed(seed, "pipeline/evaluation")) {}
+
+std::vector<const Module*> ExperimentState::frozen_modules() const {
+  std::vector<const Module*> p;
+  for (const auto& f : frozen) p.push_back(&f.module);
+  return p;
+}
+
+std::vector<int> ExperimentState::frozen_options() const {
+  std::vector<int> o;
+  for (const auto& f : frozen) o.push_back(f.option);
+  return o;
+}
+
+const SkillInfo* ExperimentState::option_skill(const OptionSpec& o) const {
+  return o.skill > 0 && o.skill <= static_cast<int>(skills.size())
+             ? &skills[static_cast<std::size_t>(o.skill - 1)]
+             : nullptr;
+}
+
+OptionExecution ExperimentState::execution(const OptionSpec& o) const {
+  const SkillInfo* k = option_skill(o);
+  return OptionExecution(
+      o, k ? &k->skill : nullptr,
+      k ? frozen[static_cast<std::size_t>(k->frozen)].module.encoder.get() : nullptr);
+}
+
+void ExperimentState::bind_skill_options() {
+  for (auto& o : options) {
+    const SkillInfo* k = option_skill(o);
+    if (o.bound || !k) continue;
+    o = bind_option_to_skill(o, k->skill);
+    spdlog::info("option '{}' is made from skill {}: it explores within {} of cell ({}, {})",
+                 o.name, k->skill.id, o.radius, o.center.x, o.center.y);
+  }
+}
+
+}  // namespace skillab::pipeline
