@@ -34,6 +34,7 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 QUIET)
@@ -49,6 +50,12 @@ if(SKILLAB_BUILD_TESTS)
 endif()
 
 add_subdirectory(core)
+if(SKILLAB_BUILD_TESTS)
+  # What every test links (skillab_add_test): temporary directories, the skillab program, shell runs.
+  add_library(skillab_test_support STATIC tests/support/support.cpp)
+  target_include_directories(skillab_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
+  target_link_libraries(skillab_test_support PUBLIC skillab_core)
+endif()
 
 # Every folder under plugins/ with a CMakeLists.txt is one plugin.
 file(GLOB _plugin_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/plugins/*)

@@ -8,7 +8,7 @@ set_target_properties(skillab_core PROPERTIES OUTPUT_NAME skillab EXPORT_NAME co
 target_include_directories(skillab_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(skillab_core PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE yaml-cpp ${CMAKE_DL_LIBS}
+target_link_libraries(skillab_core PUBLIC Eigen3::Eigen spdlog::spdlog nlohmann_json::nlohmann_json PRIVATE yaml-cpp ${CMAKE_DL_LIBS}
   Threads::Threads)
 target_compile_definitions(skillab_core PRIVATE
   SKILLAB_INSTALL_PLUGIN_DIR="${SKILLAB_INSTALL_PLUGIN_DIR}"

@@ -122,7 +122,7 @@ int run_sweep(const SweepArgs& a) {
     sw::SweepSpec spec = sw::spec_from_args(a.target, a.overrides);
     if (!a.name.empty()) spec.name = a.name;
     spec.resources.merge(a.resources);
-    fs::path runner = a.runner.empty() ? sw::self_exe() : fs::absolute(a.runner);
+    fs::path runner = a.runner.empty() ? skillab::self_exe() : fs::absolute(a.runner);
     sweep = sw::make_sweep(spec, a.out, runner);
   }
 
@@ -164,7 +164,7 @@ int run_sweep(const SweepArgs& a) {
                      "all again, or --collect to gather the results");
   }
   fs::create_directories(sweep.root);
-  skillab::write_file_atomic(sweep.root / "sweep.json", sweep.to_json().dump());
+  skillab::write_file_atomic(sweep.root / "sweep.json", skillab::dump_json(sweep.to_json()));
 
   std::vector<std::size_t> todo;
   if (a.resume) {
@@ -179,7 +179,7 @@ int run_sweep(const SweepArgs& a) {
   }
 
   if (a.backend == "slurm") {
-    const auto sub = sw::submit_slurm(sweep, todo, sw::self_exe(), !a.no_submit);
+    const auto sub = sw::submit_slurm(sweep, todo, skillab::self_exe(), !a.no_submit);
     if (a.no_submit) {
       spdlog::info("wrote {} ({} array tasks); submit it with: sbatch {}", sub.script.string(),
                    todo.size(), sub.script.string());

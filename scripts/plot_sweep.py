@@ -1,8 +1,10 @@
 #!/usr/bin/python3
-"""Plots of a sweep's results: one PNG per metric, one panel per swept parameter, the metric's mean
-over seeds against the parameter's values with one-standard-deviation error bars (sample std, n - 1).
-When other parameters are swept too, each combination of them is one line (up to 8; beyond that the
-runs are pooled over them).
+"""Plots of a sweep's results: one PNG per metric, one panel per swept parameter. Against the
+parameter's values it shows every seed's value as a small dot, the median over the seeds as a line
+through large markers, and the spread as a bar from the lowest to the highest seed, so the bars never
+run past what a seed reached (a mean +- one standard deviation ran past 1.0 on an agreement). When
+other parameters are swept too, each combination of them is one colour, shifted a little sideways
+(up to 8; beyond that the runs are pooled over them).
 
     plot_sweep.py RESULTS_CSV OUT_DIR --seed seed --params curiosity.delta encoder --metrics m1 m2
 
@@ -25,11 +27,10 @@ def number(s):
     return v if math.isfinite(v) else None
 
 
-def stats(values):
-    n = len(values)
-    mean = sum(values) / n
-    std = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1)) if n > 1 else 0.0
-    return mean, std
+def median(values):
+    v = sorted(values)
+    n = len(v)
+    return v[n // 2] if n % 2 else (v[n // 2 - 1] + v[n // 2]) / 2
 
 
 def main():
@@ -72,22 +73,34 @@ def main():
             combos = list(dict.fromkeys(tuple(r[q] for q in others) for r in rows))
             if len(combos) > 8:
                 combos, others = [()], []
-            for combo in combos:
-                px, py, pe = [], [], []
-                for i, x in enumerate(xs):
+            # Sideways shift of each combination (a fraction of the smallest gap between x values).
+            pos = [number(x) if numeric_x else i for i, x in enumerate(xs)]
+            gaps = [b - a for a, b in zip(pos, pos[1:]) if b > a]
+            width = 0.5 * min(gaps) if gaps else 0.5
+            for k, combo in enumerate(combos):
+                shift = width * ((k + 0.5) / len(combos) - 0.5) if len(combos) > 1 else 0.0
+                px, pm, lo, hi, sx, sy = [], [], [], [], [], []
+                for x, at in zip(xs, pos):
                     vals = [number(r[metric]) for r in rows
                             if r[p] == x and tuple(r[q] for q in others) == combo]
                     vals = [v for v in vals if v is not None]
                     if not vals:
                         continue
-                    m, s = stats(vals)
-                    px.append(number(x) if numeric_x else i)
-                    py.append(m)
-                    pe.append(s)
+                    px.append(at + shift)
+                    pm.append(median(vals))
+                    lo.append(min(vals))
+                    hi.append(max(vals))
+                    # The seeds side by side around the bar, so equal values stay visible.
+                    fan = 0.5 * width / len(combos)
+                    sx += [at + shift + fan * ((j + 0.5) / len(vals) - 0.5) for j in range(len(vals))]
+                    sy += vals
                 if not px:
                     continue
                 label = ", ".join(f"{q}={v}" for q, v in zip(others, combo)) or None
-                ax.errorbar(px, py, yerr=pe, marker="o", capsize=3, label=label)
+                line, = ax.plot(px, pm, marker="D", markersize=6, label=label, zorder=3)
+                c = line.get_color()
+                ax.vlines(px, lo, hi, colors=c, linewidth=4, alpha=0.25, zorder=1)
+                ax.scatter(sx, sy, s=14, color=c, alpha=0.75, edgecolors="none", zorder=2)
                 drawn = True
             if not numeric_x:
                 ax.set_xticks(range(len(xs)))
@@ -98,7 +111,8 @@ def main():
             if len(combos) > 1:
                 ax.legend(fontsize=7)
         if drawn:
-            fig.suptitle(metric + (" (mean ± std over seeds)" if args.seed else ""), fontsize=10)
+            fig.suptitle(metric + (" (dots: each seed; line: median; bar: lowest to highest seed)"
+                                   if args.seed else ""), fontsize=10)
             fig.tight_layout()
             name = re.sub(r"[^A-Za-z0-9_.-]", "_", metric) + ".png"
             path = os.path.join(args.out_dir, name)

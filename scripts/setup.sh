@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libopencv-dev libbullet-dev libyaml-cpp-dev libosmesa6-dev
+  libeigen3-dev libopencv-dev libbullet-dev libyaml-cpp-dev libosmesa6-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev
   python3 python3-numpy python3-matplotlib
 )

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "skillab/config.hpp"
+#include "skillab/io.hpp"
 
 namespace skillab {
 
@@ -22,11 +23,6 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return prev[b.size()];
 }
 
-std::string format_number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 }  // namespace
 
 std::string nearest_word(std::string_view word, const std::vector<std::string>& candidates) {

@@ -1,6 +1,8 @@
 // File helpers: whole-file atomic writes and the binary encoding of plugin states.
 #include "skillab/io.hpp"
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -11,6 +13,8 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+
+#include "skillab/hash.hpp"
 
 namespace skillab {
 
@@ -161,11 +165,17 @@ std::string html_escape(std::string_view s) {
 }
 
 std::string hash_hex(std::string_view bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
   char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(bytes)));
   return buf;
+}
+
+std::string format_number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 }  // namespace skillab

@@ -1,38 +1,11 @@
-// Helpers shared by the kernel tests: temporary directories and running the skillab program.
+// Running the skillab program from the kernel tests (TempDir and the rest: support.hpp).
 #pragma once
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <random>
-
 #include <string>
-#include "shell.hpp"
+
+#include "support.hpp"
 
 namespace skillab::test {
-
-/// A fresh directory under the system temp dir, removed when the object dies.
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    std::random_device rd;
-    path = std::filesystem::temp_directory_path() / ("skillab-test-" + std::to_string(rd()));
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-  std::filesystem::path write(const std::string& rel, const std::string& content) const {
-    const auto p = path / rel;
-    std::filesystem::create_directories(p.parent_path());
-    std::ofstream(p) << content;
-    return p;
-  }
-};
 
 using CommandResult = ShellResult;
 

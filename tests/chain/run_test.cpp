@@ -8,9 +8,9 @@
 #include <sstream>
 #include <string>
 
-#include "shell.hpp"
 #include "skillab/npy.hpp"
 #include "skillab/rng.hpp"
+#include "support.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,8 +19,7 @@ namespace {
 const std::string kGrid = " simulator=grid renderer=sketch roadmap=grid_trm";
 
 std::string skillab_cmd(const std::string& args) {
-  return "cd " SKILLAB_SOURCE_DIR " && " + skillab::test::skillab_next_to_test().string() + " " +
-         args;
+  return "cd " SKILLAB_SOURCE_DIR " && " + skillab::test::skillab_binary().string() + " " + args;
 }
 
 std::string read(const fs::path& p) {
@@ -117,7 +116,7 @@ TEST(ChainApply, StagesWritesEachStagesOutput) {
   for (double& v : x) v = rng.uniform();
   skillab::write_npy(dir / "x.npy", {60, 20}, x.data());
   const auto r = skillab::test::run_shell(
-      skillab::test::skillab_next_to_test().string() + " apply " + (dir / "chain.yaml").string() +
+      skillab::test::skillab_binary().string() + " apply " + (dir / "chain.yaml").string() +
       " --input " + (dir / "x.npy").string() + " --output " + (dir / "y.npy").string() +
       " --stages " + (dir / "stages").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;

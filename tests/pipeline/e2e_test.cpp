@@ -5,7 +5,7 @@
 
 #include <sys/wait.h>
 #include <unistd.h>
-#include "shell.hpp"
+#include "support.hpp"
 
 #include <array>
 #include <cstdio>
@@ -22,11 +22,7 @@ namespace {
 
 const std::string kGrid = "simulator=grid renderer=sketch roadmap=grid_trm";
 
-fs::path skillab_binary() {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  return self.parent_path() / "skillab";
-}
+using skillab::test::skillab_binary;
 
 std::string experiment(const std::string& name) {
   return std::string(SKILLAB_SOURCE_DIR) + "/configs/experiment/" + name + ".yaml";

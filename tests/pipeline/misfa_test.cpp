@@ -17,6 +17,7 @@
 #include "skillab/pipeline/skill.hpp"
 #include "skillab/pipeline/store.hpp"
 #include "skillab/pipeline/world.hpp"
+#include "support.hpp"
 
 namespace fs = std::filesystem;
 using namespace skillab;
@@ -136,18 +137,7 @@ std::vector<Eigen::VectorXf> window_of(const std::vector<float>& values) {
   return w;
 }
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::random_device rd;
-    path = fs::temp_directory_path() / ("skillab-pipeline-test-" + std::to_string(rd()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+using skillab::test::TempDir;
 
 }  // namespace
 
@@ -823,10 +813,9 @@ TEST(Settings, DefaultsAndErrors) {
   }
 }
 
-// An abstraction and a skill saved whole load back identically; a corrupted or missing file is a
-// ConfigError, never a crash.
-TEST(Store, RoundTripAndCorruption) {
-  TempDir tmp;
+namespace {
+// The metadata of a small saved abstraction (quantizer bounds `low` and `high`).
+AbstractionMeta sample_meta(double low, double high) {
   AbstractionMeta m;
   m.id = 1;
   m.option = "random_walk";
@@ -835,10 +824,19 @@ TEST(Store, RoundTripAndCorruption) {
   m.input_dim = 300;
   m.output_dim = 1;
   m.image = ImageSpec{10, 15, 2};
-  m.quantizer.low = Eigen::VectorXd::Constant(1, -0.6);
-  m.quantizer.high = Eigen::VectorXd::Constant(1, 1.7);
+  m.quantizer.low = Eigen::VectorXd::Constant(1, low);
+  m.quantizer.high = Eigen::VectorXd::Constant(1, high);
   m.centers = {m.quantizer.low, m.quantizer.high};
   m.samples_until_frozen = 1234;
+  return m;
+}
+}  // namespace
+
+// An abstraction and a skill saved whole load back identically; a corrupted or missing file is a
+// ConfigError, never a crash.
+TEST(Store, RoundTripAndCorruption) {
+  TempDir tmp;
+  const AbstractionMeta m = sample_meta(-0.6, 1.7);
   const std::string enc = std::string("encoder\0state", 13), clu = "clusterer state";
   save_abstraction(tmp.path / "a", m, enc, clu);
   const StoredAbstraction r = read_abstraction(tmp.path / "a", {});
@@ -897,4 +895,34 @@ TEST(Store, RoundTripAndCorruption) {
   write_file_atomic(tmp.path / "run" / "abstractions" / "abstraction_1" / "abstraction.json",
                     "{\"format\": ");
   EXPECT_THROW(load_path(tmp.path / "run", {}), ConfigError);
+  // The message names the file, line and column of the fault.
+  try {
+    load_path(tmp.path / "run", {});
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("abstraction.json:1:12: "), std::string::npos) << e.what();
+  }
+}
+
+// abstraction.json writes 0.3 as 0.3 and a NaN as null (JSON has no NaN), which reads back as NaN;
+// a file from before, with 0.29999999999999999, reads back as the same double.
+TEST(Store, NumbersRoundTripAndNaNIsNull) {
+  TempDir tmp;
+  AbstractionMeta m = sample_meta(0.3, 0.1 + 0.2);
+  m.smoothed_error = std::numeric_limits<double>::quiet_NaN();
+  save_abstraction(tmp.path / "a", m, "e", "c");
+  const fs::path file = tmp.path / "a" / "abstraction.json";
+  std::string text = skillab::read_file(file);
+  EXPECT_NE(text.find("\"low\": [0.3]"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"high\": [0.30000000000000004]"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"smoothed_error\": null"), std::string::npos) << text;
+  EXPECT_EQ(text.find("NaN"), std::string::npos) << text;
+  StoredAbstraction r = read_abstraction(tmp.path / "a", {});
+  EXPECT_EQ(r.meta.quantizer.low(0), 0.3);
+  EXPECT_EQ(r.meta.quantizer.high(0), 0.1 + 0.2);
+  EXPECT_TRUE(std::isnan(r.meta.smoothed_error));
+  // The old writer's %.17g text.
+  text.replace(text.find("[0.3]"), 5, "[0.29999999999999999]");
+  write_file_atomic(file, text);
+  r = read_abstraction(tmp.path / "a", {});
+  EXPECT_EQ(r.meta.quantizer.low(0), 0.3);
 }

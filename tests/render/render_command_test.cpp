@@ -4,7 +4,7 @@
 // (exit 2).
 #include <gtest/gtest.h>
 
-#include "shell.hpp"
+#include "support.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,25 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// build/bin/skillab, found next to this test program.
-fs::path skillab_binary() { return fs::read_symlink("/proc/self/exe").parent_path() / "skillab"; }
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::random_device rd;
-    path = fs::temp_directory_path() / ("skillab-render-test-" + std::to_string(rd()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path / name) << text;
-    return path / name;
-  }
-};
+using skillab::test::skillab_binary;
+using skillab::test::TempDir;
 
 struct Result {
   int code = -1;

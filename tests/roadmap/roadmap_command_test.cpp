@@ -3,7 +3,7 @@
 // with a warning.
 #include <gtest/gtest.h>
 
-#include "shell.hpp"
+#include "support.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>

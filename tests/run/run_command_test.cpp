@@ -3,7 +3,7 @@
 // goes, and SIGINT / SIGTERM end a run with a line in its log and exit 130 / 143.
 #include <gtest/gtest.h>
 
-#include "shell.hpp"
+#include "support.hpp"
 
 #include <signal.h>
 #include <sys/wait.h>

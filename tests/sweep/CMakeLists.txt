@@ -1,11 +1,11 @@
-# Sweep tests: spec expansion, JSON, results tables, the local backend end to end through the skillab
+# Sweep tests: spec expansion, results tables, the local backend end to end through the skillab
 # program, and the Slurm backend on a single-node cluster the test starts itself (skipped without Slurm).
 add_executable(sweep_fake_run fake_run.cpp)
 target_link_libraries(sweep_fake_run PRIVATE skillab_core)
 
 set(_sweep_defs SKILLAB_BIN="$<TARGET_FILE:skillab>" FAKE_RUN="$<TARGET_FILE:sweep_fake_run>"
     SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-skillab_add_test(sweep_test SOURCES json_test.cpp spec_test.cpp results_test.cpp local_test.cpp
+skillab_add_test(sweep_test SOURCES spec_test.cpp results_test.cpp local_test.cpp
                  LABELS command)
 skillab_add_test(sweep_slurm_test SOURCES slurm_test.cpp LABELS command)
 foreach(_t sweep_test sweep_slurm_test)

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <thread>
 
-#include "skillab/sweep/json.hpp"
+#include "skillab/json.hpp"
 #include "test_util.hpp"
 
 namespace sw = skillab::sweep;
@@ -117,14 +117,14 @@ TEST(SweepLocal, FailedRunsDoNotStopTheOthers) {
   const char* want[] = {"failed", "ok", "failed", "ok", "failed", "ok"};
   for (int i = 0; i < 6; ++i)
     EXPECT_EQ(status_of(root / ("000" + std::to_string(i))), want[i]) << i;
-  const auto s0 = sw::Json::load((root / "0000" / "status.json").string());
-  EXPECT_EQ(s0.get_number("exit_code", -1), 1);
-  EXPECT_EQ(s0.get_string("error"), "fake run failed as asked");
-  const auto s2 = sw::Json::load((root / "0002" / "status.json").string());
-  EXPECT_EQ(s2.get_number("signal", 0), SIGABRT);
-  const auto s4 = sw::Json::load((root / "0004" / "status.json").string());
-  EXPECT_EQ(s4.get_number("exit_code", -1), 2);
-  EXPECT_NE(s4.get_string("error").find("invalid config"), std::string::npos) << s4.dump();
+  const auto s0 = skillab::load_json(root / "0000" / "status.json");
+  EXPECT_EQ(skillab::number_or(s0, "exit_code", -1), 1);
+  EXPECT_EQ(skillab::string_or(s0, "error"), "fake run failed as asked");
+  const auto s2 = skillab::load_json(root / "0002" / "status.json");
+  EXPECT_EQ(skillab::number_or(s2, "signal", 0), SIGABRT);
+  const auto s4 = skillab::load_json(root / "0004" / "status.json");
+  EXPECT_EQ(skillab::number_or(s4, "exit_code", -1), 2);
+  EXPECT_NE(skillab::string_or(s4, "error").find("invalid config"), std::string::npos) << s4.dump();
   const auto rows = csv(root / "results.csv");
   EXPECT_EQ(rows[6][col(rows[0], "score")], "60");
 }
@@ -140,9 +140,9 @@ TEST(SweepLocal, ResumeRunsOnlyMissingOrFailed) {
   // Job 1 never ran, job 4 failed; the others are ok and are marked so we can
   // see they stay.
   fs::remove_all(root / "0001");
-  auto st = sw::Json::load((root / "0004" / "status.json").string());
-  st.set("status", sw::Json("failed"));
-  sweeptest::write(root / "0004" / "status.json", st.dump());
+  auto st = skillab::load_json(root / "0004" / "status.json");
+  st["status"] = "failed";
+  sweeptest::write(root / "0004" / "status.json", skillab::dump_json(st));
   for (const char* d : {"0000", "0002", "0003", "0005"}) sweeptest::write(root / d / "marker", "x");
   const auto r = run_skillab(plus(args, {"--resume", "-j", "2"}));
   ASSERT_EQ(r.code, 0) << r.out;
@@ -251,7 +251,7 @@ TEST(SweepLocal, JobsDieWithAKilledSweep) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     if (status_of(root / "0000") == "running")
       job_pid = static_cast<int>(
-          sw::Json::load((root / "0000" / "status.json").string()).get_number("pid", 0));
+          skillab::number_or(skillab::load_json(root / "0000" / "status.json"), "pid", 0));
   }
   ASSERT_GT(job_pid, 0) << "the job's status.json never named its process";
   kill(sweep_pid, SIGKILL);
@@ -342,9 +342,10 @@ TEST(SweepLocal, RunsTheRealSkillabRun) {
   for (const char* d : {"0000", "0001"}) {
     const fs::path job = t.path / "out" / "real" / d;
     EXPECT_EQ(status_of(job), "failed");
-    const auto st = sw::Json::load((job / "status.json").string());
-    EXPECT_EQ(st.get_number("exit_code", -1), 2);
-    EXPECT_NE(st.get_string("error").find("unknown key 'fake'"), std::string::npos) << st.dump();
+    const auto st = skillab::load_json(job / "status.json");
+    EXPECT_EQ(skillab::number_or(st, "exit_code", -1), 2);
+    EXPECT_NE(skillab::string_or(st, "error").find("unknown key 'fake'"), std::string::npos)
+        << st.dump();
   }
 }
 

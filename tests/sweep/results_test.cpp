@@ -52,7 +52,7 @@ const sw::GroupStat& find(const std::vector<sw::GroupStat>& st, const std::strin
 // Nested objects and short arrays flatten to dotted keys; long arrays (per-step
 // data) are dropped.
 TEST(SweepResults, FlattensSummaryJson) {
-  const auto j = sw::Json::parse(
+  const auto j = skillab::parse_json(
       R"({"a": 1, "b": {"c": [10, {"d": "x"}]}, "long": [1,2,3,4], "e": null, "f": true})");
   const auto flat = sw::flatten_json(j, 3);
   std::vector<std::string> keys;
@@ -128,6 +128,31 @@ TEST(SweepResults, CsvQuoting) {
             "a,b\n\"x,y\",\"say \"\"hi\"\"\"\nplain,\"two\nlines\"\n");
 }
 
+// Names with commas and quotes (a swept value, a string in summary.json) are quoted in the
+// results.csv and summary.csv that collect() writes, and a null number is an empty cell.
+TEST(SweepResults, CollectQuotesNamesInTables) {
+  TempDir t;
+  const auto cfg = sweeptest::fake_config(t.path);
+  const sw::SweepSpec spec = sw::spec_from_args(cfg, {"fake.a=\"a,b\",plain", "seed=range(0,2)"});
+  sw::Sweep s = sw::make_sweep(spec, t.path / "out", "/bin/true");
+  fs::create_directories(s.root);
+  for (std::size_t i = 0; i < s.jobs.size(); ++i) {
+    sw::RunStatus st;
+    st.status = "ok";
+    st.exit_code = 0;
+    sw::write_status(s.job_dir(i), st);
+    write(s.job_dir(i) / "summary.json", R"({"event": "cup, \"toppled\"", "m": 0.3, "gap": null})");
+  }
+  sw::CollectOptions no_plots;
+  no_plots.plots = false;
+  sw::collect(s, no_plots);
+  const std::string results = sweeptest::read(s.root / "results.csv");
+  EXPECT_NE(results.find(",\"\"\"a,b\"\"\","), std::string::npos) << results;
+  EXPECT_NE(results.find(",\"cup, \"\"toppled\"\"\",0.3,\n"), std::string::npos) << results;
+  const std::string summary = sweeptest::read(s.root / "summary.csv");
+  EXPECT_NE(summary.find("\n\"\"\"a,b\"\"\",m,2,2,0.3,0,0.3,0.3\n"), std::string::npos) << summary;
+}
+
 // collect() writes results.csv, summary.csv and index.html, and a plot per
 // metric when matplotlib is there (a warning naming the package when it is
 // not).
@@ -146,7 +171,7 @@ TEST(SweepResults, CollectWritesTablesPlotsAndPage) {
   const std::string html = sweeptest::read(s.root / "index.html");
   EXPECT_NE(html.find("<td class=\"st-failed\">failed</td>"), std::string::npos);
   const bool have_mpl =
-      sw::run_capture({"/usr/bin/python3", "-c", "import matplotlib"}, nullptr) == 0;
+      skillab::run_capture({"/usr/bin/python3", "-c", "import matplotlib"}, nullptr) == 0;
   if (have_mpl) {
     // No plot_metrics: the headline numbers that exist (here wall_seconds and a skill success
     // rate).

@@ -97,7 +97,7 @@ class Cluster {
       return fail("cannot chown the munge directory");
     socket_ = (m / "socket").string();
     std::string out;
-    if (sw::run_capture(
+    if (skillab::run_capture(
             {which("runuser"), "-u", "munge", "--", munged, "--socket=" + socket_,
              "--key-file=" + (m / "key").string(), "--pid-file=" + (m / "pid").string(),
              "--log-file=" + (m / "log").string(), "--seed-file=" + (m / "seed").string()},
@@ -130,14 +130,14 @@ class Cluster {
       << "PartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP\n";
     c.close();
     ::setenv("SLURM_CONF", conf.c_str(), 1);
-    if (sw::run_capture({ctld, "-f", conf}, &out) != 0)
+    if (skillab::run_capture({ctld, "-f", conf}, &out) != 0)
       return fail("slurmctld did not start: " + out);
-    if (sw::run_capture({slurmd, "-f", conf}, &out) != 0)
+    if (skillab::run_capture({slurmd, "-f", conf}, &out) != 0)
       return fail("slurmd did not start: " + out);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     while (std::chrono::steady_clock::now() < deadline) {
       std::string state;
-      sw::run_capture({which("sinfo"), "-h", "-o", "%T"}, &state);
+      skillab::run_capture({which("sinfo"), "-h", "-o", "%T"}, &state);
       if (state.rfind("idle", 0) == 0) return true;
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
@@ -221,7 +221,7 @@ TEST(SweepSlurm, JobArrayMatchesLocalBackend) {
   // Let Slurm finish its bookkeeping before the cluster stops.
   while (std::chrono::steady_clock::now() < deadline) {
     std::string q;
-    sw::run_capture({which("squeue"), "-h"}, &q);
+    skillab::run_capture({which("squeue"), "-h"}, &q);
     if (q.empty()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
@@ -232,8 +232,8 @@ TEST(SweepSlurm, JobArrayMatchesLocalBackend) {
   EXPECT_EQ(comparable(root / "results.csv"),
             comparable(t.path / "local" / "spec" / "results.csv"));
   EXPECT_EQ(sweeptest::read(root / "summary.csv").size() > 0, true);
-  const auto st = sw::Json::load((root / "0001" / "status.json").string());
-  EXPECT_NE(st.get_string("slurm_job"), "") << "the run was not an array task";
+  const auto st = skillab::load_json(root / "0001" / "status.json");
+  EXPECT_NE(skillab::string_or(st, "slurm_job"), "") << "the run was not an array task";
   std::size_t logs = 0;
   for (const auto& e : fs::directory_iterator(root / "slurm"))
     logs += e.path().extension() == ".out";

@@ -234,7 +234,8 @@ TEST(SweepSpec, ManifestRoundTrips) {
   spec.plot_metrics = {"score"};
   const sw::Sweep s = sw::make_sweep(spec, t.path / "out", "/bin/true");
   EXPECT_EQ(s.root, fs::weakly_canonical(t.path / "out") / s.name);
-  const sw::Sweep r = sw::Sweep::from_json(sw::Json::parse(s.to_json().dump()), s.root);
+  const sw::Sweep r =
+      sw::Sweep::from_json(skillab::parse_json(skillab::dump_json(s.to_json())), s.root);
   EXPECT_EQ(r.to_json().dump(), s.to_json().dump());
   EXPECT_EQ(r.jobs.size(), 4u);
   EXPECT_EQ(r.jobs[3].overrides, (std::vector<std::string>{"b=x", "a=2", "seed=1"}));

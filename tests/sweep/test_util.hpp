@@ -11,25 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "skillab/json.hpp"
 #include "skillab/sweep/execute.hpp"
-#include "skillab/sweep/json.hpp"
+#include "support.hpp"
 
 namespace fs = std::filesystem;
 
 namespace sweeptest {
 
-/// A fresh directory removed at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "skillab-sweep-XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!std::getenv("SKILLAB_KEEP_TEST_DIRS")) fs::remove_all(path, ec);
-  }
-};
+using skillab::test::TempDir;
 
 inline void write(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
@@ -61,7 +51,7 @@ struct Result {
 inline Result run_skillab(std::vector<std::string> args) {
   args.insert(args.begin(), SKILLAB_BIN);
   Result r;
-  r.code = skillab::sweep::run_capture(args, &r.out);
+  r.code = skillab::run_capture(args, &r.out);
   return r;
 }
 
@@ -109,7 +99,7 @@ inline std::size_t col(const std::vector<std::string>& header, const std::string
 inline std::string status_of(const fs::path& job_dir) {
   const fs::path f = job_dir / "status.json";
   if (!fs::exists(f)) return "missing";
-  return skillab::sweep::Json::load(f.string()).get_string("status");
+  return skillab::string_or(skillab::load_json(f), "status");
 }
 
 }  // namespace sweeptest

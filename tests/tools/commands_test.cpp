@@ -3,7 +3,7 @@
 // values (solve); bad inputs exit 2 with a message naming the file and the row.
 #include <gtest/gtest.h>
 
-#include "shell.hpp"
+#include "support.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path skillab_binary() { return fs::read_symlink("/proc/self/exe").parent_path() / "skillab"; }
+using skillab::test::skillab_binary;
 
 struct Result {
   int code = -1;

@@ -1,4 +1,4 @@
-// Small file helpers used by every part that writes run outputs.
+// Small file and text helpers used by every part that writes run outputs.
 #pragma once
 
 #include <cstdint>
@@ -38,7 +38,11 @@ std::string html_escape(std::string_view s);
 /// LF; then in double quotes with every double quote doubled.
 std::string csv_field(std::string_view s);
 
-/// FNV-1a 64-bit hash of bytes, as 16 hex digits (for cache keys).
+/// FNV-1a 64-bit hash of bytes (hash.hpp), as 16 hex digits (for cache keys and file checks).
 std::string hash_hex(std::string_view bytes);
+
+/// The shortest text that reads back as the same double ("3", "0.3", "1e+300"); "nan", "inf" and
+/// "-inf" for the non-finite (for tables and messages; JSON writes those as null).
+std::string format_number(double v);
 
 }  // namespace skillab

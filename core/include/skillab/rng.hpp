@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "skillab/hash.hpp"
+
 namespace skillab {
 
 /// splitmix64 step: a good 64-bit mixer, used to derive stream seeds.
@@ -18,11 +20,7 @@ constexpr std::uint64_t splitmix64(std::uint64_t x) {
 }
 
 /// FNV-1a hash of a stream name.
-constexpr std::uint64_t stream_hash(std::string_view name) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (char c : name) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
-  return h;
-}
+constexpr std::uint64_t stream_hash(std::string_view name) { return fnv1a64(name); }
 
 /// Seed of the named sub-stream of a run seed.
 constexpr std::uint64_t derive_seed(std::uint64_t run_seed, std::string_view stream) {

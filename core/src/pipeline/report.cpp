@@ -7,21 +7,11 @@
 #include <cstdlib>
 #include <sstream>
 
-#include <spawn.h>
 #include <spdlog/spdlog.h>
-#include <sys/wait.h>
 
-#include "skillab/config.hpp"
 #include "skillab/io.hpp"
-
-#ifndef SKILLAB_SOURCE_CONFIG_DIR
-#define SKILLAB_SOURCE_CONFIG_DIR ""
-#endif
-#ifndef SKILLAB_INSTALL_CONFIG_DIR
-#define SKILLAB_INSTALL_CONFIG_DIR ""
-#endif
-
-extern char** environ;
+#include "skillab/json.hpp"
+#include "skillab/process.hpp"
 
 namespace fs = std::filesystem;
 
@@ -29,37 +19,30 @@ namespace skillab::pipeline {
 
 namespace {
 
-fs::path find_script() {
-  std::vector<fs::path> dirs;
-  if (const char* d = std::getenv("SKILLAB_SCRIPTS_DIR"); d && *d) dirs.emplace_back(d);
-  if (*SKILLAB_SOURCE_CONFIG_DIR)
-    dirs.push_back(fs::path(SKILLAB_SOURCE_CONFIG_DIR).parent_path() / "scripts");
-  if (*SKILLAB_INSTALL_CONFIG_DIR)
-    dirs.push_back(fs::path(SKILLAB_INSTALL_CONFIG_DIR).parent_path() / "scripts");
-  for (const auto& d : dirs) {
-    std::error_code ec;
-    if (fs::is_regular_file(d / "plot_run.py", ec)) return d / "plot_run.py";
-  }
-  return {};
+// Member `key` of object `j`, or nullptr.
+const json* at(const json* j, const char* key) {
+  if (!j || !j->is_object()) return nullptr;
+  const auto it = j->find(key);
+  return it == j->end() ? nullptr : &*it;
 }
 
-std::string text_of(const ConfigNode* n) {
+std::string text_of(const json* n) {
   if (!n || n->is_null()) return "–";
-  if (!n->is_scalar()) return "…";
-  return n->text();
+  if (n->is_structured()) return "…";
+  if (n->is_string()) return n->get<std::string>();
+  return n->dump();
 }
 
-std::string fixed(const ConfigNode* n, int digits, double scale = 1.0, const char* suffix = "") {
-  if (!n || !n->is_scalar()) return "–";
-  try {
-    const double v = n->as_double() * scale;
-    if (!std::isfinite(v)) return "–";
-    char b[64];
-    std::snprintf(b, sizeof b, "%.*f%s", digits, v, suffix);
-    return b;
-  } catch (const std::exception&) {
-    return html_escape(n->text());
-  }
+// A number with `digits` decimals ("–" when absent or null, which is how a value that was not
+// measured is written).
+std::string fixed(const json* n, int digits, double scale = 1.0, const char* suffix = "") {
+  if (!n || n->is_null() || n->is_structured()) return "–";
+  if (!n->is_number()) return html_escape(text_of(n));
+  const double v = n->get<double>() * scale;
+  if (!std::isfinite(v)) return "–";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f%s", digits, v, suffix);
+  return b;
 }
 
 }  // namespace
@@ -71,25 +54,16 @@ bool draw_figures(const fs::path& run_dir) {
     spdlog::warn("no figures: {} is missing (install python3-matplotlib)", python.string());
     return false;
   }
-  const fs::path script = find_script();
+  const fs::path script = find_script("plot_run.py");
   if (script.empty()) {
     spdlog::warn("no figures: scripts/plot_run.py not found (set SKILLAB_SCRIPTS_DIR)");
     return false;
   }
-  const std::string py = python.string(), sc = script.string(), dir = run_dir.string();
-  char* argv[] = {const_cast<char*>(py.c_str()), const_cast<char*>(sc.c_str()),
-                  const_cast<char*>(dir.c_str()), nullptr};
-  pid_t pid;
-  if (posix_spawn(&pid, py.c_str(), nullptr, nullptr, argv, environ) != 0) {
-    spdlog::warn("no figures: cannot start {}", py);
-    return false;
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    spdlog::warn("figures: {} {} failed (exit {}); is python3-matplotlib installed?", py, sc,
-                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  std::string out;
+  const int code = run_capture({python.string(), script.string(), run_dir.string()}, &out);
+  if (code != 0) {
+    spdlog::warn("figures: {} {} failed (exit {}); is python3-matplotlib installed? {}",
+                 python.string(), script.string(), code, out);
     return false;
   }
   return true;
@@ -106,48 +80,49 @@ void write_report(const fs::path& run_dir) {
        "#ddd;margin:0.5em 0}"
        ".note{color:#555;font-size:90%}</style></head><body>\n";
   h << "<h1>What this run learned</h1>\n";
-  ConfigNode s;
+  json summary;
   bool have = false;
   try {
-    s = ConfigNode::load_file((run_dir / "summary.json").string());
-    have = s.is_map();
+    summary = load_json(run_dir / "summary.json");
+    have = summary.is_object();
   } catch (const std::exception& e) {
     h << "<p>summary.json could not be read: " << html_escape(e.what()) << "</p>\n";
   }
   if (have) {
-    const ConfigNode* plugins = s.find("plugins");
-    h << "<p class=\"note\">config " << html_escape(text_of(s.find("config"))) << ", seed "
-      << html_escape(text_of(s.find("seed")));
-    if (plugins && plugins->is_map()) {
+    const json* s = &summary;
+    const json* plugins = at(s, "plugins");
+    h << "<p class=\"note\">config " << html_escape(text_of(at(s, "config"))) << ", seed "
+      << html_escape(text_of(at(s, "seed")));
+    if (plugins && plugins->is_object()) {
       h << "; plugins:";
-      for (const auto& e : plugins->entries())
-        h << " " << html_escape(e.key) << "=" << html_escape(text_of(&e.value));
+      for (const auto& [k, v] : plugins->items())
+        h << " " << html_escape(k) << "=" << html_escape(text_of(&v));
     }
     h << "</p>\n";
     h << "<p>The robot explored with its options; curiosity picked which option to watch, and each "
          "time a "
          "slow-feature abstraction stopped improving (its clustering error fell below δ = "
-      << fixed(s.find("delta"), 2)
+      << fixed(at(s, "delta"), 2)
       << ") it was frozen and a skill was built on it. Ground-truth labels were used only below, "
          "to say "
          "what each abstraction turned out to encode.</p>\n";
-    if (const ConfigNode* o = s.find("outcome"); o && o->is_scalar())
-      h << "<p><b>" << html_escape(o->text()) << "</b></p>\n";
+    if (const json* o = at(s, "outcome"); o && o->is_string())
+      h << "<p><b>" << html_escape(text_of(o)) << "</b></p>\n";
     h << "<h2>Abstractions</h2>\n<table><tr><th>id</th><th>option</th><th>samples until frozen</th>"
          "<th>encodes</th><th>agreement</th><th>chance</th><th>pose "
          "only</th><th>pose and hand</th><th>on the random walk</th><th>loaded</th></tr>\n";
-    const ConfigNode* abs = s.find("abstractions");
-    if (abs && abs->is_sequence())
-      for (const auto& a : abs->items())
-        h << "<tr><td>" << text_of(a.find("id")) << "</td><td class=l>"
-          << html_escape(text_of(a.find("option"))) << "</td><td>"
-          << text_of(a.find("samples_until_frozen")) << "</td><td class=l><b>"
-          << html_escape(text_of(a.find("matched_label"))) << "</b></td><td><b>"
-          << fixed(a.find("agreement"), 3) << "</b></td><td>" << fixed(a.find("chance"), 3)
-          << "</td><td>" << fixed(a.find("pose_only"), 3) << "</td><td>"
-          << fixed(a.find("pose_hand"), 3) << "</td><td>"
-          << (a.find("random_walk") ? fixed(a.find("random_walk")->find("agreement"), 3) : "–")
-          << "</td><td>" << text_of(a.find("loaded")) << "</td></tr>\n";
+    const json* abs = at(s, "abstractions");
+    if (abs && abs->is_array())
+      for (const json& a : *abs)
+        h << "<tr><td>" << text_of(at(&a, "id")) << "</td><td class=l>"
+          << html_escape(text_of(at(&a, "option"))) << "</td><td>"
+          << text_of(at(&a, "samples_until_frozen")) << "</td><td class=l><b>"
+          << html_escape(text_of(at(&a, "matched_label"))) << "</b></td><td><b>"
+          << fixed(at(&a, "agreement"), 3) << "</b></td><td>" << fixed(at(&a, "chance"), 3)
+          << "</td><td>" << fixed(at(&a, "pose_only"), 3) << "</td><td>"
+          << fixed(at(&a, "pose_hand"), 3) << "</td><td>"
+          << fixed(at(at(&a, "random_walk"), "agreement"), 3) << "</td><td>"
+          << text_of(at(&a, "loaded")) << "</td></tr>\n";
     h << "</table>\n<p class=\"note\">agreement: the share of a fresh exploration run in which the "
          "quantized "
          "feature equals the label (best sign). chance: always guessing the majority value. pose "
@@ -159,39 +134,36 @@ void write_report(const fs::path& run_dir) {
          "<th>mean steps</th><th>random walk success</th><th>random walk "
          "steps</th><th>episodes</th>"
          "<th>horizon</th></tr>\n";
-    const ConfigNode* sk = s.find("skills");
-    if (sk && sk->is_sequence())
-      for (const auto& k : sk->items())
-        h << "<tr><td>" << text_of(k.find("id")) << "</td><td>" << text_of(k.find("abstraction"))
-          << "</td><td class=l>" << html_escape(text_of(k.find("event"))) << "</td><td><b>"
-          << fixed(k.find("success_rate"), 0, 100.0, " %") << "</b></td><td>"
-          << fixed(k.find("mean_steps"), 1) << "</td><td>"
-          << fixed(k.find("random_walk_success_rate"), 0, 100.0, " %") << "</td><td>"
-          << fixed(k.find("random_walk_mean_steps"), 1) << "</td><td>"
-          << text_of(k.find("episodes")) << "</td><td>" << text_of(k.find("horizon"))
+    const json* sk = at(s, "skills");
+    if (sk && sk->is_array())
+      for (const json& k : *sk)
+        h << "<tr><td>" << text_of(at(&k, "id")) << "</td><td>" << text_of(at(&k, "abstraction"))
+          << "</td><td class=l>" << html_escape(text_of(at(&k, "event"))) << "</td><td><b>"
+          << fixed(at(&k, "success_rate"), 0, 100.0, " %") << "</b></td><td>"
+          << fixed(at(&k, "mean_steps"), 1) << "</td><td>"
+          << fixed(at(&k, "random_walk_success_rate"), 0, 100.0, " %") << "</td><td>"
+          << fixed(at(&k, "random_walk_mean_steps"), 1) << "</td><td>"
+          << text_of(at(&k, "episodes")) << "</td><td>" << text_of(at(&k, "horizon"))
           << "</td></tr>\n";
     h << "</table>\n";
     h << "<h2>Options</h2>\n<table><tr><th>option</th><th>kind</th><th>iterations</th><th>gated</"
          "th>"
          "<th>share</th><th>share after the first module</th></tr>\n";
-    const ConfigNode* op = s.find("options");
-    if (op && op->is_sequence())
-      for (const auto& o : op->items())
-        h << "<tr><td class=l>" << html_escape(text_of(o.find("name"))) << "</td><td class=l>"
-          << html_escape(text_of(o.find("kind"))) << "</td><td>" << text_of(o.find("iterations"))
-          << "</td><td>" << text_of(o.find("gated_iterations")) << "</td><td>"
-          << fixed(o.find("share"), 0, 100.0, " %") << "</td><td>"
-          << fixed(o.find("share_after_first_module"), 0, 100.0, " %") << "</td></tr>\n";
+    const json* op = at(s, "options");
+    if (op && op->is_array())
+      for (const json& o : *op)
+        h << "<tr><td class=l>" << html_escape(text_of(at(&o, "name"))) << "</td><td class=l>"
+          << html_escape(text_of(at(&o, "kind"))) << "</td><td>" << text_of(at(&o, "iterations"))
+          << "</td><td>" << text_of(at(&o, "gated_iterations")) << "</td><td>"
+          << fixed(at(&o, "share"), 0, 100.0, " %") << "</td><td>"
+          << fixed(at(&o, "share_after_first_module"), 0, 100.0, " %") << "</td></tr>\n";
     h << "</table>\n";
-    const ConfigNode* t = s.find("totals");
-    if (t && t->is_map()) {
+    const json* t = at(s, "totals");
+    if (t && t->is_object()) {
       h << "<h2>Totals</h2>\n<table>";
-      for (const auto& e : t->entries())
-        h << "<tr><td class=l>" << html_escape(e.key) << "</td><td>"
-          << (e.value.is_scalar() && e.value.text().find('.') != std::string::npos
-                  ? fixed(&e.value, 2)
-                  : text_of(&e.value))
-          << "</td></tr>";
+      for (const auto& [k, v] : t->items())
+        h << "<tr><td class=l>" << html_escape(k) << "</td><td>"
+          << (v.is_number_float() ? fixed(&v, 2) : text_of(&v)) << "</td></tr>";
       h << "</table>\n";
     }
   }

@@ -1,4 +1,4 @@
-// Saving and loading abstractions and skills; the JSON writer.
+// Saving and loading abstractions and skills.
 #include "skillab/pipeline/store.hpp"
 
 #include <algorithm>
@@ -13,69 +13,34 @@ namespace fs = std::filesystem;
 namespace skillab::pipeline {
 
 // ----------------------------------------------------------------------------------------------
-// JSON
-Json Json::number(double v) {
-  if (!std::isfinite(v)) return {};
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return {buf};
+// Json (summary.json's builder, kept for experiment.cpp)
+Json Json::of(json v) {
+  Json j;
+  j.text = dump_json(v);
+  j.text.pop_back();  // dump_json's final newline
+  j.value = std::move(v);
+  return j;
 }
-Json Json::integer(std::int64_t v) { return {std::to_string(v)}; }
-Json Json::string(std::string_view s) {
-  std::string o = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"':
-        o += "\\\"";
-        break;
-      case '\\':
-        o += "\\\\";
-        break;
-      case '\n':
-        o += "\\n";
-        break;
-      case '\t':
-        o += "\\t";
-        break;
-      case '\r':
-        o += "\\r";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          o += buf;
-        } else {
-          o += c;
-        }
-    }
-  }
-  return {o + "\""};
-}
-Json Json::boolean(bool b) { return {b ? "true" : "false"}; }
+Json Json::number(double v) { return of(json(v)); }
+Json Json::integer(std::int64_t v) { return of(json(v)); }
+Json Json::string(std::string_view s) { return of(json(std::string(s))); }
+Json Json::boolean(bool b) { return of(json(b)); }
 Json Json::array(const std::vector<Json>& items) {
-  std::string o = "[";
-  for (std::size_t i = 0; i < items.size(); ++i) o += (i ? ", " : "") + items[i].text;
-  return {o + "]"};
+  json a = json::array();
+  for (const auto& i : items) a.push_back(i.value);
+  return of(std::move(a));
 }
 Json Json::object(const std::vector<std::pair<std::string, Json>>& fields) {
-  std::string o = "{\n";
-  for (std::size_t i = 0; i < fields.size(); ++i) {
-    std::string v = fields[i].second.text;
-    // Indent nested lines so the file stays readable.
-    std::string ind;
-    for (char c : v) {
-      ind += c;
-      if (c == '\n') ind += "  ";
-    }
-    o += "  " + string(fields[i].first).text + ": " + ind + (i + 1 < fields.size() ? ",\n" : "\n");
-  }
-  return {o + "}"};
+  json o = json::object();
+  for (const auto& [k, v] : fields) o[k] = v.value;
+  return of(std::move(o));
 }
-Json Json::vector(const Eigen::VectorXd& v) {
-  std::vector<Json> items;
-  for (Eigen::Index i = 0; i < v.size(); ++i) items.push_back(number(v(i)));
-  return array(items);
+Json Json::vector(const Eigen::VectorXd& v) { return of(json_vector(v)); }
+
+json json_vector(const Eigen::VectorXd& v) {
+  json a = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
 }
 
 // -------------------------------------------------------------------------------------------
@@ -90,13 +55,15 @@ constexpr int kFormatVersion = 1;
   throw ConfigError(where, "abstractions.load: " + p.string() + ": " + what);
 }
 
-ConfigNode load_json(const fs::path& file, const SourceLoc& where) {
+json read_json(const fs::path& file, const SourceLoc& where) {
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) bad(where, file, "missing");
   try {
-    return ConfigNode::load_file(file.string());
-  } catch (const ConfigError& e) {
+    return load_json(file);
+  } catch (const JsonError& e) {
     bad(where, file, std::string("corrupted: ") + e.what());
+  } catch (const std::exception& e) {
+    bad(where, file, e.what());
   }
 }
 
@@ -110,60 +77,62 @@ std::string read_bytes(const fs::path& file, const SourceLoc& where) {
   }
 }
 
-// Typed access to a JSON map read as a ConfigNode, with errors that name the file.
+// Typed access to a JSON object, with errors that name the file.
 struct Fields {
-  const ConfigNode& node;
+  const json& node;
   fs::path file;
   SourceLoc where;
-  const ConfigNode& get(std::string_view key) const {
-    if (!node.is_map()) bad(where, file, "corrupted: not a JSON object");
-    const ConfigNode* v = node.find(key);
-    if (!v) bad(where, file, "corrupted: no '" + std::string(key) + "' field");
-    return *v;
+  bool has(std::string_view key) const { return node.is_object() && node.contains(key); }
+  const json& get(std::string_view key) const {
+    if (!node.is_object()) bad(where, file, "corrupted: not a JSON object");
+    const auto it = node.find(key);
+    if (it == node.end()) bad(where, file, "corrupted: no '" + std::string(key) + "' field");
+    return *it;
   }
-  template <class F>
-  auto conv(std::string_view key, F f) const {
-    try {
-      return f(get(key));
-    } catch (const ConfigError& e) {
-      bad(where, file, "corrupted field '" + std::string(key) + "': " + e.what());
-    }
+  [[noreturn]] void wrong(std::string_view key, const std::string& what) const {
+    bad(where, file, "corrupted field '" + std::string(key) + "': " + what);
   }
   std::int64_t integer(std::string_view key) const {
-    return conv(key, [](const ConfigNode& n) { return n.as_int(); });
+    const json& n = get(key);
+    if (!n.is_number_integer()) wrong(key, "not an integer");
+    return n.get<std::int64_t>();
   }
   double number(std::string_view key) const {
-    return conv(key, [](const ConfigNode& n) { return n.as_double(); });
+    const json& n = get(key);
+    if (!n.is_number() && !n.is_null()) wrong(key, "not a number");
+    return number_or_nan(n);
   }
   std::string text(std::string_view key) const {
-    return conv(key, [](const ConfigNode& n) { return n.as_string(); });
+    const json& n = get(key);
+    if (!n.is_string()) wrong(key, "not a string");
+    return n.get<std::string>();
   }
-  std::vector<double> numbers(std::string_view key) const {
-    return conv(key, [&](const ConfigNode& n) { return as_numbers(n, key); });
-  }
-  std::vector<double> as_numbers(const ConfigNode& n, std::string_view key) const {
-    if (!n.is_sequence())
-      bad(where, file, "corrupted field '" + std::string(key) + "': not a list");
+  std::vector<double> numbers(std::string_view key) const { return as_numbers(get(key), key); }
+  std::vector<double> as_numbers(const json& n, std::string_view key) const {
+    if (!n.is_array()) wrong(key, "not a list");
     std::vector<double> out;
-    out.reserve(n.items().size());
-    for (const auto& i : n.items()) out.push_back(i.is_null() ? NAN : i.as_double());
+    out.reserve(n.size());
+    for (const auto& i : n) {
+      if (!i.is_number() && !i.is_null()) wrong(key, "not a list of numbers");
+      out.push_back(number_or_nan(i));
+    }
     return out;
   }
-  Eigen::VectorXd vec(const ConfigNode& n, std::string_view key) const {
+  Eigen::VectorXd vec(const json& n, std::string_view key) const {
     const std::vector<double> v = as_numbers(n, key);
     return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
   }
 };
 
-Json quantizer_json(const Quantizer& q) {
-  return Json::object({{"kind", Json::string(q.kind_name())},
-                       {"low", Json::vector(q.low)},
-                       {"high", Json::vector(q.high)},
-                       {"hysteresis", Json::number(q.hysteresis)}});
+json quantizer_json(const Quantizer& q) {
+  return {{"kind", q.kind_name()},
+          {"low", json_vector(q.low)},
+          {"high", json_vector(q.high)},
+          {"hysteresis", q.hysteresis}};
 }
 
 Quantizer read_quantizer(const Fields& f) {
-  const ConfigNode& qn = f.get("quantizer");
+  const json& qn = f.get("quantizer");
   Fields q{qn, f.file, f.where};
   Quantizer out;
   const std::string kind = q.text("kind");
@@ -181,32 +150,31 @@ Quantizer read_quantizer(const Fields& f) {
   return out;
 }
 
-Json meta_json(const AbstractionMeta& m, const std::string& enc, const std::string& clu) {
-  std::vector<Json> centers;
-  for (const auto& c : m.centers) centers.push_back(Json::vector(c));
-  return Json::object({
-      {"format", Json::string(kAbstractionFormat)},
-      {"version", Json::integer(kFormatVersion)},
-      {"id", Json::integer(m.id)},
-      {"option", Json::string(m.option)},
-      {"encoder_plugin", Json::string(m.encoder_plugin)},
-      {"clusterer_plugin", Json::string(m.clusterer_plugin)},
-      {"input_dim", Json::integer(m.input_dim)},
-      {"output_dim", Json::integer(m.output_dim)},
-      {"image", Json::object({{"width", Json::integer(m.image.width)},
-                              {"height", Json::integer(m.image.height)},
-                              {"cameras", Json::integer(m.image.cameras)}})},
+json meta_json(const AbstractionMeta& m, const std::string& enc, const std::string& clu) {
+  json centers = json::array();
+  for (const auto& c : m.centers) centers.push_back(json_vector(c));
+  return {
+      {"format", kAbstractionFormat},
+      {"version", kFormatVersion},
+      {"id", m.id},
+      {"option", m.option},
+      {"encoder_plugin", m.encoder_plugin},
+      {"clusterer_plugin", m.clusterer_plugin},
+      {"input_dim", m.input_dim},
+      {"output_dim", m.output_dim},
+      {"image",
+       {{"width", m.image.width}, {"height", m.image.height}, {"cameras", m.image.cameras}}},
       {"quantizer", quantizer_json(m.quantizer)},
-      {"centers", Json::array(centers)},
-      {"samples_until_frozen", Json::integer(m.samples_until_frozen)},
-      {"trained_samples", Json::integer(m.trained_samples)},
-      {"iteration_frozen", Json::integer(m.iteration_frozen)},
-      {"smoothed_error", Json::number(m.smoothed_error)},
-      {"encoder_hash", Json::string(hash_hex(enc))},
-      {"clusterer_hash", Json::string(hash_hex(clu))},
-      {"encoder_bytes", Json::integer(static_cast<std::int64_t>(enc.size()))},
-      {"clusterer_bytes", Json::integer(static_cast<std::int64_t>(clu.size()))},
-  });
+      {"centers", centers},
+      {"samples_until_frozen", m.samples_until_frozen},
+      {"trained_samples", m.trained_samples},
+      {"iteration_frozen", m.iteration_frozen},
+      {"smoothed_error", m.smoothed_error},
+      {"encoder_hash", hash_hex(enc)},
+      {"clusterer_hash", hash_hex(clu)},
+      {"encoder_bytes", enc.size()},
+      {"clusterer_bytes", clu.size()},
+  };
 }
 
 }  // namespace
@@ -217,14 +185,14 @@ void save_abstraction(const fs::path& dir, const AbstractionMeta& meta, const st
                       const std::string& clu) {
   write_file_atomic(dir / "encoder.bin", enc);
   write_file_atomic(dir / "clusterer.bin", clu);
-  write_file_atomic(dir / "abstraction.json", meta_json(meta, enc, clu).text + "\n");
+  write_file_atomic(dir / "abstraction.json", dump_json(meta_json(meta, enc, clu)));
 }
 
 StoredAbstraction read_abstraction(const fs::path& dir, const SourceLoc& where) {
   StoredAbstraction s;
   s.dir = dir;
   const fs::path mf = dir / "abstraction.json";
-  const ConfigNode root = load_json(mf, where);
+  const json root = read_json(mf, where);
   Fields f{root, mf, where};
   if (f.text("format") != kAbstractionFormat) bad(where, mf, "not an abstraction file");
   if (f.integer("version") != kFormatVersion)
@@ -245,9 +213,9 @@ StoredAbstraction read_abstraction(const fs::path& dir, const SourceLoc& where) 
     m.image.cameras = static_cast<int>(im.integer("cameras"));
   }
   m.quantizer = read_quantizer(f);
-  const ConfigNode& cs = f.get("centers");
-  if (!cs.is_sequence()) bad(where, mf, "corrupted field 'centers'");
-  for (const auto& c : cs.items()) m.centers.push_back(f.vec(c, "centers"));
+  const json& cs = f.get("centers");
+  if (!cs.is_array()) bad(where, mf, "corrupted field 'centers'");
+  for (const auto& c : cs) m.centers.push_back(f.vec(c, "centers"));
   m.samples_until_frozen = f.integer("samples_until_frozen");
   m.trained_samples = f.integer("trained_samples");
   m.iteration_frozen = f.integer("iteration_frozen");
@@ -273,42 +241,40 @@ void save_skill(const fs::path& dir, const Skill& k, const AbstractionMeta& meta
   std::vector<double> q;
   for (Eigen::Index s = 0; s < k.q.rows(); ++s)
     for (Eigen::Index a = 0; a < k.q.cols(); ++a) q.push_back(k.q(s, a));
-  const Json j = Json::object({
-      {"format", Json::string(kSkillFormat)},
-      {"version", Json::integer(kFormatVersion)},
-      {"id", Json::integer(k.id)},
-      {"abstraction", Json::integer(k.abstraction)},
-      {"option", Json::string(k.option)},
-      {"cols", Json::integer(k.space.cols)},
-      {"rows", Json::integer(k.space.rows)},
-      {"hand_states", Json::integer(k.space.hands)},
-      {"feature_states", Json::integer(2)},
-      {"actions", Json::integer(kNumActions)},
+  const json j = {
+      {"format", kSkillFormat},
+      {"version", kFormatVersion},
+      {"id", k.id},
+      {"abstraction", k.abstraction},
+      {"option", k.option},
+      {"cols", k.space.cols},
+      {"rows", k.space.rows},
+      {"hand_states", k.space.hands},
+      {"feature_states", 2},
+      {"actions", kNumActions},
       {"state_index",
-       Json::string(
-           k.space.hands > 1
-               ? "feature_state * 2 * cols * rows + hand_closed * cols * rows + y * cols + x"
-               : "feature_state * cols * rows + y * cols + x")},
-      {"timeout", Json::integer(k.timeout)},
-      {"persistence", Json::integer(k.persistence)},
-      {"termination",
-       Json::string("feature state changes (held for persistence steps), or timeout steps")},
-      {"model_samples", Json::integer(k.model_samples)},
+       k.space.hands > 1
+           ? "feature_state * 2 * cols * rows + hand_closed * cols * rows + y * cols + x"
+           : "feature_state * cols * rows + y * cols + x"},
+      {"timeout", k.timeout},
+      {"persistence", k.persistence},
+      {"termination", "feature state changes (held for persistence steps), or timeout steps"},
+      {"model_samples", k.model_samples},
       {"quantizer", quantizer_json(k.quantizer)},
-      {"policy", Json::numbers(k.policy)},
-      {"initiation", Json::numbers(k.initiation)},
-      {"rewards", Json::numbers(k.rewards)},
-      {"visits", Json::numbers(k.visits)},
-      {"q", Json::numbers(q)},
-  });
-  write_file_atomic(dir / "skill.json", j.text + "\n");
+      {"policy", k.policy},
+      {"initiation", k.initiation},
+      {"rewards", k.rewards},
+      {"visits", k.visits},
+      {"q", q},
+  };
+  write_file_atomic(dir / "skill.json", dump_json(j));
 }
 
 StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   StoredSkill out;
   out.dir = dir;
   const fs::path mf = dir / "skill.json";
-  const ConfigNode root = load_json(mf, where);
+  const json root = read_json(mf, where);
   Fields f{root, mf, where};
   if (f.text("format") != kSkillFormat) bad(where, mf, "not a skill file");
   if (f.integer("version") != kFormatVersion) bad(where, mf, "unsupported format version");
@@ -321,12 +287,12 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   if (k.space.cols < 1 || k.space.rows < 1 || k.space.cols * k.space.rows > 1000000)
     bad(where, mf, "corrupted: bad grid size");
   // Skills saved before the hand command was part of the state plan on the cell alone.
-  k.space.hands = root.find("hand_states") ? static_cast<int>(f.integer("hand_states")) : 1;
+  k.space.hands = f.has("hand_states") ? static_cast<int>(f.integer("hand_states")) : 1;
   if (k.space.hands != 1 && k.space.hands != 2)
     bad(where, mf, "corrupted: hand_states must be 1 or 2");
   k.timeout = static_cast<int>(f.integer("timeout"));
   // Skills saved before persistence existed count every change at once.
-  k.persistence = root.find("persistence") ? static_cast<int>(f.integer("persistence")) : 1;
+  k.persistence = f.has("persistence") ? static_cast<int>(f.integer("persistence")) : 1;
   if (k.persistence < 1 || k.persistence > 1000000) bad(where, mf, "corrupted: bad persistence");
   k.model_samples = f.integer("model_samples");
   k.quantizer = read_quantizer(f);

@@ -21,6 +21,7 @@
 #include <spdlog/spdlog.h>
 
 #include "skillab/io.hpp"
+#include "skillab/process.hpp"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -65,44 +66,6 @@ std::string last_line(const fs::path& file) {
 const char* signal_name(int sig) {
   const char* d = ::sigabbrev_np(sig);
   return d ? d : "?";
-}
-
-struct CArgv {
-  std::vector<std::string> store;
-  std::vector<char*> ptrs;
-  explicit CArgv(std::vector<std::string> a) : store(std::move(a)) {
-    for (auto& s : store) ptrs.push_back(s.data());
-    ptrs.push_back(nullptr);
-  }
-};
-
-// In the child after fork: only async-signal-safe calls. With `parent` > 0 the child gets SIGTERM
-// when the parent dies (PR_SET_PDEATHSIG), and exits at once if the parent is already gone (it
-// died between fork and prctl).
-[[noreturn]] void exec_child(const CArgv& argv, int out_fd, const sigset_t& mask,
-                             pid_t parent = 0) {
-  ::setpgid(0, 0);
-  if (parent > 0) {
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(128 + SIGTERM);
-  }
-  struct sigaction dfl {};
-  dfl.sa_handler = SIG_DFL;
-  for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT}) ::sigaction(s, &dfl, nullptr);
-  ::sigprocmask(SIG_SETMASK, &mask, nullptr);
-  const int in = ::open("/dev/null", O_RDONLY);
-  if (in >= 0) ::dup2(in, 0);
-  ::dup2(out_fd, 1);
-  ::dup2(out_fd, 2);
-  ::execvp(argv.ptrs[0], argv.ptrs.data());
-  const char* msg = "skillab sweep: cannot execute ";
-  [[maybe_unused]] ssize_t w = ::write(2, msg, std::strlen(msg));
-  w = ::write(2, argv.ptrs[0], std::strlen(argv.ptrs[0]));
-  w = ::write(2, ": ", 2);
-  const char* e = std::strerror(errno);
-  w = ::write(2, e, std::strlen(e));
-  w = ::write(2, "\n", 1);
-  ::_exit(127);
 }
 
 void noop_handler(int) {}
@@ -163,33 +126,33 @@ std::string format_duration(double s) {
   return buf;
 }
 
-Json RunStatus::to_json() const {
-  Json j = Json::object();
-  j.set("status", Json(status));
-  j.set("exit_code", exit_code >= 0 ? Json(exit_code) : Json());
-  j.set("signal", signal ? Json(signal) : Json());
-  j.set("wall_seconds", Json(wall_seconds));
-  j.set("started", Json(started));
-  j.set("finished", Json(finished));
-  j.set("host", Json(host));
-  if (!slurm_job.empty()) j.set("slurm_job", Json(slurm_job));
-  if (pid > 0) j.set("pid", Json(pid));
-  if (!error.empty()) j.set("error", Json(error));
+json RunStatus::to_json() const {
+  json j = json::object();
+  j["status"] = status;
+  j["exit_code"] = exit_code >= 0 ? json(exit_code) : json();
+  j["signal"] = signal ? json(signal) : json();
+  j["wall_seconds"] = wall_seconds;
+  j["started"] = started;
+  j["finished"] = finished;
+  j["host"] = host;
+  if (!slurm_job.empty()) j["slurm_job"] = slurm_job;
+  if (pid > 0) j["pid"] = pid;
+  if (!error.empty()) j["error"] = error;
   return j;
 }
 
-RunStatus RunStatus::from_json(const Json& j) {
+RunStatus RunStatus::from_json(const json& j) {
   RunStatus s;
-  s.status = j.get_string("status", "missing");
-  s.exit_code = static_cast<int>(j.get_number("exit_code", -1));
-  s.signal = static_cast<int>(j.get_number("signal", 0));
-  s.wall_seconds = j.get_number("wall_seconds", 0);
-  s.started = j.get_string("started");
-  s.finished = j.get_string("finished");
-  s.host = j.get_string("host");
-  s.error = j.get_string("error");
-  s.slurm_job = j.get_string("slurm_job");
-  s.pid = static_cast<int>(j.get_number("pid", 0));
+  s.status = string_or(j, "status", "missing");
+  s.exit_code = static_cast<int>(number_or(j, "exit_code", -1));
+  s.signal = static_cast<int>(number_or(j, "signal", 0));
+  s.wall_seconds = number_or(j, "wall_seconds", 0);
+  s.started = string_or(j, "started");
+  s.finished = string_or(j, "finished");
+  s.host = string_or(j, "host");
+  s.error = string_or(j, "error");
+  s.slurm_job = string_or(j, "slurm_job");
+  s.pid = static_cast<int>(number_or(j, "pid", 0));
   return s;
 }
 
@@ -211,7 +174,7 @@ RunStatus read_status(const Sweep& sweep, std::size_t i) {
   if (!fs::is_regular_file(f, ec)) return {};
   RunStatus s;
   try {
-    s = RunStatus::from_json(Json::load(f.string()));
+    s = RunStatus::from_json(load_json(f));
   } catch (const std::exception&) {
     return {};
   }
@@ -225,7 +188,7 @@ RunStatus read_status(const Sweep& sweep, std::size_t i) {
 }
 
 void write_status(const fs::path& job_dir, const RunStatus& status) {
-  write_file_atomic(job_dir / kStatusFile, status.to_json().dump());
+  write_file_atomic(job_dir / kStatusFile, dump_json(status.to_json()));
 }
 
 std::vector<std::size_t> pending_jobs(const Sweep& sweep) {
@@ -251,48 +214,6 @@ int available_cpus() {
   }
   const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
   return n > 0 ? static_cast<int>(n) : 1;
-}
-
-fs::path self_exe() {
-  std::error_code ec;
-  fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot resolve /proc/self/exe: " + ec.message());
-  return p;
-}
-
-int run_capture(const std::vector<std::string>& argv, std::string* output) {
-  int pipefd[2];
-  if (::pipe2(pipefd, O_CLOEXEC) != 0) return 127;
-  const CArgv cargv(argv);
-  sigset_t empty;
-  sigemptyset(&empty);
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(pipefd[0]);
-    ::close(pipefd[1]);
-    return 127;
-  }
-  if (pid == 0) {
-    ::close(pipefd[0]);
-    exec_child(cargv, pipefd[1], empty);
-  }
-  ::close(pipefd[1]);
-  char buf[4096];
-  for (;;) {
-    const ssize_t n = ::read(pipefd[0], buf, sizeof buf);
-    if (n > 0) {
-      if (output) output->append(buf, static_cast<std::size_t>(n));
-    } else if (n == 0 || errno != EINTR) {
-      break;
-    }
-  }
-  ::close(pipefd[0]);
-  int st = 0;
-  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-  }
-  if (WIFEXITED(st)) return WEXITSTATUS(st);
-  if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
-  return 1;
 }
 
 RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,

@@ -12,14 +12,8 @@
 #include <sstream>
 
 #include "skillab/io.hpp"
+#include "skillab/process.hpp"
 #include "skillab/sweep/execute.hpp"
-
-#ifndef SKILLAB_INSTALL_CONFIG_DIR
-#define SKILLAB_INSTALL_CONFIG_DIR "/usr/local/share/skillab/configs"
-#endif
-#ifndef SKILLAB_SOURCE_CONFIG_DIR
-#define SKILLAB_SOURCE_CONFIG_DIR ""
-#endif
 
 namespace fs = std::filesystem;
 
@@ -27,34 +21,26 @@ namespace skillab::sweep {
 
 namespace {
 
-void flatten_into(const Json& j, const std::string& prefix, std::size_t max_array, int depth,
-                  std::vector<std::pair<std::string, Json>>& out) {
+void flatten_into(const json& j, const std::string& prefix, std::size_t max_array, int depth,
+                  std::vector<std::pair<std::string, json>>& out) {
   if (depth > 8) return;
   auto child = [&](const std::string& k) { return prefix.empty() ? k : prefix + "." + k; };
   if (j.is_object()) {
-    for (const auto& [k, v] : j.members()) flatten_into(v, child(k), max_array, depth + 1, out);
+    for (const auto& [k, v] : j.items()) flatten_into(v, child(k), max_array, depth + 1, out);
   } else if (j.is_array()) {
-    if (j.items().size() > max_array) return;
-    for (std::size_t i = 0; i < j.items().size(); ++i)
-      flatten_into(j.items()[i], child(std::to_string(i)), max_array, depth + 1, out);
+    if (j.size() > max_array) return;
+    for (std::size_t i = 0; i < j.size(); ++i)
+      flatten_into(j[i], child(std::to_string(i)), max_array, depth + 1, out);
   } else if (!prefix.empty()) {
     out.emplace_back(prefix, j);
   }
 }
 
-std::string cell_of(const Json& v) {
-  switch (v.type()) {
-    case Json::Type::Null:
-      return "";
-    case Json::Type::Bool:
-      return v.as_bool() ? "1" : "0";
-    case Json::Type::Number:
-      return format_number(v.as_number());
-    case Json::Type::String:
-      return v.as_string();
-    default:
-      return "";
-  }
+std::string cell_of(const json& v) {
+  if (v.is_boolean()) return v.get<bool>() ? "1" : "0";
+  if (v.is_number()) return format_number(v.get<double>());
+  if (v.is_string()) return v.get<std::string>();
+  return "";  // null (a number not measured) and anything else
 }
 
 bool as_double(const std::string& s, double& out) {
@@ -109,8 +95,8 @@ bool glob_match(const std::string& pattern, const std::string& name) {
   return fnmatch(p.c_str(), n.c_str(), FNM_PATHNAME) == 0;
 }
 
-std::vector<std::pair<std::string, Json>> flatten_json(const Json& j, std::size_t max_array) {
-  std::vector<std::pair<std::string, Json>> out;
+std::vector<std::pair<std::string, json>> flatten_json(const json& j, std::size_t max_array) {
+  std::vector<std::pair<std::string, json>> out;
   flatten_into(j, "", max_array, 0, out);
   return out;
 }
@@ -151,7 +137,7 @@ ResultsTable build_results(const Sweep& sweep, std::vector<std::string>* warning
     std::error_code ec;
     if (fs::is_regular_file(summary, ec)) {
       try {
-        const Json j = Json::load(summary.string());
+        const json j = load_json(summary);
         for (auto& [key, value] : flatten_json(j)) {
           if (std::find(sweep.params.begin(), sweep.params.end(), key) != sweep.params.end())
             continue;
@@ -174,7 +160,7 @@ ResultsTable build_results(const Sweep& sweep, std::vector<std::string>* warning
           row[c] = cell_of(value);
           if (!row[c].empty()) {
             has_value[c - fixed] = true;
-            if (!value.is_number() && !value.is_bool()) non_numeric[c - fixed] = true;
+            if (!value.is_number() && !value.is_boolean()) non_numeric[c - fixed] = true;
           }
         }
       } catch (const std::exception& e) {
@@ -241,18 +227,9 @@ std::vector<GroupStat> summarize(const Sweep& sweep, const ResultsTable& t) {
 
 std::string to_csv(const std::vector<std::string>& columns,
                    const std::vector<std::vector<std::string>>& rows) {
-  auto field = [](const std::string& s) {
-    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-    std::string o = "\"";
-    for (const char c : s) {
-      if (c == '"') o += '"';
-      o += c;
-    }
-    return o + "\"";
-  };
   std::string out;
   auto line = [&](const std::vector<std::string>& r) {
-    for (std::size_t i = 0; i < r.size(); ++i) out += (i ? "," : "") + field(r[i]);
+    for (std::size_t i = 0; i < r.size(); ++i) out += (i ? "," : "") + csv_field(r[i]);
     out += "\n";
   };
   line(columns);
@@ -276,23 +253,6 @@ std::pair<std::vector<std::string>, std::vector<std::vector<std::string>>> summa
     rows.push_back(std::move(r));
   }
   return {cols, rows};
-}
-
-std::string find_script(const std::string& name) {
-  std::vector<fs::path> dirs;
-  if (const char* d = std::getenv("SKILLAB_SCRIPTS_DIR")) dirs.emplace_back(d);
-  if (*SKILLAB_SOURCE_CONFIG_DIR)
-    dirs.push_back(fs::path(SKILLAB_SOURCE_CONFIG_DIR).parent_path() / "scripts");
-  dirs.push_back(fs::path(SKILLAB_INSTALL_CONFIG_DIR).parent_path() / "scripts");
-  try {
-    dirs.push_back(self_exe().parent_path().parent_path() / "share" / "skillab" / "scripts");
-  } catch (const std::exception&) {
-  }
-  for (const auto& d : dirs) {
-    std::error_code ec;
-    if (fs::is_regular_file(d / name, ec)) return (d / name).string();
-  }
-  return "";
 }
 
 CollectReport collect(const Sweep& sweep, const CollectOptions& opt) {
@@ -343,7 +303,7 @@ CollectReport collect(const Sweep& sweep, const CollectOptions& opt) {
   }
   const fs::path plots_dir = sweep.root / "plots";
   if (opt.plots && rep.ok > 0 && !plot.empty() && !sweep.params.empty()) {
-    const std::string script = find_script("plot_sweep.py");
+    const std::string script = find_script("plot_sweep.py").string();
     std::string python = opt.python;
     if (const char* p = std::getenv("SKILLAB_PYTHON")) python = p;
     if (script.empty()) {
@@ -414,8 +374,8 @@ CollectReport collect(const Sweep& sweep, const CollectOptions& opt) {
     << utc_now() << ".</p>\n";
   for (const auto& w : rep.warnings) h << "<p><b>warning:</b> " << html_escape(w) << "</p>\n";
   if (!rep.plots.empty()) {
-    h << "<h2>Plots</h2>\n<p>mean over seeds, error bars one standard "
-         "deviation</p>\n";
+    h << "<h2>Plots</h2>\n<p>dots: each seed's value; line: the median over seeds; bar: lowest "
+         "to highest seed</p>\n";
     for (const auto& p : rep.plots) h << "<a href=\"" << p << "\"><img src=\"" << p << "\"></a>\n";
   }
   h << "<h2>Summary over seeds</h2>\n"

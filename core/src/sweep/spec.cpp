@@ -318,10 +318,10 @@ void Resources::merge(const Resources& o) {
   for (const auto& e : o.extra) extra.push_back(e);
 }
 
-Json Resources::to_json() const {
-  Json j = Json::object();
+json Resources::to_json() const {
+  json j = json::object();
   auto s = [&](const char* k, const std::string& v) {
-    if (!v.empty()) j.set(k, Json(v));
+    if (!v.empty()) j[k] = v;
   };
   s("partition", partition);
   s("time", time);
@@ -330,25 +330,25 @@ Json Resources::to_json() const {
   s("qos", qos);
   s("gres", gres);
   s("constraint", constraint);
-  if (cpus_per_task) j.set("cpus_per_task", Json(cpus_per_task));
-  if (max_parallel) j.set("max_parallel", Json(max_parallel));
-  if (!extra.empty()) j.set("extra", Json::strings(extra));
+  if (cpus_per_task) j["cpus_per_task"] = cpus_per_task;
+  if (max_parallel) j["max_parallel"] = max_parallel;
+  if (!extra.empty()) j["extra"] = extra;
   return j;
 }
 
-Resources Resources::from_json(const Json& j) {
+Resources Resources::from_json(const json& j) {
   Resources r;
-  r.partition = j.get_string("partition");
-  r.time = j.get_string("time");
-  r.mem = j.get_string("mem");
-  r.account = j.get_string("account");
-  r.qos = j.get_string("qos");
-  r.gres = j.get_string("gres");
-  r.constraint = j.get_string("constraint");
-  r.cpus_per_task = static_cast<int>(j.get_number("cpus_per_task", 0));
-  r.max_parallel = static_cast<int>(j.get_number("max_parallel", 0));
-  if (const Json* e = j.find("extra"); e && e->is_array())
-    for (const auto& i : e->items()) r.extra.push_back(i.as_string());
+  r.partition = string_or(j, "partition");
+  r.time = string_or(j, "time");
+  r.mem = string_or(j, "mem");
+  r.account = string_or(j, "account");
+  r.qos = string_or(j, "qos");
+  r.gres = string_or(j, "gres");
+  r.constraint = string_or(j, "constraint");
+  r.cpus_per_task = static_cast<int>(number_or(j, "cpus_per_task", 0));
+  r.max_parallel = static_cast<int>(number_or(j, "max_parallel", 0));
+  if (const auto e = j.find("extra"); e != j.end() && e->is_array())
+    for (const auto& i : *e) r.extra.push_back(i.get<std::string>());
   return r;
 }
 
@@ -650,79 +650,69 @@ Sweep make_sweep(const SweepSpec& spec, const fs::path& out_dir, const fs::path&
   return s;
 }
 
-Json Sweep::to_json() const {
-  Json j = Json::object();
-  j.set("format", Json("skillab-sweep/1"));
-  j.set("name", Json(name));
-  j.set("base", Json(base.string()));
-  j.set("spec_file", spec_file.empty() ? Json() : Json(spec_file.string()));
-  j.set("runner", Json(runner.string()));
-  j.set("common", Json::strings(common));
-  j.set("params", Json::strings(params));
-  Json ax = Json::array();
-  for (const auto& a : axes) {
-    Json o = Json::object();
-    o.set("keys", Json::strings(a.keys));
-    o.set("size", Json(a.size));
-    ax.push_back(o);
-  }
-  j.set("axes", ax);
-  j.set("seed_param", seed_param.empty() ? Json() : Json(seed_param));
-  j.set("resources", resources.to_json());
-  j.set("plot_metrics", Json::strings(plot_metrics));
-  Json js = Json::array();
+json Sweep::to_json() const {
+  json j = json::object();
+  j["format"] = "skillab-sweep/1";
+  j["name"] = name;
+  j["base"] = base.string();
+  j["spec_file"] = spec_file.empty() ? json() : json(spec_file.string());
+  j["runner"] = runner.string();
+  j["common"] = common;
+  j["params"] = params;
+  json ax = json::array();
+  for (const auto& a : axes) ax.push_back(json{{"keys", a.keys}, {"size", a.size}});
+  j["axes"] = ax;
+  j["seed_param"] = seed_param.empty() ? json() : json(seed_param);
+  j["resources"] = resources.to_json();
+  j["plot_metrics"] = plot_metrics;
+  json js = json::array();
   for (const auto& job : jobs) {
-    Json o = Json::object();
-    o.set("job", Json(job.index));
-    o.set("dir", Json(job.dir));
-    o.set("overrides", Json::strings(job.overrides));
-    Json vals = Json::object();
-    for (const auto& [k, v] : job.values) vals.set(k, Json(v));
-    o.set("values", vals);
-    js.push_back(o);
+    json vals = json::object();
+    for (const auto& [k, v] : job.values) vals[k] = v;
+    js.push_back(
+        json{{"job", job.index}, {"dir", job.dir}, {"overrides", job.overrides}, {"values", vals}});
   }
-  j.set("jobs", js);
+  j["jobs"] = js;
   return j;
 }
 
-Sweep Sweep::from_json(const Json& j, const fs::path& root) {
-  if (j.get_string("format") != "skillab-sweep/1")
+Sweep Sweep::from_json(const json& j, const fs::path& root) {
+  if (string_or(j, "format") != "skillab-sweep/1")
     throw std::runtime_error(root.string() + "/sweep.json is not a skillab sweep manifest");
   Sweep s;
   s.root = root;
-  s.name = j.get_string("name");
-  s.base = j.get_string("base");
-  s.spec_file = j.get_string("spec_file");
-  s.runner = j.get_string("runner");
-  auto strings = [&](const char* k) {
+  s.name = string_or(j, "name");
+  s.base = string_or(j, "base");
+  s.spec_file = string_or(j, "spec_file");
+  s.runner = string_or(j, "runner");
+  auto strings = [](const json& o, const char* k) {
     std::vector<std::string> v;
-    if (const Json* a = j.find(k); a && a->is_array())
-      for (const auto& i : a->items()) v.push_back(i.as_string());
+    if (const auto a = o.find(k); a != o.end() && a->is_array())
+      for (const auto& i : *a) v.push_back(i.get<std::string>());
     return v;
   };
-  s.common = strings("common");
-  s.params = strings("params");
-  s.plot_metrics = strings("plot_metrics");
-  if (const Json* a = j.find("axes"); a && a->is_array())
-    for (const auto& i : a->items()) {
+  s.common = strings(j, "common");
+  s.params = strings(j, "params");
+  s.plot_metrics = strings(j, "plot_metrics");
+  if (const auto a = j.find("axes"); a != j.end() && a->is_array())
+    for (const auto& i : *a) {
       AxisInfo info;
-      if (const Json* k = i.find("keys"))
-        for (const auto& kk : k->items()) info.keys.push_back(kk.as_string());
-      info.size = static_cast<std::size_t>(i.get_number("size", 0));
+      info.keys = strings(i, "keys");
+      info.size = static_cast<std::size_t>(number_or(i, "size", 0));
       s.axes.push_back(info);
     }
-  s.seed_param = j.get_string("seed_param");
-  if (const Json* r = j.find("resources")) s.resources = Resources::from_json(*r);
-  const Json* js = j.find("jobs");
-  if (!js || !js->is_array()) throw std::runtime_error(root.string() + "/sweep.json has no jobs");
-  for (const auto& o : js->items()) {
+  s.seed_param = string_or(j, "seed_param");
+  if (const auto r = j.find("resources"); r != j.end()) s.resources = Resources::from_json(*r);
+  const auto js = j.find("jobs");
+  if (js == j.end() || !js->is_array())
+    throw std::runtime_error(root.string() + "/sweep.json has no jobs");
+  for (const auto& o : *js) {
     Job job;
-    job.index = static_cast<std::size_t>(o.get_number("job", static_cast<double>(s.jobs.size())));
-    job.dir = o.get_string("dir");
-    if (const Json* ov = o.find("overrides"))
-      for (const auto& i : ov->items()) job.overrides.push_back(i.as_string());
-    if (const Json* v = o.find("values"); v && v->is_object())
-      for (const auto& [k, val] : v->members()) job.values.emplace_back(k, val.as_string());
+    job.index = static_cast<std::size_t>(number_or(o, "job", static_cast<double>(s.jobs.size())));
+    job.dir = string_or(o, "dir");
+    job.overrides = strings(o, "overrides");
+    if (const auto v = o.find("values"); v != o.end() && v->is_object())
+      for (const auto& [k, val] : v->items()) job.values.emplace_back(k, val.get<std::string>());
     if (job.index != s.jobs.size() || job.dir.empty() || job.dir.find('/') != std::string::npos)
       throw std::runtime_error(root.string() + "/sweep.json: job " + std::to_string(s.jobs.size()) +
                                " is malformed");
@@ -735,7 +725,7 @@ Sweep Sweep::load(const fs::path& root) {
   const fs::path m = root / "sweep.json";
   if (!fs::is_regular_file(m))
     throw std::runtime_error(root.string() + " is not a sweep directory (no sweep.json)");
-  return from_json(Json::load(m.string()), fs::weakly_canonical(fs::absolute(root)));
+  return from_json(load_json(m), fs::weakly_canonical(fs::absolute(root)));
 }
 
 std::string describe(const Sweep& s) {

@@ -1,9 +1,11 @@
-// Saving and loading abstractions and skills, and a small JSON writer for run outputs.
+// Saving and loading abstractions and skills.
 //
 // Layout of a saved abstraction (a directory):  abstraction.json  encoder.bin  clusterer.bin
 // Layout of a saved skill (a directory):        skill.json        abstraction/ (the abstraction,
-// whole) A run directory holds abstractions/abstraction_<id>/ and skills/skill_<id>/. The JSON
-// files are read back with the config parser (JSON is YAML), so errors carry line and column.
+// whole). A run directory holds abstractions/abstraction_<id>/ and skills/skill_<id>/. The JSON
+// files are written and read with json.hpp (nlohmann-json), so syntax errors carry line and
+// column. Any number field holding NaN or an infinity (a value not measured or not defined)
+// is written as null, JSON having neither, and null reads back as NaN.
 #pragma once
 
 #include <cstdint>
@@ -15,13 +17,17 @@
 #include <Eigen/Core>
 
 #include "skillab/config.hpp"
+#include "skillab/json.hpp"
 #include "skillab/pipeline/skill.hpp"
 #include "skillab/renderer.hpp"
 
 namespace skillab::pipeline {
 
-/// A JSON value as text.
+/// A JSON value built from parts, and its text (dump_json of the value, without the final
+/// newline). Kept only for summary.json, which experiment.cpp still builds this way: new code
+/// builds a skillab::json (json.hpp) directly. Non-finite numbers are null.
 struct Json {
+  json value;
   std::string text = "null";
   static Json number(double v);
   static Json integer(std::int64_t v);
@@ -37,7 +43,11 @@ struct Json {
     for (const auto& x : v) items.push_back(number(static_cast<double>(x)));
     return array(items);
   }
+  static Json of(json v);
 };
+
+/// Eigen vector as a JSON array of numbers (NaN as null).
+json json_vector(const Eigen::VectorXd& v);
 
 /// What describes an abstraction besides its encoder and clusterer states.
 struct AbstractionMeta {

@@ -9,7 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "skillab/sweep/json.hpp"
+#include "skillab/json.hpp"
+#include "skillab/process.hpp"
 #include "skillab/sweep/spec.hpp"
 
 namespace skillab::sweep {
@@ -31,8 +32,8 @@ struct RunStatus {
   std::string error;      ///< the last line the run printed, for failed runs
   std::string slurm_job;  ///< "<array job>_<task>" when run as a Slurm array task
   int pid = 0;            ///< the run's process while it runs (0: unknown)
-  Json to_json() const;
-  static RunStatus from_json(const Json& j);
+  json to_json() const;
+  static RunStatus from_json(const json& j);
 };
 
 /// The status of job `i` ("missing" when there is no readable status file). A "running" status
@@ -75,14 +76,6 @@ RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs, con
 
 /// Number of CPUs this process may run on.
 int available_cpus();
-
-/// Absolute path of the running program (/proc/self/exe).
-std::filesystem::path self_exe();
-
-/// Runs a program to completion with stdout and stderr captured into `output`
-/// (stdin from /dev/null). Returns its exit code, 128 + signal if it was
-/// killed, or 127 if it could not be started.
-int run_capture(const std::vector<std::string>& argv, std::string* output);
 
 /// "2h05m", "3m20s", "12s".
 std::string format_duration(double seconds);

@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "skillab/sweep/json.hpp"
+#include "skillab/json.hpp"
 #include "skillab/sweep/spec.hpp"
 
 namespace skillab::sweep {
@@ -17,7 +17,7 @@ namespace skillab::sweep {
 /// Leaves of a JSON document with dotted keys ("skills.0.success_rate"). Arrays
 /// longer than `max_array` (per-step data, not headline numbers) and anything
 /// deeper than 8 levels are skipped.
-std::vector<std::pair<std::string, Json>> flatten_json(const Json& j, std::size_t max_array = 32);
+std::vector<std::pair<std::string, json>> flatten_json(const json& j, std::size_t max_array = 32);
 
 struct ResultsTable {
   /// job, the swept keys, status, exit_code, wall_seconds, error, then
@@ -81,9 +81,5 @@ extern const std::vector<std::string> kHeadlineMetrics;
 /// Glob match on dotted keys: `*` and `?` stay within one key ("skills.*.success_rate" matches
 /// "skills.0.success_rate", not "skills.0.labels.x.success_rate").
 bool glob_match(const std::string& pattern, const std::string& name);
-
-/// Finds scripts/<name> (SKILLAB_SCRIPTS_DIR, the source tree, the install
-/// prefix); empty if absent.
-std::string find_script(const std::string& name);
 
 }  // namespace skillab::sweep

@@ -27,7 +27,7 @@
 #include <utility>
 #include <vector>
 
-#include "skillab/sweep/json.hpp"
+#include "skillab/json.hpp"
 
 namespace skillab::sweep {
 
@@ -40,8 +40,8 @@ struct Resources {
   std::vector<std::string> extra;  ///< further sbatch options, verbatim ("--exclusive")
   /// Fields set in `over` replace ours.
   void merge(const Resources& over);
-  Json to_json() const;
-  static Resources from_json(const Json& j);
+  json to_json() const;
+  static Resources from_json(const json& j);
 };
 
 struct Axis {
@@ -88,10 +88,10 @@ struct Sweep {
   std::vector<std::string> plot_metrics;
 
   std::filesystem::path job_dir(std::size_t i) const { return root / jobs.at(i).dir; }
-  Json to_json() const;
+  json to_json() const;
   /// Reads a manifest; `root` is where it was found (the sweep may have been
   /// moved).
-  static Sweep from_json(const Json& j, const std::filesystem::path& root);
+  static Sweep from_json(const json& j, const std::filesystem::path& root);
   static Sweep load(const std::filesystem::path& root);
 };
 

@@ -1,0 +1,40 @@
+// Starting other programs: the one fork-and-exec of skillab (sweep jobs, plot scripts, sbatch),
+// the running program's path, and where the Python scripts are.
+#pragma once
+
+#include <signal.h>
+#include <sys/types.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace skillab {
+
+/// An argument vector and the null-terminated char* array execvp() wants.
+struct CArgv {
+  std::vector<std::string> store;
+  std::vector<char*> ptrs;
+  explicit CArgv(std::vector<std::string> a);
+};
+
+/// In the child after fork(), with only async-signal-safe calls: a process group of its own,
+/// default signal handlers, signal mask `mask`, stdin from /dev/null, stdout and stderr to
+/// `out_fd`, then execvp(argv). With `parent` > 0 the child gets SIGTERM when the parent dies
+/// (PR_SET_PDEATHSIG), and exits at once if the parent is already gone. If the program cannot be
+/// started it writes why to `out_fd` and exits 127.
+[[noreturn]] void exec_child(const CArgv& argv, int out_fd, const sigset_t& mask, pid_t parent = 0);
+
+/// Runs a program to completion with stdout and stderr captured into `output` (may be null;
+/// stdin from /dev/null). Returns its exit code, 128 + signal if it was killed, or 127 if it
+/// could not be started.
+int run_capture(const std::vector<std::string>& argv, std::string* output);
+
+/// Absolute path of the running program (/proc/self/exe). Throws std::runtime_error.
+std::filesystem::path self_exe();
+
+/// scripts/<name>, looked for in $SKILLAB_SCRIPTS_DIR, the source tree, the install prefix and
+/// share/skillab/scripts beside the running program; empty if absent.
+std::filesystem::path find_script(const std::string& name);
+
+}  // namespace skillab

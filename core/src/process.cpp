@@ -1,0 +1,109 @@
+// Starting other programs (see process.hpp).
+#include "skillab/process.hpp"
+
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+// SKILLAB_SOURCE_CONFIG_DIR and SKILLAB_INSTALL_CONFIG_DIR come from core/CMakeLists.txt.
+namespace fs = std::filesystem;
+
+namespace skillab {
+
+CArgv::CArgv(std::vector<std::string> a) : store(std::move(a)) {
+  for (auto& s : store) ptrs.push_back(s.data());
+  ptrs.push_back(nullptr);
+}
+
+[[noreturn]] void exec_child(const CArgv& argv, int out_fd, const sigset_t& mask, pid_t parent) {
+  ::setpgid(0, 0);
+  if (parent > 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(128 + SIGTERM);
+  }
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  for (int s : {SIGCHLD, SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT}) ::sigaction(s, &dfl, nullptr);
+  ::sigprocmask(SIG_SETMASK, &mask, nullptr);
+  const int in = ::open("/dev/null", O_RDONLY);
+  if (in >= 0) ::dup2(in, 0);
+  ::dup2(out_fd, 1);
+  ::dup2(out_fd, 2);
+  ::execvp(argv.ptrs[0], argv.ptrs.data());
+  const char* msg = "skillab: cannot execute ";
+  [[maybe_unused]] ssize_t w = ::write(2, msg, std::strlen(msg));
+  w = ::write(2, argv.ptrs[0], std::strlen(argv.ptrs[0]));
+  w = ::write(2, ": ", 2);
+  const char* e = std::strerror(errno);
+  w = ::write(2, e, std::strlen(e));
+  w = ::write(2, "\n", 1);
+  ::_exit(127);
+}
+
+int run_capture(const std::vector<std::string>& argv, std::string* output) {
+  int pipefd[2];
+  if (::pipe2(pipefd, O_CLOEXEC) != 0) return 127;
+  const CArgv cargv(argv);
+  sigset_t empty;
+  sigemptyset(&empty);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(pipefd[0]);
+    ::close(pipefd[1]);
+    return 127;
+  }
+  if (pid == 0) {
+    ::close(pipefd[0]);
+    exec_child(cargv, pipefd[1], empty);
+  }
+  ::close(pipefd[1]);
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(pipefd[0], buf, sizeof buf);
+    if (n > 0) {
+      if (output) output->append(buf, static_cast<std::size_t>(n));
+    } else if (n == 0 || errno != EINTR) {
+      break;
+    }
+  }
+  ::close(pipefd[0]);
+  int st = 0;
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(st)) return WEXITSTATUS(st);
+  if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
+  return 1;
+}
+
+fs::path self_exe() {
+  std::error_code ec;
+  fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot resolve /proc/self/exe: " + ec.message());
+  return p;
+}
+
+fs::path find_script(const std::string& name) {
+  std::vector<fs::path> dirs;
+  if (const char* d = std::getenv("SKILLAB_SCRIPTS_DIR"); d && *d) dirs.emplace_back(d);
+  if (*SKILLAB_SOURCE_CONFIG_DIR)
+    dirs.push_back(fs::path(SKILLAB_SOURCE_CONFIG_DIR).parent_path() / "scripts");
+  if (*SKILLAB_INSTALL_CONFIG_DIR)
+    dirs.push_back(fs::path(SKILLAB_INSTALL_CONFIG_DIR).parent_path() / "scripts");
+  try {
+    dirs.push_back(self_exe().parent_path().parent_path() / "share" / "skillab" / "scripts");
+  } catch (const std::exception&) {
+  }
+  for (const auto& d : dirs) {
+    std::error_code ec;
+    if (fs::is_regular_file(d / name, ec)) return d / name;
+  }
+  return {};
+}
+
+}  // namespace skillab
