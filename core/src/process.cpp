@@ -46,21 +46,24 @@ CArgv::CArgv(std::vector<std::string> a) : store(std::move(a)) {
   ::_exit(127);
 }
 
+pid_t spawn(const CArgv& argv, int out_fd, const sigset_t* mask, pid_t parent) {
+  sigset_t empty;
+  sigemptyset(&empty);
+  const int null_fd = out_fd < 0 ? ::open("/dev/null", O_WRONLY | O_CLOEXEC) : -1;
+  const pid_t pid = ::fork();
+  if (pid == 0) exec_child(argv, out_fd < 0 ? null_fd : out_fd, mask ? *mask : empty, parent);
+  if (null_fd >= 0) ::close(null_fd);
+  return pid;
+}
+
 int run_capture(const std::vector<std::string>& argv, std::string* output) {
   int pipefd[2];
   if (::pipe2(pipefd, O_CLOEXEC) != 0) return 127;
-  const CArgv cargv(argv);
-  sigset_t empty;
-  sigemptyset(&empty);
-  const pid_t pid = ::fork();
+  const pid_t pid = spawn(CArgv(argv), pipefd[1]);
   if (pid < 0) {
     ::close(pipefd[0]);
     ::close(pipefd[1]);
     return 127;
-  }
-  if (pid == 0) {
-    ::close(pipefd[0]);
-    exec_child(cargv, pipefd[1], empty);
   }
   ::close(pipefd[1]);
   char buf[4096];

@@ -12,14 +12,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <string>
 
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path bin_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
+fs::path bin_dir() { return skillab::test::skillab_binary().parent_path(); }
 
 bool plugin_built(const std::string& file) {
   return fs::exists(bin_dir().parent_path() / "lib" / "skillab" / "plugins" / file);
@@ -37,14 +36,8 @@ bool has(const std::string& s, const std::string& part) {
 class RoadmapCommand : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("skillab-roadmap-test-" + std::to_string(rd()));
     fs::create_directories(dir_ / "cache");
     ASSERT_TRUE(fs::exists(bin_dir() / "skillab"));
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
   }
   std::string config(const std::string& name, const std::string& yaml) const {
     std::ofstream(dir_ / name) << yaml;
@@ -64,7 +57,8 @@ class RoadmapCommand : public ::testing::Test {
     for (const auto& e : fs::directory_iterator(dir_ / "cache")) out.push_back(e.path());
     return out;
   }
-  fs::path dir_;
+  skillab::test::TempDir tmp_{"skillab-roadmap-test"};
+  fs::path dir_ = tmp_.path;
 };
 
 // The grid world's trivial roadmap: a 5-row table with every node exact, summary 50/50, exit 0.

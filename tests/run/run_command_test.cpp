@@ -3,6 +3,7 @@
 // goes, and SIGINT / SIGTERM end a run with a line in its log and exit 130 / 143.
 #include <gtest/gtest.h>
 
+#include "skillab/process.hpp"
 #include "support.hpp"
 
 #include <signal.h>
@@ -12,7 +13,6 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path bin_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
+fs::path bin_dir() { return skillab::test::skillab_binary().parent_path(); }
 
 bool grid_built() {
   for (const char* p :
@@ -51,13 +51,7 @@ class RunCommand : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!grid_built()) GTEST_SKIP() << "the grid-world plugins are not built";
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("skillab-run-test-" + std::to_string(rd()));
     fs::create_directories(dir_ / "cache");
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!dir_.empty()) fs::remove_all(dir_, ec);
   }
 
   // `skillab run` with the grid world and `extra`, to completion.
@@ -70,28 +64,20 @@ class RunCommand : public ::testing::Test {
   }
 
   // Starts `skillab run` (grid world, never freezing a module, so it runs until stopped) into
-  // `out`, stderr to /dev/null; returns its pid.
+  // `out`, stdout and stderr to /dev/null; returns its pid.
   pid_t start_endless(const fs::path& out) const {
-    std::vector<std::string> args = {(bin_dir() / "skillab").string(), "run", kTopple};
+    std::vector<std::string> args = {"/usr/bin/env",
+                                     "SKILLAB_CACHE_DIR=" + (dir_ / "cache").string(),
+                                     (bin_dir() / "skillab").string(), "run", kTopple};
     for (const auto& g : kGrid) args.push_back(g);
     for (const char* a : {"curiosity.delta=1e-12", "curiosity.max_samples=1000000000", "--out"})
       args.emplace_back(a);
     args.push_back(out.string());
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const std::string cache = "SKILLAB_CACHE_DIR=" + (dir_ / "cache").string();
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      ::putenv(const_cast<char*>(cache.c_str()));
-      if (!std::freopen("/dev/null", "w", stderr)) ::_exit(126);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-    return pid;
+    return skillab::spawn(skillab::CArgv(args));
   }
 
-  fs::path dir_;
+  skillab::test::TempDir tmp_{"skillab-run-test"};
+  fs::path dir_ = tmp_.path;
 };
 
 // Waits until `file` holds `part` (up to `seconds`).

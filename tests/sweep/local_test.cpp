@@ -179,16 +179,8 @@ TEST(SweepLocal, InterruptStopsCleanly) {
                                    "--no-plots",
                                    "-j",
                                    "2"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
+  const pid_t pid = skillab::spawn(skillab::CArgv(args));
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    freopen("/dev/null", "w", stderr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
   // Wait until job 0 finished and jobs 1 and 2 run.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (std::chrono::steady_clock::now() < deadline &&
@@ -234,16 +226,8 @@ TEST(SweepLocal, JobsDieWithAKilledSweep) {
   std::vector<std::string> args = {
       SKILLAB_BIN, "sweep",    cfg.string(), "--out",      (t.path / "out").string(),     "--name",
       "k",         "--runner", FAKE_RUN,     "--no-plots", "++fake.hold=" + hold.string()};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t sweep_pid = fork();
+  const pid_t sweep_pid = skillab::spawn(skillab::CArgv(args));
   ASSERT_GE(sweep_pid, 0);
-  if (sweep_pid == 0) {
-    freopen("/dev/null", "w", stderr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
   // Wait until the job runs and its status names its process.
   int job_pid = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);

@@ -12,7 +12,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 
 #include "skillab/clusterer.hpp"
@@ -47,22 +46,14 @@ bool has(const std::string& s, const std::string& part) {
 
 class Commands : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("skillab-tools-test-" + std::to_string(rd()));
-    fs::create_directories(dir_);
-    ASSERT_TRUE(fs::exists(skillab_binary())) << skillab_binary();
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
+  void SetUp() override { ASSERT_TRUE(fs::exists(skillab_binary())) << skillab_binary(); }
   std::string file(const std::string& name, const std::string& content) const {
     std::ofstream(dir_ / name, std::ios::binary) << content;
     return (dir_ / name).string();
   }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
+  skillab::test::TempDir tmp_{"skillab-tools-test"};
+  fs::path dir_ = tmp_.path;
 };
 
 // Rows of a 1-D two-state signal (A for 60 rows, then B for 60, then A again).

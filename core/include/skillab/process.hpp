@@ -25,6 +25,11 @@ struct CArgv {
 /// started it writes why to `out_fd` and exits 127.
 [[noreturn]] void exec_child(const CArgv& argv, int out_fd, const sigset_t& mask, pid_t parent = 0);
 
+/// Starts `argv` in the background: fork(), then exec_child() with `mask` (empty when null) and
+/// `parent`, stdout and stderr to `out_fd` (/dev/null when < 0). Returns the child's pid, or -1
+/// when fork() failed.
+pid_t spawn(const CArgv& argv, int out_fd = -1, const sigset_t* mask = nullptr, pid_t parent = 0);
+
 /// Runs a program to completion with stdout and stderr captured into `output` (may be null;
 /// stdin from /dev/null). Returns its exit code, 128 + signal if it was killed, or 127 if it
 /// could not be started.

@@ -273,12 +273,11 @@ RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
     const int fd =
         ::open((dir / kConsoleFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) throw std::runtime_error("cannot write " + (dir / kConsoleFile).string());
-    const pid_t pid = ::fork();
+    const pid_t pid = spawn(argv, fd, &signals.old_mask(), self);
     if (pid < 0) {
       ::close(fd);
       throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
     }
-    if (pid == 0) exec_child(argv, fd, signals.old_mask(), self);
     ::setpgid(pid, pid);
     ::close(fd);
     st.pid = static_cast<int>(pid);
