@@ -91,7 +91,7 @@ def main():
                     lo.append(min(vals))
                     hi.append(max(vals))
                     # The seeds side by side around the bar, so equal values stay visible.
-                    fan = 0.5 * width / len(combos)
+                    fan = 0.3 * width / len(combos)
                     sx += [at + shift + fan * ((j + 0.5) / len(vals) - 0.5) for j in range(len(vals))]
                     sy += vals
                 if not px:
@@ -111,8 +111,8 @@ def main():
             if len(combos) > 1:
                 ax.legend(fontsize=7)
         if drawn:
-            fig.suptitle(metric + (" (dots: each seed; line: median; bar: lowest to highest seed)"
-                                   if args.seed else ""), fontsize=10)
+            fig.suptitle(metric + ("\ndots: each seed; line: median; bar: lowest to highest seed"
+                                   if args.seed else ""), fontsize=9)
             fig.tight_layout()
             name = re.sub(r"[^A-Za-z0-9_.-]", "_", metric) + ".png"
             path = os.path.join(args.out_dir, name)
