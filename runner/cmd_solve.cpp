@@ -38,12 +38,7 @@ skillab::NpyArray read(const std::string& path, int rank) {
   }
 }
 
-// Full precision for the CSV; 10 digits in messages.
-std::string g17(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
+// 10 digits in messages (the CSV has every digit: skillab::format_number).
 std::string g10(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", v);
@@ -118,7 +113,8 @@ int solve(const SolveArgs& a) {
   for (std::size_t s = 0; s < S; ++s) {
     csv += std::to_string(s) + "," + std::to_string(sol.policy[s]);
     for (std::size_t act = 0; act < A; ++act)
-      csv += "," + g17(sol.q(static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(act)));
+      csv += "," + skillab::format_number(
+                       sol.q(static_cast<Eigen::Index>(s), static_cast<Eigen::Index>(act)));
     csv += "\n";
   }
   skillab::write_file_atomic(a.output, csv);
