@@ -22,12 +22,7 @@ std::string skillab_cmd(const std::string& args) {
   return "cd " SKILLAB_SOURCE_DIR " && " + skillab::test::skillab_binary().string() + " " + args;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using skillab::test::read_text;
 
 class ChainRun : public ::testing::Test {
  protected:
@@ -52,7 +47,7 @@ TEST_F(ChainRun, RunsAndRecordsTheChainsName) {
   // Shows: the moving-head config (whose default encoder is a chain) runs on the grid world, and
   // summary.json names the encoder by its stages.
   ASSERT_EQ(exit_code_, 0) << output_;
-  EXPECT_NE(read(dir_ / "summary.json").find("\"chain(histogram,incsfa,kurtosis_select)\""),
+  EXPECT_NE(read_text(dir_ / "summary.json").find("\"chain(histogram,incsfa,kurtosis_select)\""),
             std::string::npos);
 }
 

@@ -39,16 +39,11 @@ Result run(const std::string& args, const TempDir& tmp) {
   return r;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using skillab::test::read_text;
 
 // Width and height from a PNG's IHDR chunk.
 std::pair<int, int> png_size(const fs::path& p) {
-  const std::string b = slurp(p);
+  const std::string b = read_text(p);
   if (b.size() < 24 || b.compare(1, 3, "PNG") != 0) return {-1, -1};
   auto be32 = [&](std::size_t o) {
     return (static_cast<unsigned char>(b[o]) << 24) | (static_cast<unsigned char>(b[o + 1]) << 16) |
@@ -121,11 +116,12 @@ TEST(RenderCommand, ScriptedTopple) {
     ASSERT_EQ(size, std::make_pair(2 * 100 * 2, 75 * 2)) << name;  // both eyes, scale 2
   }
   EXPECT_GT(png_size(out / "contact_sheet.png").first, 400);
-  const std::string video = slurp(out / "video.avi");
+  const std::string video = read_text(out / "video.avi");
   ASSERT_GT(video.size(), 1000u);
   EXPECT_EQ(video.substr(0, 4), "RIFF");
   // The frames change when the cup topples (and the hand moves).
-  EXPECT_NE(slurp(out / "frames" / "frame_000001.png"), slurp(out / "frames" / "frame_000002.png"));
+  EXPECT_NE(read_text(out / "frames" / "frame_000001.png"),
+            read_text(out / "frames" / "frame_000002.png"));
 #else
   EXPECT_TRUE(fs::exists(out / "frames" / "frame_000000.pgm"));
 #endif
@@ -142,17 +138,17 @@ TEST(RenderCommand, SameSeedSameBytes) {
         "render '" + cfg.string() + "' --steps 40 --scale 1 --no-video --out '" + out + "'", tmp);
     ASSERT_EQ(r.code, 0) << r.output;
   }
-  EXPECT_EQ(slurp(fs::path(a_out) / "labels.csv"), slurp(fs::path(b_out) / "labels.csv"));
+  EXPECT_EQ(read_text(fs::path(a_out) / "labels.csv"), read_text(fs::path(b_out) / "labels.csv"));
 #ifdef RENDER_TEST_OPENCV
-  EXPECT_EQ(slurp(fs::path(a_out) / "frames" / "frame_000040.png"),
-            slurp(fs::path(b_out) / "frames" / "frame_000040.png"));
+  EXPECT_EQ(read_text(fs::path(a_out) / "frames" / "frame_000040.png"),
+            read_text(fs::path(b_out) / "frames" / "frame_000040.png"));
 #endif
   const Result c =
       run("render '" + cfg.string() + "' --seed 6 --steps 40 --scale 1 --no-video --out '" +
               (tmp.path / "c").string() + "'",
           tmp);
   ASSERT_EQ(c.code, 0) << c.output;
-  EXPECT_NE(slurp(fs::path(a_out) / "labels.csv"), slurp(tmp.path / "c" / "labels.csv"));
+  EXPECT_NE(read_text(fs::path(a_out) / "labels.csv"), read_text(tmp.path / "c" / "labels.csv"));
 }
 
 // A policy file with an unknown action is a usage error naming the file and line; so is a start

@@ -15,6 +15,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -47,12 +49,7 @@ cv::Mat first_frame(const fs::path& out) {
   return f;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using skillab::test::read_text;
 
 // Each eye's image has real content (bright pixels and contrast), and the cup region (the pixels
 // that change when only the cup's shade changes) is cup-sized and differs from the table around it.
@@ -65,7 +62,7 @@ TEST(RenderOsmesa, FramesShowTheCupOnTheTable) {
 
   const fs::path bright = render(root, "bright_cup", "");
   const fs::path dark = render(root, "dark_cup", "simulator.cup.shade=0.05");
-  EXPECT_NE(slurp(bright / "config.yaml").find("plugin: osmesa"), std::string::npos);
+  EXPECT_NE(read_text(bright / "config.yaml").find("plugin: osmesa"), std::string::npos);
   const cv::Mat a = first_frame(bright), b = first_frame(dark);
   ASSERT_FALSE(a.empty());
   ASSERT_FALSE(b.empty());

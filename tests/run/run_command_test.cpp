@@ -36,12 +36,7 @@ bool has(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using skillab::test::read_text;
 
 const std::string kTopple = std::string(SKILLAB_SOURCE_DIR) + "/configs/experiment/topple.yaml";
 const std::vector<std::string> kGrid = {"simulator=grid", "renderer=sketch", "roadmap=grid_trm",
@@ -84,7 +79,7 @@ class RunCommand : public ::testing::Test {
 bool wait_for(const fs::path& file, const std::string& part, double seconds) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < until) {
-    if (has(read(file), part)) return true;
+    if (has(read_text(file), part)) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return false;
@@ -99,7 +94,7 @@ TEST_F(RunCommand, OverwriteRemovesTheOldRun) {
   auto r = run("--out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(fs::exists(out / "INCOMPLETE"));
-  EXPECT_TRUE(has(read(out / "run.log"), "run directory")) << read(out / "run.log");
+  EXPECT_TRUE(has(read_text(out / "run.log"), "run directory")) << read_text(out / "run.log");
   // A stale run: an abstraction this run does not make, a figure, a partial file.
   fs::create_directories(out / "abstractions" / "abstraction_2");
   std::ofstream(out / "abstractions" / "abstraction_2" / "meta.json") << "{}";
@@ -115,7 +110,7 @@ TEST_F(RunCommand, OverwriteRemovesTheOldRun) {
   EXPECT_FALSE(fs::exists(out / "figures" / "abstraction_9.png"));
   EXPECT_FALSE(fs::exists(out / "metrics.csv.partial"));
   EXPECT_TRUE(fs::exists(out / "summary.json"));
-  EXPECT_TRUE(has(read(out / "config.yaml"), "seed: 3"));
+  EXPECT_TRUE(has(read_text(out / "config.yaml"), "seed: 3"));
 }
 
 // --overwrite refuses a directory that holds files a run does not write, names them, and removes
@@ -151,7 +146,7 @@ TEST_F(RunCommand, SignalsEndTheRunWithALogLine) {
     ASSERT_GT(pid, 0);
     const bool logged = wait_for(out / "run.log", "run directory", 60);
     EXPECT_TRUE(logged) << "run.log stayed empty while the run went on";
-    EXPECT_TRUE(has(read(out / "INCOMPLETE"), "has not completed"));
+    EXPECT_TRUE(has(read_text(out / "INCOMPLETE"), "has not completed"));
     ::kill(pid, sig);
     int st = 0;
     const auto t0 = std::chrono::steady_clock::now();
@@ -161,10 +156,10 @@ TEST_F(RunCommand, SignalsEndTheRunWithALogLine) {
     ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
     EXPECT_EQ(WEXITSTATUS(st), 128 + sig);
     EXPECT_LT(took, 10.0);
-    const std::string log = read(out / "run.log");
+    const std::string log = read_text(out / "run.log");
     const std::string name = sig == SIGTERM ? "SIGTERM" : "SIGINT";
     EXPECT_TRUE(has(log, "run interrupted by " + name)) << log;
-    EXPECT_TRUE(has(read(out / "INCOMPLETE"), "interrupted by " + name))
-        << read(out / "INCOMPLETE");
+    EXPECT_TRUE(has(read_text(out / "INCOMPLETE"), "interrupted by " + name))
+        << read_text(out / "INCOMPLETE");
   }
 }

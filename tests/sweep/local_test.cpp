@@ -56,7 +56,8 @@ TEST(SweepLocal, RunsEveryJobInItsDirectory) {
     EXPECT_TRUE(fs::is_regular_file(d / "overrides.yaml"));
     EXPECT_TRUE(fs::is_regular_file(d / "console.log"));
   }
-  EXPECT_NE(sweeptest::read(root / "0004" / "overrides.yaml").find("fake.a=2"), std::string::npos);
+  EXPECT_NE(sweeptest::read_text(root / "0004" / "overrides.yaml").find("fake.a=2"),
+            std::string::npos);
   const auto rows = csv(root / "results.csv");
   ASSERT_EQ(rows.size(), 7u);
   const auto& h = rows[0];
@@ -291,7 +292,7 @@ TEST(SweepLocal, SlurmScriptWithoutSubmitting) {
                               "--cpus-per-task", "2", "--mem", "2G", "--runner", FAKE_RUN});
   ASSERT_EQ(r.code, 0) << r.out;
   const fs::path root = fs::weakly_canonical(t.path / "out" / "spec");
-  const std::string script = sweeptest::read(root / "sweep.sbatch");
+  const std::string script = sweeptest::read_text(root / "sweep.sbatch");
   EXPECT_NE(script.find("#SBATCH --array=0-5%4\n"), std::string::npos) << script;
   EXPECT_NE(script.find("#SBATCH --partition=short\n"), std::string::npos) << script;
   EXPECT_NE(script.find("#SBATCH --time=00:10:00\n"), std::string::npos) << script;
@@ -309,7 +310,7 @@ TEST(SweepLocal, SlurmScriptWithoutSubmitting) {
   const auto r2 =
       run_skillab({"sweep", root.string(), "--backend", "slurm", "--no-submit", "--resume"});
   ASSERT_EQ(r2.code, 0) << r2.out;
-  EXPECT_NE(sweeptest::read(root / "sweep.sbatch").find("#SBATCH --array=0-2,4-5%4\n"),
+  EXPECT_NE(sweeptest::read_text(root / "sweep.sbatch").find("#SBATCH --array=0-2,4-5%4\n"),
             std::string::npos);
   const auto oob = run_skillab({"sweep", root.string(), "--task-index", "6"});
   EXPECT_EQ(oob.code, 2);

@@ -146,10 +146,10 @@ TEST(SweepResults, CollectQuotesNamesInTables) {
   sw::CollectOptions no_plots;
   no_plots.plots = false;
   sw::collect(s, no_plots);
-  const std::string results = sweeptest::read(s.root / "results.csv");
+  const std::string results = sweeptest::read_text(s.root / "results.csv");
   EXPECT_NE(results.find(",\"\"\"a,b\"\"\","), std::string::npos) << results;
   EXPECT_NE(results.find(",\"cup, \"\"toppled\"\"\",0.3,\n"), std::string::npos) << results;
-  const std::string summary = sweeptest::read(s.root / "summary.csv");
+  const std::string summary = sweeptest::read_text(s.root / "summary.csv");
   EXPECT_NE(summary.find("\n\"\"\"a,b\"\"\",m,2,2,0.3,0,0.3,0.3\n"), std::string::npos) << summary;
 }
 
@@ -168,7 +168,7 @@ TEST(SweepResults, CollectWritesTablesPlotsAndPage) {
   EXPECT_EQ(rows[0][0], "job");
   const auto summary = sweeptest::csv(s.root / "summary.csv");
   EXPECT_EQ(summary[0][0], "a");
-  const std::string html = sweeptest::read(s.root / "index.html");
+  const std::string html = sweeptest::read_text(s.root / "index.html");
   EXPECT_NE(html.find("<td class=\"st-failed\">failed</td>"), std::string::npos);
   const bool have_mpl =
       skillab::run_capture({"/usr/bin/python3", "-c", "import matplotlib"}, nullptr) == 0;

@@ -231,7 +231,7 @@ TEST(SweepSlurm, JobArrayMatchesLocalBackend) {
   EXPECT_NE(col.out.find("6 runs, 4 ok, 2 failed"), std::string::npos) << col.out;
   EXPECT_EQ(comparable(root / "results.csv"),
             comparable(t.path / "local" / "spec" / "results.csv"));
-  EXPECT_EQ(sweeptest::read(root / "summary.csv").size() > 0, true);
+  EXPECT_EQ(sweeptest::read_text(root / "summary.csv").size() > 0, true);
   const auto st = skillab::load_json(root / "0001" / "status.json");
   EXPECT_NE(skillab::string_or(st, "slurm_job"), "") << "the run was not an array task";
   std::size_t logs = 0;

@@ -26,12 +26,7 @@ inline void write(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
 }
 
-inline std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using skillab::test::read_text;
 
 /// A minimal experiment config the fake runner understands.
 inline fs::path fake_config(const fs::path& dir) {
@@ -59,7 +54,7 @@ inline Result run_skillab(std::vector<std::string> args) {
 /// used on).
 inline std::vector<std::vector<std::string>> csv(const fs::path& p) {
   std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read(p));
+  std::istringstream in(read_text(p));
   for (std::string line; std::getline(in, line);) {
     std::vector<std::string> cells;
     std::string cell;
