@@ -11,10 +11,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <string>
 
-#include "skillab/config.hpp"
+#include "skillab/json.hpp"
 
 namespace fs = std::filesystem;
 
@@ -44,28 +43,23 @@ Result run(const std::string& args) {
 
 // A run directory shared by the tests of this file (removed at the end).
 struct Dirs {
-  fs::path root;
-  Dirs() {
-    std::random_device rd;
-    root = fs::temp_directory_path() / ("skillab-e2e-" + std::to_string(rd()));
-    fs::create_directories(root);
-  }
-  ~Dirs() {
-    std::error_code ec;
-    if (!std::getenv("SKILLAB_KEEP_TEST_RUNS")) fs::remove_all(root, ec);
-  }
+  skillab::test::TempDir tmp{"skillab-e2e"};
+  fs::path root = tmp.path;
 };
 Dirs& dirs() {
   static Dirs d;
   return d;
 }
 
-skillab::ConfigNode summary(const fs::path& run) {
-  return skillab::ConfigNode::load_file((run / "summary.json").string());
-}
+skillab::json summary(const fs::path& run) { return skillab::load_json(run / "summary.json"); }
 
-double num(const skillab::ConfigNode& n, const char* key) { return n.find(key)->as_double(); }
-std::string str(const skillab::ConfigNode& n, const char* key) { return n.find(key)->text(); }
+// A number of summary.json (null, a value not measured, is NaN).
+double num(const skillab::json& n, const char* key) { return skillab::number_or_nan(n.at(key)); }
+// A string of summary.json, or another value's JSON text ("true").
+std::string str(const skillab::json& n, const char* key) {
+  const auto& v = n.at(key);
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
 
 // The topple run of the grid world, made once and shared by the tests that need it.
 const fs::path& topple_run() {
@@ -84,13 +78,13 @@ const fs::path& topple_run() {
 // Experiment 1's outcome in a run's summary: one abstraction, matched to cup_toppled at ≥ 0.9 and
 // ≥ 0.1 above the pose-only baseline, and a topple skill at ≥ 80 % and at least twice the random
 // walk's success rate.
-void expect_topple_learned(const skillab::ConfigNode& s) {
-  const auto& abs = s.find("abstractions")->items();
+void expect_topple_learned(const skillab::json& s) {
+  const auto& abs = s.at("abstractions");
   ASSERT_EQ(abs.size(), 1u);
   EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
   EXPECT_GE(num(abs[0], "agreement"), 0.9);
   EXPECT_GE(num(abs[0], "agreement"), num(abs[0], "pose_only") + 0.1);
-  const auto& skills = s.find("skills")->items();
+  const auto& skills = s.at("skills");
   ASSERT_EQ(skills.size(), 1u);
   EXPECT_GE(num(skills[0], "success_rate"), 0.8);
   EXPECT_GE(num(skills[0], "success_rate"), 2 * num(skills[0], "random_walk_success_rate"));
@@ -104,9 +98,9 @@ TEST(EndToEnd, ToppleOnTheGridWorld) {
        {"config.yaml", "overrides.yaml", "run.log", "metrics.csv", "samples.csv", "summary.json",
         "report.html", "abstractions/abstraction_1/abstraction.json", "skills/skill_1/skill.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
-  const skillab::ConfigNode s = summary(out);
+  const skillab::json s = summary(out);
   expect_topple_learned(s);
-  const auto* totals = s.find("totals");
+  const auto* totals = &s.at("totals");
   EXPECT_GT(num(*totals, "samples_per_second"), 0);
   EXPECT_GT(num(*totals, "peak_rss_mb"), 0);
 }
@@ -122,9 +116,9 @@ TEST(EndToEnd, NoAbstractionFoundIsReported) {
                        "curiosity.min_share=0.5 output.figures=false --no-progress --out " +
                        out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const skillab::ConfigNode s = summary(out);
-  EXPECT_EQ(s.find("abstractions")->items().size(), 0u);
-  EXPECT_EQ(s.find("skills")->items().size(), 0u);
+  const skillab::json s = summary(out);
+  EXPECT_EQ(s.at("abstractions").size(), 0u);
+  EXPECT_EQ(s.at("skills").size(), 0u);
   EXPECT_EQ(str(s, "outcome").rfind("No abstraction was found", 0), 0u) << str(s, "outcome");
   std::ifstream report(out / "report.html");
   const std::string html((std::istreambuf_iterator<char>(report)), {});
@@ -143,9 +137,9 @@ TEST(EndToEnd, ToppleOnTheBulletWorld) {
       run("run " + experiment("topple") +
           " output.figures=false output.samples_csv=false --no-progress --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const skillab::ConfigNode s = summary(out);
+  const skillab::json s = summary(out);
   expect_topple_learned(s);
-  EXPECT_LT(num(*s.find("totals"), "peak_rss_mb"), 300);
+  EXPECT_LT(num(s.at("totals"), "peak_rss_mb"), 300);
 }
 #endif
 
@@ -157,19 +151,19 @@ TEST(EndToEnd, GraspStartsFromTheToppleRun) {
   const Result r = run("run " + experiment("grasp") + " " + kGrid + " abstractions.load=" +
                        topple_run().string() + " output.figures=false --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const skillab::ConfigNode s = summary(out);
-  const auto& abs = s.find("abstractions")->items();
+  const skillab::json s = summary(out);
+  const auto& abs = s.at("abstractions");
   ASSERT_GE(abs.size(), 1u);
   EXPECT_EQ(str(abs[0], "loaded"), "true");
   EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
   EXPECT_GT(num(abs[0], "gated_windows"), 0);
   // The random walk is assigned to the loaded topple abstraction: only explore_cup runs.
-  for (const auto& o : s.find("options")->items())
+  for (const auto& o : s.at("options"))
     EXPECT_EQ(num(o, "iterations") > 0, str(o, "name") == "explore_cup") << str(o, "name");
   // No new module re-encodes toppling: its agreement with cup_toppled stays below 0.9 or within 0.1
   // of the pose-only baseline.
   for (std::size_t i = 1; i < abs.size(); ++i) {
-    const auto* t = abs[i].find("labels")->find("cup_toppled");
+    const auto* t = &abs[i].at("labels").at("cup_toppled");
     const bool encodes =
         num(*t, "agreement") >= 0.9 && num(*t, "agreement") >= num(*t, "pose_only") + 0.1;
     EXPECT_FALSE(encodes) << "abstraction " << i + 1 << " re-encodes toppling";
@@ -183,9 +177,9 @@ TEST(EndToEnd, ReloadedAbstractionIsEvaluatedWithoutExploring) {
   const Result r = run("run " + experiment("topple") + " " + kGrid + " abstractions.load=" +
                        topple_run().string() + " output.figures=false --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const skillab::ConfigNode s = summary(out);
-  EXPECT_EQ(num(*s.find("totals"), "iterations"), 0);
-  const auto& abs = s.find("abstractions")->items();
+  const skillab::json s = summary(out);
+  EXPECT_EQ(num(s.at("totals"), "iterations"), 0);
+  const auto& abs = s.at("abstractions");
   ASSERT_EQ(abs.size(), 1u);
   EXPECT_EQ(str(abs[0], "loaded"), "true");
   EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
@@ -201,8 +195,8 @@ TEST(EndToEnd, CuriousLearnsToppleFirstAndNeverFreezesTheNoise) {
   const Result r = run("run " + experiment("curious") + " " + kGrid +
                        " output.figures=false --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const skillab::ConfigNode s = summary(out);
-  const auto& abs = s.find("abstractions")->items();
+  const skillab::json s = summary(out);
+  const auto& abs = s.at("abstractions");
   ASSERT_GE(abs.size(), 1u);
   EXPECT_EQ(str(abs[0], "option"), "random_walk");
   EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
