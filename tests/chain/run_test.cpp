@@ -8,9 +8,9 @@
 #include <sstream>
 #include <string>
 
-#include "shell.hpp"
 #include "skillab/npy.hpp"
 #include "skillab/rng.hpp"
+#include "support.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,16 +19,10 @@ namespace {
 const std::string kGrid = " simulator=grid renderer=sketch roadmap=grid_trm";
 
 std::string skillab_cmd(const std::string& args) {
-  return "cd " SKILLAB_SOURCE_DIR " && " + skillab::test::skillab_next_to_test().string() + " " +
-         args;
+  return "cd " SKILLAB_SOURCE_DIR " && " + skillab::test::skillab_binary().string() + " " + args;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using skillab::test::read_text;
 
 class ChainRun : public ::testing::Test {
  protected:
@@ -53,7 +47,7 @@ TEST_F(ChainRun, RunsAndRecordsTheChainsName) {
   // Shows: the moving-head config (whose default encoder is a chain) runs on the grid world, and
   // summary.json names the encoder by its stages.
   ASSERT_EQ(exit_code_, 0) << output_;
-  EXPECT_NE(read(dir_ / "summary.json").find("\"chain(histogram,incsfa,kurtosis_select)\""),
+  EXPECT_NE(read_text(dir_ / "summary.json").find("\"chain(histogram,incsfa,kurtosis_select)\""),
             std::string::npos);
 }
 
@@ -117,7 +111,7 @@ TEST(ChainApply, StagesWritesEachStagesOutput) {
   for (double& v : x) v = rng.uniform();
   skillab::write_npy(dir / "x.npy", {60, 20}, x.data());
   const auto r = skillab::test::run_shell(
-      skillab::test::skillab_next_to_test().string() + " apply " + (dir / "chain.yaml").string() +
+      skillab::test::skillab_binary().string() + " apply " + (dir / "chain.yaml").string() +
       " --input " + (dir / "x.npy").string() + " --output " + (dir / "y.npy").string() +
       " --stages " + (dir / "stages").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -3,7 +3,8 @@
 // goes, and SIGINT / SIGTERM end a run with a line in its log and exit 130 / 143.
 #include <gtest/gtest.h>
 
-#include "shell.hpp"
+#include "skillab/process.hpp"
+#include "support.hpp"
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -12,7 +13,6 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path bin_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
+fs::path bin_dir() { return skillab::test::skillab_binary().parent_path(); }
 
 bool grid_built() {
   for (const char* p :
@@ -36,12 +36,7 @@ bool has(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using skillab::test::read_text;
 
 const std::string kTopple = std::string(SKILLAB_SOURCE_DIR) + "/configs/experiment/topple.yaml";
 const std::vector<std::string> kGrid = {"simulator=grid", "renderer=sketch", "roadmap=grid_trm",
@@ -51,13 +46,7 @@ class RunCommand : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!grid_built()) GTEST_SKIP() << "the grid-world plugins are not built";
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() / ("skillab-run-test-" + std::to_string(rd()));
     fs::create_directories(dir_ / "cache");
-  }
-  void TearDown() override {
-    std::error_code ec;
-    if (!dir_.empty()) fs::remove_all(dir_, ec);
   }
 
   // `skillab run` with the grid world and `extra`, to completion.
@@ -70,35 +59,27 @@ class RunCommand : public ::testing::Test {
   }
 
   // Starts `skillab run` (grid world, never freezing a module, so it runs until stopped) into
-  // `out`, stderr to /dev/null; returns its pid.
+  // `out`, stdout and stderr to /dev/null; returns its pid.
   pid_t start_endless(const fs::path& out) const {
-    std::vector<std::string> args = {(bin_dir() / "skillab").string(), "run", kTopple};
+    std::vector<std::string> args = {"/usr/bin/env",
+                                     "SKILLAB_CACHE_DIR=" + (dir_ / "cache").string(),
+                                     (bin_dir() / "skillab").string(), "run", kTopple};
     for (const auto& g : kGrid) args.push_back(g);
     for (const char* a : {"curiosity.delta=1e-12", "curiosity.max_samples=1000000000", "--out"})
       args.emplace_back(a);
     args.push_back(out.string());
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const std::string cache = "SKILLAB_CACHE_DIR=" + (dir_ / "cache").string();
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      ::putenv(const_cast<char*>(cache.c_str()));
-      if (!std::freopen("/dev/null", "w", stderr)) ::_exit(126);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-    return pid;
+    return skillab::spawn(skillab::CArgv(args));
   }
 
-  fs::path dir_;
+  skillab::test::TempDir tmp_{"skillab-run-test"};
+  fs::path dir_ = tmp_.path;
 };
 
 // Waits until `file` holds `part` (up to `seconds`).
 bool wait_for(const fs::path& file, const std::string& part, double seconds) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < until) {
-    if (has(read(file), part)) return true;
+    if (has(read_text(file), part)) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return false;
@@ -113,7 +94,7 @@ TEST_F(RunCommand, OverwriteRemovesTheOldRun) {
   auto r = run("--out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(fs::exists(out / "INCOMPLETE"));
-  EXPECT_TRUE(has(read(out / "run.log"), "run directory")) << read(out / "run.log");
+  EXPECT_TRUE(has(read_text(out / "run.log"), "run directory")) << read_text(out / "run.log");
   // A stale run: an abstraction this run does not make, a figure, a partial file.
   fs::create_directories(out / "abstractions" / "abstraction_2");
   std::ofstream(out / "abstractions" / "abstraction_2" / "meta.json") << "{}";
@@ -129,7 +110,7 @@ TEST_F(RunCommand, OverwriteRemovesTheOldRun) {
   EXPECT_FALSE(fs::exists(out / "figures" / "abstraction_9.png"));
   EXPECT_FALSE(fs::exists(out / "metrics.csv.partial"));
   EXPECT_TRUE(fs::exists(out / "summary.json"));
-  EXPECT_TRUE(has(read(out / "config.yaml"), "seed: 3"));
+  EXPECT_TRUE(has(read_text(out / "config.yaml"), "seed: 3"));
 }
 
 // --overwrite refuses a directory that holds files a run does not write, names them, and removes
@@ -165,7 +146,7 @@ TEST_F(RunCommand, SignalsEndTheRunWithALogLine) {
     ASSERT_GT(pid, 0);
     const bool logged = wait_for(out / "run.log", "run directory", 60);
     EXPECT_TRUE(logged) << "run.log stayed empty while the run went on";
-    EXPECT_TRUE(has(read(out / "INCOMPLETE"), "has not completed"));
+    EXPECT_TRUE(has(read_text(out / "INCOMPLETE"), "has not completed"));
     ::kill(pid, sig);
     int st = 0;
     const auto t0 = std::chrono::steady_clock::now();
@@ -175,10 +156,10 @@ TEST_F(RunCommand, SignalsEndTheRunWithALogLine) {
     ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
     EXPECT_EQ(WEXITSTATUS(st), 128 + sig);
     EXPECT_LT(took, 10.0);
-    const std::string log = read(out / "run.log");
+    const std::string log = read_text(out / "run.log");
     const std::string name = sig == SIGTERM ? "SIGTERM" : "SIGINT";
     EXPECT_TRUE(has(log, "run interrupted by " + name)) << log;
-    EXPECT_TRUE(has(read(out / "INCOMPLETE"), "interrupted by " + name))
-        << read(out / "INCOMPLETE");
+    EXPECT_TRUE(has(read_text(out / "INCOMPLETE"), "interrupted by " + name))
+        << read_text(out / "INCOMPLETE");
   }
 }

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <thread>
 
-#include "skillab/sweep/json.hpp"
+#include "skillab/json.hpp"
 #include "test_util.hpp"
 
 namespace sw = skillab::sweep;
@@ -56,7 +56,8 @@ TEST(SweepLocal, RunsEveryJobInItsDirectory) {
     EXPECT_TRUE(fs::is_regular_file(d / "overrides.yaml"));
     EXPECT_TRUE(fs::is_regular_file(d / "console.log"));
   }
-  EXPECT_NE(sweeptest::read(root / "0004" / "overrides.yaml").find("fake.a=2"), std::string::npos);
+  EXPECT_NE(sweeptest::read_text(root / "0004" / "overrides.yaml").find("fake.a=2"),
+            std::string::npos);
   const auto rows = csv(root / "results.csv");
   ASSERT_EQ(rows.size(), 7u);
   const auto& h = rows[0];
@@ -117,14 +118,14 @@ TEST(SweepLocal, FailedRunsDoNotStopTheOthers) {
   const char* want[] = {"failed", "ok", "failed", "ok", "failed", "ok"};
   for (int i = 0; i < 6; ++i)
     EXPECT_EQ(status_of(root / ("000" + std::to_string(i))), want[i]) << i;
-  const auto s0 = sw::Json::load((root / "0000" / "status.json").string());
-  EXPECT_EQ(s0.get_number("exit_code", -1), 1);
-  EXPECT_EQ(s0.get_string("error"), "fake run failed as asked");
-  const auto s2 = sw::Json::load((root / "0002" / "status.json").string());
-  EXPECT_EQ(s2.get_number("signal", 0), SIGABRT);
-  const auto s4 = sw::Json::load((root / "0004" / "status.json").string());
-  EXPECT_EQ(s4.get_number("exit_code", -1), 2);
-  EXPECT_NE(s4.get_string("error").find("invalid config"), std::string::npos) << s4.dump();
+  const auto s0 = skillab::load_json(root / "0000" / "status.json");
+  EXPECT_EQ(skillab::number_or(s0, "exit_code", -1), 1);
+  EXPECT_EQ(skillab::string_or(s0, "error"), "fake run failed as asked");
+  const auto s2 = skillab::load_json(root / "0002" / "status.json");
+  EXPECT_EQ(skillab::number_or(s2, "signal", 0), SIGABRT);
+  const auto s4 = skillab::load_json(root / "0004" / "status.json");
+  EXPECT_EQ(skillab::number_or(s4, "exit_code", -1), 2);
+  EXPECT_NE(skillab::string_or(s4, "error").find("invalid config"), std::string::npos) << s4.dump();
   const auto rows = csv(root / "results.csv");
   EXPECT_EQ(rows[6][col(rows[0], "score")], "60");
 }
@@ -140,9 +141,9 @@ TEST(SweepLocal, ResumeRunsOnlyMissingOrFailed) {
   // Job 1 never ran, job 4 failed; the others are ok and are marked so we can
   // see they stay.
   fs::remove_all(root / "0001");
-  auto st = sw::Json::load((root / "0004" / "status.json").string());
-  st.set("status", sw::Json("failed"));
-  sweeptest::write(root / "0004" / "status.json", st.dump());
+  auto st = skillab::load_json(root / "0004" / "status.json");
+  st["status"] = "failed";
+  sweeptest::write(root / "0004" / "status.json", skillab::dump_json(st));
   for (const char* d : {"0000", "0002", "0003", "0005"}) sweeptest::write(root / d / "marker", "x");
   const auto r = run_skillab(plus(args, {"--resume", "-j", "2"}));
   ASSERT_EQ(r.code, 0) << r.out;
@@ -179,16 +180,8 @@ TEST(SweepLocal, InterruptStopsCleanly) {
                                    "--no-plots",
                                    "-j",
                                    "2"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
+  const pid_t pid = skillab::spawn(skillab::CArgv(args));
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    freopen("/dev/null", "w", stderr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
   // Wait until job 0 finished and jobs 1 and 2 run.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (std::chrono::steady_clock::now() < deadline &&
@@ -234,16 +227,8 @@ TEST(SweepLocal, JobsDieWithAKilledSweep) {
   std::vector<std::string> args = {
       SKILLAB_BIN, "sweep",    cfg.string(), "--out",      (t.path / "out").string(),     "--name",
       "k",         "--runner", FAKE_RUN,     "--no-plots", "++fake.hold=" + hold.string()};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t sweep_pid = fork();
+  const pid_t sweep_pid = skillab::spawn(skillab::CArgv(args));
   ASSERT_GE(sweep_pid, 0);
-  if (sweep_pid == 0) {
-    freopen("/dev/null", "w", stderr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
   // Wait until the job runs and its status names its process.
   int job_pid = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
@@ -251,7 +236,7 @@ TEST(SweepLocal, JobsDieWithAKilledSweep) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     if (status_of(root / "0000") == "running")
       job_pid = static_cast<int>(
-          sw::Json::load((root / "0000" / "status.json").string()).get_number("pid", 0));
+          skillab::number_or(skillab::load_json(root / "0000" / "status.json"), "pid", 0));
   }
   ASSERT_GT(job_pid, 0) << "the job's status.json never named its process";
   kill(sweep_pid, SIGKILL);
@@ -307,7 +292,7 @@ TEST(SweepLocal, SlurmScriptWithoutSubmitting) {
                               "--cpus-per-task", "2", "--mem", "2G", "--runner", FAKE_RUN});
   ASSERT_EQ(r.code, 0) << r.out;
   const fs::path root = fs::weakly_canonical(t.path / "out" / "spec");
-  const std::string script = sweeptest::read(root / "sweep.sbatch");
+  const std::string script = sweeptest::read_text(root / "sweep.sbatch");
   EXPECT_NE(script.find("#SBATCH --array=0-5%4\n"), std::string::npos) << script;
   EXPECT_NE(script.find("#SBATCH --partition=short\n"), std::string::npos) << script;
   EXPECT_NE(script.find("#SBATCH --time=00:10:00\n"), std::string::npos) << script;
@@ -325,7 +310,7 @@ TEST(SweepLocal, SlurmScriptWithoutSubmitting) {
   const auto r2 =
       run_skillab({"sweep", root.string(), "--backend", "slurm", "--no-submit", "--resume"});
   ASSERT_EQ(r2.code, 0) << r2.out;
-  EXPECT_NE(sweeptest::read(root / "sweep.sbatch").find("#SBATCH --array=0-2,4-5%4\n"),
+  EXPECT_NE(sweeptest::read_text(root / "sweep.sbatch").find("#SBATCH --array=0-2,4-5%4\n"),
             std::string::npos);
   const auto oob = run_skillab({"sweep", root.string(), "--task-index", "6"});
   EXPECT_EQ(oob.code, 2);
@@ -342,9 +327,10 @@ TEST(SweepLocal, RunsTheRealSkillabRun) {
   for (const char* d : {"0000", "0001"}) {
     const fs::path job = t.path / "out" / "real" / d;
     EXPECT_EQ(status_of(job), "failed");
-    const auto st = sw::Json::load((job / "status.json").string());
-    EXPECT_EQ(st.get_number("exit_code", -1), 2);
-    EXPECT_NE(st.get_string("error").find("unknown key 'fake'"), std::string::npos) << st.dump();
+    const auto st = skillab::load_json(job / "status.json");
+    EXPECT_EQ(skillab::number_or(st, "exit_code", -1), 2);
+    EXPECT_NE(skillab::string_or(st, "error").find("unknown key 'fake'"), std::string::npos)
+        << st.dump();
   }
 }
 

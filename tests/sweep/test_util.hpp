@@ -11,37 +11,22 @@
 #include <string>
 #include <vector>
 
+#include "skillab/json.hpp"
 #include "skillab/sweep/execute.hpp"
-#include "skillab/sweep/json.hpp"
+#include "support.hpp"
 
 namespace fs = std::filesystem;
 
 namespace sweeptest {
 
-/// A fresh directory removed at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "skillab-sweep-XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    if (!std::getenv("SKILLAB_KEEP_TEST_DIRS")) fs::remove_all(path, ec);
-  }
-};
+using skillab::test::TempDir;
 
 inline void write(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
   std::ofstream(p) << text;
 }
 
-inline std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using skillab::test::read_text;
 
 /// A minimal experiment config the fake runner understands.
 inline fs::path fake_config(const fs::path& dir) {
@@ -61,7 +46,7 @@ struct Result {
 inline Result run_skillab(std::vector<std::string> args) {
   args.insert(args.begin(), SKILLAB_BIN);
   Result r;
-  r.code = skillab::sweep::run_capture(args, &r.out);
+  r.code = skillab::run_capture(args, &r.out);
   return r;
 }
 
@@ -69,7 +54,7 @@ inline Result run_skillab(std::vector<std::string> args) {
 /// used on).
 inline std::vector<std::vector<std::string>> csv(const fs::path& p) {
   std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read(p));
+  std::istringstream in(read_text(p));
   for (std::string line; std::getline(in, line);) {
     std::vector<std::string> cells;
     std::string cell;
@@ -109,7 +94,7 @@ inline std::size_t col(const std::vector<std::string>& header, const std::string
 inline std::string status_of(const fs::path& job_dir) {
   const fs::path f = job_dir / "status.json";
   if (!fs::exists(f)) return "missing";
-  return skillab::sweep::Json::load(f.string()).get_string("status");
+  return skillab::string_or(skillab::load_json(f), "status");
 }
 
 }  // namespace sweeptest
