@@ -66,6 +66,8 @@ foreach(_dir ${_plugin_dirs})
 endforeach()
 
 add_subdirectory(runner)
+# The Python module `skillab` (pybind11; skipped when pybind11-dev is missing).
+add_subdirectory(python)
 if(SKILLAB_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

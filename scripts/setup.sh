@@ -9,7 +9,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libopencv-dev libbullet-dev libyaml-cpp-dev libosmesa6-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev libfmt-dev
-  python3 python3-numpy python3-matplotlib
+  python3 python3-dev python3-numpy python3-matplotlib pybind11-dev python3-pytest
 )
 cmake_args=()
 for arg in "$@"; do
