@@ -35,6 +35,7 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
 
+    skillab.set_log_level("warn")
     config = ROOT / "configs" / "experiment" / "topple.yaml"
     w = skillab.World(config, WORLDS[args.world], seed=args.seed)
     actions = [int(a) for a in np.random.default_rng(args.seed).integers(0, 6, size=args.steps)]

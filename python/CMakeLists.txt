@@ -32,8 +32,7 @@ set_target_properties(skillab_python PROPERTIES
   OUTPUT_NAME _skillab
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON
-  LIBRARY_OUTPUT_DIRECTORY ${SKILLAB_PYTHON_BUILD_DIR}/skillab
-  INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
+  LIBRARY_OUTPUT_DIRECTORY ${SKILLAB_PYTHON_BUILD_DIR}/skillab)
 
 # The pure-Python part of the package, copied next to the extension on every build.
 file(GLOB _py_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/skillab/*.py)
@@ -58,6 +57,9 @@ endif()
 set(SKILLAB_PYTHON_INSTALL_DIR
   "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
   CACHE STRING "Where the Python package is installed, relative to the prefix")
+# The core library relative to the installed extension, so `cmake --install --prefix DIR` works anywhere.
+file(RELATIVE_PATH _py_to_lib /prefix/${SKILLAB_PYTHON_INSTALL_DIR}/skillab /prefix/${CMAKE_INSTALL_LIBDIR})
+set_target_properties(skillab_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_py_to_lib}")
 install(TARGETS skillab_python LIBRARY DESTINATION ${SKILLAB_PYTHON_INSTALL_DIR}/skillab)
 install(FILES ${_py_files} DESTINATION ${SKILLAB_PYTHON_INSTALL_DIR}/skillab)
 
@@ -85,5 +87,13 @@ if(SKILLAB_BUILD_TESTS)
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(PythonExampleExperiment1Grid PROPERTIES ENVIRONMENT "${_py_env}"
       LABELS "python;command" TIMEOUT 600)
+    # `cmake --install` into a temporary prefix, then import from there. Serial: the install also
+    # writes the plugin directory the out_of_tree_plugin test installs.
+    add_test(NAME PythonInstalledImport
+      COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
+        -DPYTHON=${Python3_EXECUTABLE} -DPYTHON_INSTALL_DIR=${SKILLAB_PYTHON_INSTALL_DIR}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+    set_tests_properties(PythonInstalledImport PROPERTIES LABELS "python;command" TIMEOUT 300
+      RUN_SERIAL TRUE)
   endif()
 endif()

@@ -7,7 +7,8 @@
 #
 #     PYTHONPATH=build/python /usr/bin/python3 examples/python/experiment1_grid.py --out runs/ex1
 #
-# It writes <out>/feature_vs_truth.png and <out>/skill_episodes.png next to the run's own files.
+# The run goes into <out>/run; the two figures drawn here into <out>/feature_vs_truth.png and
+# <out>/skill_episodes.png.
 
 # %%
 import argparse
@@ -26,6 +27,7 @@ ap = argparse.ArgumentParser(description="Experiment 1 on the grid world from Py
 ap.add_argument("--out", default="runs/experiment1_grid_python")
 ap.add_argument("--seed", type=int, default=0)
 args, _ = ap.parse_known_args()  # parse_known_args: Jupyter passes its own arguments
+out = Path(args.out)
 
 # %% [markdown]
 # ## Run the experiment in this process
@@ -33,13 +35,17 @@ args, _ = ap.parse_known_args()  # parse_known_args: Jupyter passes its own argu
 # roadmap=grid_trm --seed 0 --out ...`; a bad override would raise skillab.ConfigError here.
 
 # %%
-run = skillab.run(CONFIG, GRID, out=args.out, seed=args.seed, overwrite=True, quiet=True)
+run = skillab.run(CONFIG, GRID, out=out / "run", seed=args.seed, overwrite=True, quiet=True)
 summary = run.summary
 print(run)
+print(summary["outcome"])
 for a in summary["abstractions"]:
-    print(f"abstraction {a['id']}: {a.get('match', a)}")
-for s in summary.get("skills", []):
-    print(f"skill {s['id']}: {s.get('success_rate', s)}")
+    print(f"abstraction {a['id']}: encodes {a['matched_label']} with agreement "
+          f"{a['agreement']:.3f} (chance {a['chance']:.3f}, best function of the cell "
+          f"{a['pose_only']:.3f})")
+for k in summary["skills"]:
+    print(f"skill {k['id']} ({k['event']}): {k['success_rate']:.0%} of {k['episodes']} episodes "
+          f"against the random walk's {k['random_walk_success_rate']:.0%}")
 
 # %% [markdown]
 # ## The feature against the ground truth
@@ -74,7 +80,7 @@ ax.set_ylabel("y0")
 ax.set_title(f"abstraction {run.abstractions[0].id}: agreement with cup_toppled {agreement:.3f}")
 ax.legend(loc="upper right")
 fig.tight_layout()
-fig.savefig(run.dir / "feature_vs_truth.png", dpi=100)
+fig.savefig(out / "feature_vs_truth.png", dpi=100)
 
 # %% [markdown]
 # ## Step the loaded skill in a world
@@ -103,9 +109,10 @@ for k, ax in enumerate(np.atleast_1d(axes)):
     ax.set_title(f"eye {k} after the last episode")
     ax.axis("off")
 fig.tight_layout()
-fig.savefig(run.dir / "skill_episodes.png", dpi=100)
+fig.savefig(out / "skill_episodes.png", dpi=100)
 
 # %%
 if successes == 0:
     sys.exit("the topple skill never changed the cup's state")
-print("figures:", [p.name for p in run.figures] + ["feature_vs_truth.png", "skill_episodes.png"])
+print("the run's figures:", [str(p) for p in run.figures])
+print("this example's:", [str(out / "feature_vs_truth.png"), str(out / "skill_episodes.png")])

@@ -18,19 +18,24 @@ import os as _os
 from pathlib import Path as _Path
 
 
-def _add_build_tree_plugins():
-    # In the build tree the package sits in build/python/skillab and the plugins in
-    # build/lib/skillab/plugins; an installed package finds the installed plugins by itself.
+def _add_plugin_dirs():
+    # The build tree: the package in build/python/skillab, the plugins in build/lib/skillab/plugins.
+    # An install: the package in <prefix>/lib/python3.X/dist-packages/skillab, the plugins in
+    # <prefix>/lib/skillab/plugins (the core also searches the prefix it was configured for).
+    # Appended to SKILLAB_PLUGIN_PATH, so directories already there keep their precedence.
     here = _Path(__file__).resolve().parent
-    plugins = here.parent.parent / "lib" / "skillab" / "plugins"
-    if plugins.is_dir():
-        paths = [p for p in _os.environ.get("SKILLAB_PLUGIN_PATH", "").split(":") if p]
-        if str(plugins) not in paths:
-            paths.append(str(plugins))
-            _os.environ["SKILLAB_PLUGIN_PATH"] = ":".join(paths)
+    candidates = [here.parent.parent / "lib" / "skillab" / "plugins",
+                  here.parents[2] / "skillab" / "plugins"]
+    paths = [p for p in _os.environ.get("SKILLAB_PLUGIN_PATH", "").split(":") if p]
+    for d in candidates:
+        if d.is_dir() and str(d) not in paths:
+            paths.append(str(d))
+            break
+    if paths:
+        _os.environ["SKILLAB_PLUGIN_PATH"] = ":".join(paths)
 
 
-_add_build_tree_plugins()
+_add_plugin_dirs()
 
 from ._skillab import (  # noqa: E402
     ACTIONS,
