@@ -75,8 +75,9 @@ def main():
 
     print(f"world: {args.world}, {args.steps} steps, {args.repeats} repeats (median)")
     for name in ("cpp", "python"):
-        print(f"  {name:6s}: wall {med(wall[name]) * 1e3:8.1f} ms ({med(wall[name]) / args.steps * 1e6:7.1f} "
-              f"us/step), cpu {med(cpu[name]) * 1e3:8.1f} ms")
+        per_step = med(wall[name]) / args.steps * 1e6
+        print(f"  {name:6s}: wall {med(wall[name]) * 1e3:8.1f} ms ({per_step:7.1f} us/step), "
+              f"cpu {med(cpu[name]) * 1e3:8.1f} ms")
     print(f"  python / cpp: wall {med(wall['python']) / med(wall['cpp']):.3f}x, "
           f"cpu {med(cpu['python']) / med(cpu['cpp']):.3f}x")
     return 0

@@ -139,9 +139,12 @@ class Run:
 
     @property
     def overrides(self):
+        """The overrides the run was given (overrides.yaml), as a list."""
         f = self.dir / "overrides.yaml"
-        return self._cached("overrides", lambda: _skillab.load_yaml(str(f)) or [] if f.exists()
-                            else [])
+
+        def load():
+            return (_skillab.load_yaml(str(f)) or []) if f.exists() else []
+        return self._cached("overrides", load)
 
     @property
     def metrics(self):

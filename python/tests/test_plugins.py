@@ -160,3 +160,17 @@ def test_unknown_plugin_raises_plugin_error():
         skillab.encoder("no_such_encoder")
     assert e.value.kind == "not found"
     assert "no_such_encoder" in str(e.value)
+
+
+def test_any_layout_gives_the_same_outputs():
+    x = slow_signal(200)
+    enc = skillab.encoder("incsfa", INCSFA, seed=3)
+    enc.train(x)
+    y = enc.encode(x)  # float32, C-contiguous: read in place
+    assert np.array_equal(enc.encode(np.asfortranarray(x)), y)  # converted once
+    assert np.array_equal(enc.encode(x.astype(np.float64)), y)
+    wide = np.zeros((200, 24), dtype=np.float32)
+    wide[:, ::2] = x
+    assert np.array_equal(enc.encode(wide[:, ::2]), y)  # a strided view
+    with pytest.raises(skillab.UsageError, match="takes samples of 12 values"):
+        enc.encode(x[:, :5])

@@ -76,7 +76,8 @@ def test_config_and_paths(grid_runs):
     assert r.overrides == GRID + ["seed=3"]
     assert r.report is not None and r.report.name == "report.html"
     assert all(p.suffix == ".png" and p.parent.name == "figures" for p in r.figures)
-    assert [p.name for p in r.figures] == sorted(p.name for p in (cli_dir / "figures").glob("*.png"))
+    cli_figures = sorted(p.name for p in (cli_dir / "figures").glob("*.png"))
+    assert [p.name for p in r.figures] == cli_figures
     assert r.log.exists()
 
 
@@ -119,3 +120,17 @@ def test_run_refuses_an_existing_run_and_a_bad_config(grid_runs, tmp_path):
         skillab.run(TOPPLE, GRID + ["curiosity.delta=-1"], out=out)
     assert e.value.override == "curiosity.delta=-1"
     assert not out.exists()  # checked before anything is written
+
+
+def test_tables_without_and_with_pandas(grid_runs):
+    r, _ = grid_runs
+    t = skillab.read_table(r.dir / "metrics.csv", pandas=False)
+    assert isinstance(t, np.ndarray) and t.dtype.names[0] == "iteration"
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pandas is not installed"):
+            skillab.read_table(r.dir / "metrics.csv", pandas=True)
+    else:
+        df = skillab.read_table(r.dir / "metrics.csv", pandas=True)
+        assert list(df.columns) == list(t.dtype.names) and len(df) == len(t)
