@@ -108,7 +108,9 @@ py::object to_python(const ConfigNode& node) {
 }
 
 ConfigNode from_python(py::handle value, const SourceLoc& loc) {
-  static const py::object np_generic = py::module_::import("numpy").attr("generic");
+  // Leaked on purpose: a static py::object would be released after the interpreter ends.
+  static const py::handle np_generic =
+      py::object(py::module_::import("numpy").attr("generic")).release();
   if (value.is_none()) {
     ConfigNode n;
     n.set_loc(loc);
@@ -147,7 +149,8 @@ ConfigNode from_python(py::handle value, const SourceLoc& loc) {
 ConfigNode section_from_python(py::handle value, const std::string& what) {
   SourceLoc loc;
   loc.file = what;
-  static const py::object path_like = py::module_::import("os").attr("PathLike");
+  static const py::handle path_like =
+      py::object(py::module_::import("os").attr("PathLike")).release();
   ConfigNode n;
   if (value.is_none()) {
     n = ConfigNode::map(loc);
