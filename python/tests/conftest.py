@@ -36,7 +36,10 @@ def cli(*args, check=True, cwd=None):
 
 
 def has_plugin(kind, name):
-    return any(p["kind"] == kind and p["name"] == name for p in skillab.plugins())
+    """Whether a plugin file is in the search path (found by name, not opened: skillab.plugins()
+    would dlopen every plugin of every search path, the install prefix's too)."""
+    return any((Path(d) / f"skillab_{kind}_{name}.so").is_file()
+               for d in skillab.plugin_search_paths())
 
 
 @pytest.fixture(scope="session")
