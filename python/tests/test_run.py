@@ -12,7 +12,7 @@ import skillab
 from conftest import GRID, TOPPLE
 
 # Wall-clock and memory figures differ between two runs of the same inputs; nothing else may.
-VOLATILE = re.compile(r"seconds|per_second|_s$|time|memory|rss|_mb$|peak|date|host|pid|dir$|path")
+VOLATILE = re.compile(r"(_seconds|_per_second|_rss_mb)$")
 
 
 def stable(v):
