@@ -26,14 +26,22 @@ py::dict quantizer_dict(const Quantizer& q) {
   return d;
 }
 
-bool parse_hand(py::handle h) {
+/// The robot's hand state as a skill sees it: open, closed, or closed with the arm moved since.
+struct HandArg {
+  bool closed = false;
+  bool moved = false;
+};
+
+HandArg parse_hand(py::handle h) {
   if (py::isinstance<py::str>(h)) {
     const std::string s = h.cast<std::string>();
-    if (s == "closed") return true;
-    if (s == "open") return false;
-    throw_usage("hand is 'open', 'closed' or a bool, got '" + s + "'");
+    if (s == "closed") return {true, false};
+    if (s == "moved") return {true, true};
+    if (s == "open") return {false, false};
+    throw_usage("hand is 'open', 'closed', 'moved' (closed, the arm moved since) or a bool, got '" +
+                s + "'");
   }
-  return h.cast<bool>();
+  return {h.cast<bool>(), false};
 }
 
 class PyAbstraction {
@@ -136,7 +144,8 @@ class PySkill {
       throw_usage("cell (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ") is off the " +
                   std::to_string(skill_.space.cols) + " x " + std::to_string(skill_.space.rows) +
                   " grid of the skill");
-    return static_cast<int>(skill_.act(c, parse_hand(hand), feature_state_of(y)));
+    const HandArg ha = parse_hand(hand);
+    return static_cast<int>(skill_.act(c, ha.closed, feature_state_of(y), ha.moved));
   }
 
   /// One execution of the option from the world's current state, as the run's evaluation runs a
@@ -154,7 +163,7 @@ class PySkill {
     const int horizon = max_steps.value_or(skill_.timeout);
     if (horizon < 0) throw_usage("max_steps must be >= 0");
     Encoder& enc = abstraction_->encoder().encoder();
-    std::vector<int> actions, cells_x, cells_y, states, hands;
+    std::vector<int> actions, cells_x, cells_y, states, hands, moved;
     std::vector<double> y0;
     std::vector<std::array<bool, kLabelNames.size()>> labels;
     bool terminated = false;
@@ -171,6 +180,7 @@ class PySkill {
         cells_x.push_back(w.world().cell().x);
         cells_y.push_back(w.world().cell().y);
         hands.push_back(w.world().hand().closed ? 1 : 0);
+        moved.push_back(w.world().hand().moved ? 1 : 0);
         states.push_back(fs);
         y0.push_back(y.size() ? y(0) : 0.0);
         std::array<bool, kLabelNames.size()> l{};
@@ -179,7 +189,8 @@ class PySkill {
       };
       record(-1);
       for (int t = 1; t <= horizon; ++t) {
-        const Action a = skill_.act(w.world().cell(), w.world().hand().closed, fs);
+        const Action a =
+            skill_.act(w.world().cell(), w.world().hand().closed, fs, w.world().hand().moved);
         w.step_raw(a);
         y = enc.encode(w.x());
         fs = tracker.update(y);
@@ -214,6 +225,7 @@ class PySkill {
     out["cell_x"] = ints(cells_x);
     out["cell_y"] = ints(cells_y);
     out["hand_closed"] = ints(hands);
+    out["hand_moved"] = ints(moved);
     out["feature_state"] = ints(states);
     out["y0"] = ys;
     out["labels"] = lab;
@@ -334,14 +346,16 @@ void bind_store(py::module_& m) {
       .def(
           "state_index",
           [](const PySkill& s, std::pair<int, int> cell, py::handle hand, int fs) {
-            return s.skill().space.index({cell.first, cell.second}, parse_hand(hand), fs);
+            const HandArg ha = parse_hand(hand);
+            return s.skill().space.index({cell.first, cell.second}, ha.closed, fs, ha.moved);
           },
           py::arg("cell"), py::arg("hand"), py::arg("feature_state"),
           "The augmented state's index (into policy, q): feature_state * poses + hand * cells + "
           "y * cols + x.")
       .def("act", &PySkill::act, py::arg("cell"), py::arg("hand"), py::arg("y"),
            "The policy's action (0-5, names in skillab.ACTIONS) in cell (x, y) with the hand "
-           "command (bool or 'open' / 'closed') and y: the feature state (0 / 1) or the "
+           "state (bool, or 'open' / 'closed' / 'moved': closed and the arm moved since it "
+           "closed) and y: the feature state (0 / 1) or the "
            "abstraction's output (quantized by the skill's quantizer).")
       .def("run", &PySkill::run, py::arg("world"), py::arg("max_steps") = py::none(),
            "Executes the skill in `world` from its current state (reset it first), as the run's "

@@ -99,6 +99,7 @@ py::dict PyWorld::info() const {
   py::dict hand;
   hand["closed"] = h.closed;
   hand["closed_at"] = h.closed_at.x >= 0 ? py::object(cell_tuple(h.closed_at)) : py::none();
+  hand["moved"] = h.moved;  // closed, and the arm moved to another cell since
   py::dict info;
   info["cell"] = cell_tuple(world_->cell());
   info["hand"] = hand;
@@ -191,7 +192,8 @@ void bind_world(py::module_& m) {
            "run seed. cell: the start cell (x, y), else drawn from the world's seeded stream.")
       .def("step", &PyWorld::step, py::arg("action"),
            "One control step (an int 0-5 or a name from skillab.ACTIONS); returns (obs, info) "
-           "with info: cell, hand {closed, closed_at}, labels {cup_toppled, ...}, truth_cell, "
+           "with info: cell, hand {closed, closed_at, moved}, labels {cup_toppled, ...}, "
+           "truth_cell, "
            "cup_position, cup_tilt_deg, t.")
       .def("step_many", &PyWorld::step_many, py::arg("actions"),
            "Steps through a list of actions in C++; returns (obs, info) after the last.")

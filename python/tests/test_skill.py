@@ -25,7 +25,7 @@ def test_act_is_the_saved_policy(skill):
     sp = s.space
     assert sp["states"] == len(saved["policy"])
     for fs in (0, 1):
-        for hand in ((False, True) if sp["hands"] == 2 else (False,)):
+        for hand in {1: ("open",), 2: ("open", "closed"), 3: ("open", "closed", "moved")}[sp["hands"]]:
             for y in range(sp["rows"]):
                 for x in range(sp["cols"]):
                     i = s.state_index((x, y), hand, fs)
@@ -49,8 +49,8 @@ def test_run_steps_the_policy_in_a_world(skill):
         assert 1 <= n <= s.timeout
         assert len(ep["action"]) == n + 1 and ep["action"][0] == -1
         for t in range(n):  # each action is the policy's in the state before it
-            a = s.act((int(ep["cell_x"][t]), int(ep["cell_y"][t])), bool(ep["hand_closed"][t]),
-                      int(ep["feature_state"][t]))
+            hand = ("moved" if ep["hand_moved"][t] else "closed") if ep["hand_closed"][t] else "open"
+            a = s.act((int(ep["cell_x"][t]), int(ep["cell_y"][t])), hand, int(ep["feature_state"][t]))
             assert ep["action"][t + 1] == a
         assert ep["terminated"] == (ep["feature_state_end"] != ep["feature_state_start"])
         assert w.steps == n
