@@ -165,13 +165,10 @@ TEST(EndToEnd, GraspStartsFromTheToppleRun) {
     EXPECT_EQ(num(o, "iterations") > 0, str(o, "name") == "explore_cup") << str(o, "name");
   // explore_cup is made from the topple skill: its centre is where that skill found its reward,
   // the cup's home cell in the grid world's config, (2, 2), which the robot was not told.
-  for (const auto& o : s.find("options")->items())
+  for (const auto& o : s.at("options"))
     if (str(o, "name") == "explore_cup") {
       EXPECT_EQ(str(o, "kind"), "skill_biased_explore");
-      const auto& c = o.find("center")->items();
-      ASSERT_EQ(c.size(), 2u);
-      EXPECT_EQ(c[0].as_double(), 2);
-      EXPECT_EQ(c[1].as_double(), 2);
+      EXPECT_EQ(o.at("center"), skillab::json::parse("[2, 2]"));
     }
   // No new module re-encodes toppling: its agreement with cup_toppled stays below 0.9 or within 0.1
   // of the pose-only baseline.
@@ -277,8 +274,8 @@ TEST(EndToEnd, SkillChunkOptionRunsTheSkill) {
                        "curiosity.max_samples=30000 output.figures=false --out " +
                        out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const skillab::ConfigNode s = summary(out);
-  const auto& opts = s.find("options")->items();
+  const skillab::json s = summary(out);
+  const auto& opts = s.at("options");
   ASSERT_EQ(opts.size(), 2u);
   EXPECT_EQ(str(opts[1], "kind"), "skill_chunk_explore");
   EXPECT_GT(num(opts[1], "iterations"), 0);

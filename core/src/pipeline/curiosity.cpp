@@ -27,9 +27,9 @@ Module new_adaptive(const PipelineSettings& settings, ExperimentState& st) {
   m.clusterer = st.comps.make<Clusterer>("module" + std::to_string(m.id));
   m.encoder->initialize(st.spec.size());
   m.clusterer->initialize(m.encoder->output_dim());
-  m.trained_per_option.assign(st.options.size(), 0);
+  m.trained_per_option.assign(settings.options.size(), 0);
   st.recent_option.clear();
-  st.window_errors.assign(st.options.size(), {});
+  st.window_errors.assign(settings.options.size(), {});
   return m;
 }
 
