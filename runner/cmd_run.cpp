@@ -27,12 +27,13 @@
 #include "config_args.hpp"
 #include "skillab/io.hpp"
 #include "skillab/run.hpp"
+#include "skillab/run_dir.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kIncomplete = "INCOMPLETE";
+constexpr const char* kIncomplete = skillab::kIncompleteMarker;
 
 std::string timestamp() {
   const std::time_t t = std::time(nullptr);
@@ -58,71 +59,12 @@ std::string overrides_yaml(const std::vector<std::string>& overrides) {
   return overrides.empty() ? "[]\n" : list.to_yaml();
 }
 
-// What a run writes into its directory (and so what --overwrite may remove).
-bool is_run_output(const fs::path& name) {
-  static const std::vector<std::string> names = {
-      "config.yaml", "overrides.yaml", "run.log",      "metrics.csv", "samples.csv", "summary.json",
-      "report.html", "figures",        "abstractions", "skills",      kIncomplete};
-  const std::string n = name.string();
-  if (std::find(names.begin(), names.end(), n) != names.end()) return true;
-  return name.extension() == ".partial";
-}
-
-struct DirContents {
-  std::vector<fs::path> run_files;  ///< a previous run's outputs
-  std::vector<fs::path> other;      ///< anything else
-};
-
-DirContents list_dir(const fs::path& dir) {
-  DirContents c;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    (is_run_output(e.path().filename()) ? c.run_files : c.other).push_back(e.path());
-  if (ec) throw std::runtime_error("cannot list " + dir.string() + ": " + ec.message());
-  std::sort(c.run_files.begin(), c.run_files.end());
-  std::sort(c.other.begin(), c.other.end());
-  return c;
-}
-
-std::string names_of(const std::vector<fs::path>& paths, std::size_t most = 5) {
-  std::string s;
-  for (std::size_t i = 0; i < paths.size() && i < most; ++i) {
-    std::error_code ec;
-    s += (i ? ", " : "") + paths[i].filename().string() +
-         (fs::is_directory(paths[i], ec) ? "/" : "");
-  }
-  if (paths.size() > most) s += ", ... (" + std::to_string(paths.size()) + " in all)";
-  return s;
-}
-
-// Makes `out` ready for a run: creates it, or (with --overwrite) removes the previous run's files
-// from it; refuses a directory that already holds a run without --overwrite, and one that holds
-// anything but a run's files with it.
+// Makes `out` ready for a run (skillab/run_dir.hpp), with the command's spelling of the settings.
 void prepare_out_dir(const fs::path& out, bool overwrite) {
-  std::error_code ec;
-  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
-    throw skillab::cli::UsageError("--out " + out.string() + " exists and is not a directory");
-  if (!fs::exists(out, ec)) {
-    fs::create_directories(out);
-    return;
-  }
-  const DirContents c = list_dir(out);
-  if (c.run_files.empty()) return;
-  if (!overwrite)
-    throw skillab::cli::UsageError("output directory " + out.string() + " already holds a run (" +
-                                   names_of(c.run_files) +
-                                   "); choose another --out or pass --overwrite");
-  if (!c.other.empty())
-    throw skillab::cli::UsageError(
-        "--overwrite: " + out.string() + " holds files that a run does not write (" +
-        names_of(c.other) +
-        "); nothing was removed. Move them away or choose another --out (--overwrite removes "
-        "only a run's own files: config.yaml, overrides.yaml, run.log, metrics.csv, samples.csv, "
-        "summary.json, report.html, figures/, abstractions/, skills/, INCOMPLETE, *.partial)");
-  for (const auto& p : c.run_files) {
-    fs::remove_all(p, ec);
-    if (ec)
-      throw std::runtime_error("--overwrite: cannot remove " + p.string() + ": " + ec.message());
+  try {
+    skillab::prepare_run_dir(out, overwrite);
+  } catch (const skillab::RunDirError& e) {
+    throw skillab::cli::UsageError(e.what());
   }
 }
 

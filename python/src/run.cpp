@@ -14,6 +14,7 @@
 #include "common.hpp"
 #include "skillab/io.hpp"
 #include "skillab/run.hpp"
+#include "skillab/run_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -21,7 +22,7 @@ namespace skillab::python {
 
 namespace {
 
-constexpr const char* kIncomplete = "INCOMPLETE";
+constexpr const char* kIncomplete = kIncompleteMarker;
 
 std::string time_text(const char* format) {
   const std::time_t t = std::time(nullptr);
@@ -38,55 +39,13 @@ std::string overrides_yaml(const std::vector<std::string>& overrides) {
   return overrides.empty() ? "[]\n" : list.to_yaml();
 }
 
-bool is_run_output(const fs::path& name) {
-  static const std::vector<std::string> names = {
-      "config.yaml", "overrides.yaml", "run.log",      "metrics.csv", "samples.csv", "summary.json",
-      "report.html", "figures",        "abstractions", "skills",      kIncomplete};
-  const std::string n = name.string();
-  if (std::find(names.begin(), names.end(), n) != names.end()) return true;
-  return name.extension() == ".partial";
-}
-
-std::string names_of(const std::vector<fs::path>& paths, std::size_t most = 5) {
-  std::string s;
-  for (std::size_t i = 0; i < paths.size() && i < most; ++i) {
-    std::error_code ec;
-    s += (i ? ", " : "") + paths[i].filename().string() +
-         (fs::is_directory(paths[i], ec) ? "/" : "");
-  }
-  if (paths.size() > most) s += ", ... (" + std::to_string(paths.size()) + " in all)";
-  return s;
-}
-
-// The command's rules for the output directory (see cmd_run.cpp), with `overwrite` for
-// --overwrite.
+// The command's rules for the output directory (skillab/run_dir.hpp), spelled as Python's
+// arguments.
 void prepare_out_dir(const fs::path& out, bool overwrite) {
-  std::error_code ec;
-  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
-    throw_usage("out " + out.string() + " exists and is not a directory");
-  if (!fs::exists(out, ec)) {
-    fs::create_directories(out);
-    return;
-  }
-  std::vector<fs::path> run_files, other;
-  for (const auto& e : fs::directory_iterator(out, ec))
-    (is_run_output(e.path().filename()) ? run_files : other).push_back(e.path());
-  if (ec) throw std::runtime_error("cannot list " + out.string() + ": " + ec.message());
-  std::sort(run_files.begin(), run_files.end());
-  std::sort(other.begin(), other.end());
-  if (run_files.empty()) return;
-  if (!overwrite)
-    throw_usage("output directory " + out.string() + " already holds a run (" +
-                names_of(run_files) + "); choose another out or pass overwrite=True");
-  if (!other.empty())
-    throw_usage("overwrite: " + out.string() + " holds files that a run does not write (" +
-                names_of(other) +
-                "); nothing was removed. Move them away or choose another out (overwrite removes "
-                "only a run's own files)");
-  for (const auto& p : run_files) {
-    fs::remove_all(p, ec);
-    if (ec)
-      throw std::runtime_error("overwrite: cannot remove " + p.string() + ": " + ec.message());
+  try {
+    prepare_run_dir(out, overwrite, RunDirNames{"out", "overwrite=True"});
+  } catch (const RunDirError& e) {
+    throw_usage(e.what());
   }
 }
 
