@@ -63,7 +63,9 @@ skills:
   reward: change         # eq. (6) ||y(t) - y(t-1)|| counted on feature-state changes (or: raw, quantized)
   terminal: true         # a feature-state change ends the option (modelled as an absorbing state)
   hand_state: true       # the skill's state is cell x hand command (open / closed) x feature state
-  hand_motion: true      # and a closed hand is "closed on the spot" or "closed, the arm moved since"
+  hand_motion: false     # true (the default, which the grasp needs): a closed hand is two states, "closed on
+                         # the spot" and "closed, the arm moved since". For toppling it splits the data:
+                         # bullet seeds 0-14 gave skills of 80-92 % (>= 90 % on 6) against 84-93 % (9)
   reward_prior: 0        # pseudo-visits of zero reward per (s, a) in the mean eq. (6) reward
   persistence: 10        # a new feature state counts only after it held 10 steps: the arm passing over the
                          # cup hides it for 1-8 steps, which reads as "toppled" (README, defaults)

@@ -35,10 +35,7 @@ void CsvFile::commit() {
 
 void append_num(std::string& s, double v) {
   char b[32];
-  if (!std::isfinite(v)) {
-    s += "nan";
-    return;
-  }
+  if (!std::isfinite(v)) return;  // not measured (e.g. ξ of a gated step): an empty cell
   std::snprintf(b, sizeof b, "%.6g", v);
   s += b;
 }

@@ -46,7 +46,8 @@ class CsvFile {
   std::string buf_;
 };
 
-/// `v` as `%.6g`, or `nan` when not finite (the format of every number in a run's CSVs).
+/// `v` as `%.6g`, or nothing (an empty cell) when not finite: the format of every number in a
+/// run's CSVs.
 void append_num(std::string& s, double v);
 void append_int(std::string& s, std::int64_t v);
 

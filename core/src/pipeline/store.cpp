@@ -13,30 +13,6 @@ namespace fs = std::filesystem;
 namespace skillab::pipeline {
 
 // ----------------------------------------------------------------------------------------------
-// Json (summary.json's builder, kept for experiment.cpp)
-Json Json::of(json v) {
-  Json j;
-  j.text = dump_json(v);
-  j.text.pop_back();  // dump_json's final newline
-  j.value = std::move(v);
-  return j;
-}
-Json Json::number(double v) { return of(json(v)); }
-Json Json::integer(std::int64_t v) { return of(json(v)); }
-Json Json::string(std::string_view s) { return of(json(std::string(s))); }
-Json Json::boolean(bool b) { return of(json(b)); }
-Json Json::array(const std::vector<Json>& items) {
-  json a = json::array();
-  for (const auto& i : items) a.push_back(i.value);
-  return of(std::move(a));
-}
-Json Json::object(const std::vector<std::pair<std::string, Json>>& fields) {
-  json o = json::object();
-  for (const auto& [k, v] : fields) o[k] = v.value;
-  return of(std::move(o));
-}
-Json Json::vector(const Eigen::VectorXd& v) { return of(json_vector(v)); }
-
 json json_vector(const Eigen::VectorXd& v) {
   json a = json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));

@@ -23,29 +23,6 @@
 
 namespace skillab::pipeline {
 
-/// A JSON value built from parts, and its text (dump_json of the value, without the final
-/// newline). Kept only for summary.json, which experiment.cpp still builds this way: new code
-/// builds a skillab::json (json.hpp) directly. Non-finite numbers are null.
-struct Json {
-  json value;
-  std::string text = "null";
-  static Json number(double v);
-  static Json integer(std::int64_t v);
-  static Json string(std::string_view s);
-  static Json boolean(bool b);
-  static Json array(const std::vector<Json>& items);
-  static Json object(const std::vector<std::pair<std::string, Json>>& fields);
-  static Json vector(const Eigen::VectorXd& v);
-  template <class T>
-  static Json numbers(const std::vector<T>& v) {
-    std::vector<Json> items;
-    items.reserve(v.size());
-    for (const auto& x : v) items.push_back(number(static_cast<double>(x)));
-    return array(items);
-  }
-  static Json of(json v);
-};
-
 /// Eigen vector as a JSON array of numbers (NaN as null).
 json json_vector(const Eigen::VectorXd& v);
 
