@@ -207,6 +207,67 @@ def plot_options(metrics, summary, figdir):
     plt.close(fig)
 
 
+def frames_of(path, image):
+    """The frames of an NPY file written by the run as (frames, cameras, height, width), or None."""
+    if not os.path.exists(path):
+        return None
+    x = np.load(path)
+    return x.reshape(x.shape[0], image["cameras"], image["height"], image["width"])
+
+
+def eyes(frame):
+    """The cameras of one frame side by side, with a thin gap."""
+    gap = np.full((frame.shape[1], 2), np.nan)
+    parts = []
+    for c in range(frame.shape[0]):
+        parts += [frame[c], gap]
+    return np.hstack(parts[:-1])
+
+
+def plot_examples(run, a, summary, figdir):
+    """What the robot saw in each feature state of abstraction `a` (the paper's Fig. 7a / 8a)."""
+    image = summary.get("image")
+    d = os.path.join(run, "abstractions", f"abstraction_{a['id']}")
+    states = [frames_of(os.path.join(d, f"examples_state{s}.npy"), image) for s in (0, 1)]
+    if image is None or all(f is None for f in states):
+        return
+    ncol = max(len(f) for f in states if f is not None)
+    fig, axes = plt.subplots(2, ncol, figsize=(3.2 * ncol, 3.4), squeeze=False)
+    for s, frames in enumerate(states):
+        for j in range(ncol):
+            ax = axes[s][j]
+            ax.axis("off")
+            if frames is not None and j < len(frames):
+                ax.imshow(eyes(frames[j]), cmap="gray", vmin=0, vmax=1, origin="upper")
+        axes[s][0].set_title(f"feature state {s}", loc="left", fontsize=9)
+    label = a.get("matched_label") or "no label"
+    fig.suptitle(f"Abstraction {a['id']} ({label}): what the robot's eyes saw in each feature state "
+                 f"(its option's evaluation run)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figdir, f"abstraction_{a['id']}_views.png"), dpi=90)
+    plt.close(fig)
+
+
+def plot_filmstrip(run, k, summary, figdir):
+    """One successful episode of skill `k`, as frames of the left eye."""
+    image = summary.get("image")
+    frames = frames_of(os.path.join(run, "skills", f"skill_{k['id']}", "episode.npy"), image or {})
+    if frames is None:
+        return
+    n = len(frames)
+    picks = sorted(set(np.linspace(0, n - 1, min(n, 8)).round().astype(int)))
+    fig, axes = plt.subplots(1, len(picks), figsize=(2.3 * len(picks), 2.4), squeeze=False)
+    for ax, t in zip(axes[0], picks):
+        ax.imshow(frames[t][0], cmap="gray", vmin=0, vmax=1, origin="upper")
+        ax.set_title(f"step {t}", fontsize=8)
+        ax.axis("off")
+    fig.suptitle(f"Skill {k['id']} ({k.get('event', '')}): one successful episode, {n - 1} steps "
+                 "(left eye)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figdir, f"skill_{k['id']}_episode.png"), dpi=90)
+    plt.close(fig)
+
+
 def plot_skill_graph(summary, figdir):
     """Which option each skill was learned on, in the order the skills came, and the options made
     from skills (skill reuse): a small graph, drawn when the run has a skill."""
@@ -278,8 +339,10 @@ def main():
     delta = summary.get("delta", 0.3)
     for a in summary.get("abstractions", []):
         plot_abstraction(run, a, samples, delta, figdir)
+        plot_examples(run, a, summary, figdir)
     for k in summary.get("skills", []):
         plot_skill(run, k, figdir)
+        plot_filmstrip(run, k, summary, figdir)
     plot_options(metrics, summary, figdir)
     plot_skill_graph(summary, figdir)
     return 0

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <string>
 
 #include "skillab/json.hpp"
+#include "skillab/npy.hpp"
 
 namespace fs = std::filesystem;
 
@@ -312,4 +314,44 @@ TEST(EndToEnd, SkillChunkOptionRunsTheSkill) {
   ASSERT_FALSE(windows["chunk"].empty());
   EXPECT_GE(share("chunk"), 0.9);
   EXPECT_GE(share("chunk"), share("random_walk") + 0.15);
+}
+
+// With figures on, the report shows what the robot saw: up to 4 frames of each feature state of the
+// abstraction and the frames of one successful skill episode, saved as (frames, pixels) arrays of
+// the run's image size with values in [0, 1], drawn as figures that report.html shows. The
+// episode's last frame differs from its first (the cup toppled on the way).
+TEST(EndToEnd, ReportShowsWhatTheRobotSaw) {
+  const fs::path out = dirs().root / "views";
+  const Result r =
+      run("run " + experiment("topple") + " " + kGrid + " --no-progress --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const skillab::json s = summary(out);
+  const auto& image = s.at("image");
+  const std::size_t pixels = image.at("width").get<std::size_t>() *
+                             image.at("height").get<std::size_t>() *
+                             image.at("cameras").get<std::size_t>();
+  auto in_range = [](const skillab::NpyArray& a) {
+    return std::all_of(a.data.begin(), a.data.end(), [](double v) { return v >= 0 && v <= 1; });
+  };
+  for (int state = 0; state < 2; ++state) {
+    const skillab::NpyArray a = skillab::read_npy(
+        out / "abstractions/abstraction_1" / ("examples_state" + std::to_string(state) + ".npy"));
+    EXPECT_GE(a.rows(), 1u);
+    EXPECT_LE(a.rows(), 4u);
+    EXPECT_EQ(a.shape[1], pixels);
+    EXPECT_TRUE(in_range(a));
+  }
+  const skillab::NpyArray ep = skillab::read_npy(out / "skills/skill_1/episode.npy");
+  EXPECT_GE(ep.rows(), 2u);
+  EXPECT_LE(ep.rows(), static_cast<std::size_t>(num(s.at("skills")[0], "horizon")) + 1);
+  EXPECT_EQ(ep.shape[1], pixels);
+  EXPECT_TRUE(in_range(ep));
+  double diff = 0.0;
+  for (std::size_t j = 0; j < pixels; ++j) diff += std::abs(ep.at(ep.rows() - 1, j) - ep.at(0, j));
+  EXPECT_GT(diff, 0.0);
+  const std::string html = skillab::test::read_text(out / "report.html");
+  for (const char* f : {"figures/abstraction_1_views.png", "figures/skill_1_episode.png"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+    EXPECT_NE(html.find(f), std::string::npos) << f;
+  }
 }

@@ -10,6 +10,7 @@
 
 #include "skillab/encoder.hpp"
 #include "skillab/io.hpp"
+#include "skillab/npy.hpp"
 #include "skillab/renderer.hpp"
 #include "skillab/simulator.hpp"
 #include "stages.hpp"
@@ -41,7 +42,24 @@ int first_moving_option(const PipelineSettings& settings) {
 struct ScoredRun {
   LabelMatch match;
   std::string csv;
+  // A few frames the robot saw in each feature state (for the report): the frame
+  // kExampleSettle steps into a run of that state, up to kExamplesPerState runs.
+  std::vector<Eigen::VectorXf> examples[2];
 };
+constexpr int kExampleSettle = 5;
+constexpr std::size_t kExamplesPerState = 4;
+
+// Frames as a (frames, pixels) float32 NPY file; nothing when there are none.
+void write_frames(const fs::path& path, const std::vector<Eigen::VectorXf>& frames) {
+  if (frames.empty()) return;
+  fs::create_directories(path.parent_path());
+  const std::size_t n = static_cast<std::size_t>(frames.front().size());
+  std::vector<double> data;
+  data.reserve(frames.size() * n);
+  for (const auto& x : frames)
+    for (Eigen::Index i = 0; i < x.size(); ++i) data.push_back(x(i));
+  write_npy(path, {frames.size(), n}, data.data(), NpyDtype::Float32);
+}
 
 ScoredRun score_run(const EvaluationSettings& ev, ExperimentState& st, World& eval,
                     const FrozenInfo& f, const OptionSpec& opt) {
@@ -60,6 +78,7 @@ ScoredRun score_run(const EvaluationSettings& ev, ExperimentState& st, World& ev
       random_cell(std::vector<char>(static_cast<std::size_t>(cells), 1), st.cols, st.eval_rng));
   int t_in_exec = 0;
   int eval_fs = -1;
+  int run_length = 0;
   OptionExecution exec = st.execution(opt);
   for (int t = 0; t < ev.samples; ++t) {
     if (t_in_exec == 0) {
@@ -74,7 +93,10 @@ ScoredRun score_run(const EvaluationSettings& ev, ExperimentState& st, World& ev
     const GroundTruth gt = eval.truth();
     EvalStep s;
     s.feature_state = f.meta.quantizer.state(y, eval_fs);
+    run_length = s.feature_state == eval_fs ? run_length + 1 : 1;
     eval_fs = s.feature_state;
+    auto& ex = out.examples[s.feature_state == 1 ? 1 : 0];
+    if (run_length == kExampleSettle && ex.size() < kExamplesPerState) ex.push_back(eval.x());
     s.cell = gt.hand.y * st.cols + gt.hand.x;
     s.hand_closed = eval.hand().closed;
     for (std::size_t l = 0; l < kLabelNames.size(); ++l) s.labels[l] = label_value(gt, l);
@@ -119,6 +141,9 @@ void evaluate_abstraction(const RunRequest& req, const PipelineSettings& setting
   e.samples = ev.samples;
   e.evaluated = true;
   write_file_atomic(dir / "evaluation.csv", run.csv);
+  if (settings.output.figures)
+    for (int fs = 0; fs < 2; ++fs)
+      write_frames(dir / ("examples_state" + std::to_string(fs) + ".npy"), run.examples[fs]);
   spdlog::info(
       "abstraction {}: encodes '{}' with agreement {:.3f} (chance {:.3f}, pose-only {:.3f}, "
       "pose and hand {:.3f}) on {} samples of '{}'",
@@ -156,12 +181,15 @@ struct EpisodeSetup {
 // One episode from `start` by the skill (or, without `use_skill`, by uniformly random actions).
 // Success: the event (the matched label changes from its value at the start, or, when no label
 // matched, the feature state changes) within the horizon, before the skill terminates.
+// `frames`: when given, every frame of the episode (the start's first).
 bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const Start& start,
-                 bool use_skill, int& steps_to_event) {
+                 bool use_skill, int& steps_to_event,
+                 std::vector<Eigen::VectorXf>* frames = nullptr) {
   const Skill& skill = es.k.skill;
   const int label = es.label;
   eval.reset(start.cell, start.hand_closed);
   Eigen::VectorXd y = es.f.module.encoder->encode(eval.observe());
+  if (frames) frames->assign(1, eval.x());
   FeatureTracker tracker(skill.quantizer, skill.persistence);
   const int fs0 = tracker.reset(y);
   const bool l0 = label >= 0 && label_value(eval.truth(), static_cast<std::size_t>(label));
@@ -177,6 +205,7 @@ bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const
     eval.step(a);
     ++st.eval_samples;
     y = es.f.module.encoder->encode(eval.observe());
+    if (frames) frames->push_back(eval.x());
     fs = tracker.update(y);
     const bool event =
         label >= 0 ? label_value(eval.truth(), static_cast<std::size_t>(label)) != l0 : fs != fs0;
@@ -198,16 +227,21 @@ bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const
   return false;
 }
 
+// `first_success`: when given, gets the frames of the first successful episode.
 EpisodeStats run_episodes(ExperimentState& st, World& eval, const EpisodeSetup& es,
-                          const std::vector<Start>& starts, bool use_skill) {
+                          const std::vector<Start>& starts, bool use_skill,
+                          std::vector<Eigen::VectorXf>* first_success = nullptr) {
   EpisodeStats stats;
   double steps_sum = 0.0;
+  std::vector<Eigen::VectorXf> frames;
   for (const Start& s : starts) {
     int steps = 0;
     ++stats.episodes;
-    if (run_episode(st, eval, es, s, use_skill, steps)) {
+    const bool record = first_success && first_success->empty();
+    if (run_episode(st, eval, es, s, use_skill, steps, record ? &frames : nullptr)) {
       ++stats.successes;
       steps_sum += steps;
+      if (record) *first_success = std::move(frames);
     }
   }
   stats.mean_steps = stats.successes ? steps_sum / stats.successes : 0.0;
@@ -215,8 +249,8 @@ EpisodeStats run_episodes(ExperimentState& st, World& eval, const EpisodeSetup& 
 }
 
 // The skill's episodes and the random walk's from the same starts, into k.
-void evaluate_skill(const PipelineSettings& settings, ExperimentState& st, World& eval,
-                    SkillInfo& k) {
+void evaluate_skill(const RunRequest& req, const PipelineSettings& settings, ExperimentState& st,
+                    World& eval, SkillInfo& k) {
   const auto& ev = settings.evaluation;
   const int cells = st.cols * st.rows;
   const FrozenInfo& f = st.frozen[static_cast<std::size_t>(k.frozen)];
@@ -238,7 +272,11 @@ void evaluate_skill(const PipelineSettings& settings, ExperimentState& st, World
     starts.push_back({c, st.eval_rng.below(2) == 1});
   }
   const EpisodeSetup es{k, f, e.match.label, horizon};
-  k.stats = run_episodes(st, eval, es, starts, true);
+  std::vector<Eigen::VectorXf> filmstrip;
+  k.stats =
+      run_episodes(st, eval, es, starts, true, settings.output.figures ? &filmstrip : nullptr);
+  write_frames(req.out_dir / "skills" / ("skill_" + std::to_string(k.skill.id)) / "episode.npy",
+               filmstrip);
   k.random_walk = run_episodes(st, eval, es, starts, false);
   k.evaluated = true;
   spdlog::info(
@@ -268,7 +306,7 @@ void evaluate(const RunRequest& req, const PipelineSettings& settings, Experimen
     }
   for (std::size_t fi = 0; fi < st.frozen.size(); ++fi)
     evaluate_abstraction(req, settings, st, eval, walk, fi);
-  for (auto& k : st.skills) evaluate_skill(settings, st, eval, k);
+  for (auto& k : st.skills) evaluate_skill(req, settings, st, eval, k);
 }
 
 }  // namespace skillab::pipeline
