@@ -35,29 +35,8 @@ namespace {
 
 constexpr const char* kIncomplete = skillab::kIncompleteMarker;
 
-std::string timestamp() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
-  return buf;
-}
-
-std::string now_text() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S", &tm);
-  return buf;
-}
-
-std::string overrides_yaml(const std::vector<std::string>& overrides) {
-  skillab::ConfigNode list = skillab::ConfigNode::sequence();
-  for (const auto& o : overrides) list.push_back(skillab::ConfigNode::scalar(o, {}, true));
-  return overrides.empty() ? "[]\n" : list.to_yaml();
-}
+using skillab::overrides_yaml;
+std::string now_text() { return skillab::local_time_text(); }
 
 // Makes `out` ready for a run (skillab/run_dir.hpp), with the command's spelling of the settings.
 void prepare_out_dir(const fs::path& out, bool overwrite) {
@@ -153,8 +132,7 @@ int run(const RunArgs& a) {
   skillab::validate_experiment(req.config);
 
   fs::path out = a.out;
-  if (out.empty())
-    out = fs::path("runs") / (fs::path(a.config.config).stem().string() + "-" + timestamp());
+  if (out.empty()) out = skillab::default_run_dir(a.config.config);
   prepare_out_dir(out, a.overwrite);
   req.out_dir = out;
   skillab::write_file_atomic(

@@ -2,10 +2,32 @@
 #include "skillab/run_dir.hpp"
 
 #include <algorithm>
+#include <ctime>
+
+#include "skillab/config.hpp"
 
 namespace fs = std::filesystem;
 
 namespace skillab {
+
+std::string local_time_text(const char* format) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, format, &tm);
+  return buf;
+}
+
+fs::path default_run_dir(const fs::path& config) {
+  return fs::path("runs") / (config.stem().string() + "-" + local_time_text("%Y%m%d-%H%M%S"));
+}
+
+std::string overrides_yaml(const std::vector<std::string>& overrides) {
+  ConfigNode list = ConfigNode::sequence();
+  for (const auto& o : overrides) list.push_back(ConfigNode::scalar(o, {}, true));
+  return overrides.empty() ? "[]\n" : list.to_yaml();
+}
 
 bool is_run_output(const fs::path& name) {
   static const std::vector<std::string> names = {"config.yaml", "overrides.yaml", "run.log",

@@ -357,6 +357,37 @@ class PyLearner {
 
 }  // namespace
 
+namespace {
+
+// The two factories of one kind of plugin: `name(plugin, section, *, seed, stream)` by plugin name
+// and YAML section, and `name_from_config(config, overrides, seed, stream)` as the command makes it
+// from a config file. `stream`: the default random stream (the command that uses the kind).
+template <class Interface, class Wrapper>
+void def_factories(py::module_& m, PluginKind kind, const std::string& name, const char* stream,
+                   const char* by_name_doc, const char* from_config_doc) {
+  m.def(
+      name.c_str(),
+      [kind](const std::string& plugin_name, py::object section, std::uint64_t seed,
+             const std::string& stream_name) {
+        std::string plugin;
+        auto p = make_plugin(kind, plugin_name, section, seed, stream_name, plugin);
+        return Wrapper(std::static_pointer_cast<Interface>(p), plugin);
+      },
+      py::arg("name"), py::arg("section") = py::none(), py::kw_only(), py::arg("seed") = 0,
+      py::arg("stream") = stream, by_name_doc);
+  m.def((name + "_from_config").c_str(),
+        [kind](const std::filesystem::path& config, const std::vector<std::string>& overrides,
+               std::optional<std::int64_t> seed, const std::string& stream_name) {
+          std::string plugin;
+          auto p = make_from_config(kind, config, overrides, seed, stream_name, plugin);
+          return Wrapper(std::static_pointer_cast<Interface>(p), plugin);
+        },
+        py::arg("config"), py::arg("overrides") = std::vector<std::string>{},
+        py::arg("seed") = py::none(), py::arg("stream") = stream, from_config_doc);
+}
+
+}  // namespace
+
 void bind_plugins(py::module_& m) {
   py::class_<PyEncoder, std::shared_ptr<PyEncoder>>(
       m, "Encoder",
@@ -429,72 +460,18 @@ void bind_plugins(py::module_& m) {
       .def_property_readonly("plugin", &PyLearner::plugin)
       .def("__repr__", [](const PyLearner& l) { return "<skillab.Learner '" + l.plugin() + "'>"; });
 
-  m.def(
-      "encoder",
-      [](const std::string& name, py::object section, std::uint64_t seed,
-         const std::string& stream) {
-        std::string plugin;
-        auto p = make_plugin(PluginKind::Encoder, name, section, seed, stream, plugin);
-        return PyEncoder(std::static_pointer_cast<Encoder>(p), plugin);
-      },
-      py::arg("name"), py::arg("section") = py::none(), py::kw_only(), py::arg("seed") = 0,
-      py::arg("stream") = "apply",
+  def_factories<Encoder, PyEncoder>(
+      m, PluginKind::Encoder, "encoder", "apply",
       "An encoder plugin by name with its YAML section (a dict, YAML text or a path). Its random "
-      "stream is the one `skillab apply` gives it for a config with this section and `seed`.");
-  m.def(
-      "clusterer",
-      [](const std::string& name, py::object section, std::uint64_t seed,
-         const std::string& stream) {
-        std::string plugin;
-        auto p = make_plugin(PluginKind::Clusterer, name, section, seed, stream, plugin);
-        return PyClusterer(std::static_pointer_cast<Clusterer>(p), plugin);
-      },
-      py::arg("name"), py::arg("section") = py::none(), py::kw_only(), py::arg("seed") = 0,
-      py::arg("stream") = "apply", "A clusterer plugin by name with its YAML section.");
-  m.def(
-      "learner",
-      [](const std::string& name, py::object section, std::uint64_t seed,
-         const std::string& stream) {
-        std::string plugin;
-        auto p = make_plugin(PluginKind::Learner, name, section, seed, stream, plugin);
-        return PyLearner(std::static_pointer_cast<Learner>(p), plugin);
-      },
-      py::arg("name"), py::arg("section") = py::none(), py::kw_only(), py::arg("seed") = 0,
-      py::arg("stream") = "solve", "A learner plugin by name with its YAML section.");
-
-  m.def(
-      "encoder_from_config",
-      [](const std::filesystem::path& config, const std::vector<std::string>& overrides,
-         std::optional<std::int64_t> seed, const std::string& stream) {
-        std::string plugin;
-        auto p = make_from_config(PluginKind::Encoder, config, overrides, seed, stream, plugin);
-        return PyEncoder(std::static_pointer_cast<Encoder>(p), plugin);
-      },
-      py::arg("config"), py::arg("overrides") = std::vector<std::string>{},
-      py::arg("seed") = py::none(), py::arg("stream") = "apply",
+      "stream is the one `skillab apply` gives it for a config with this section and `seed`.",
       "The encoder of a config file, as `skillab apply CONFIG overrides` makes it.");
-  m.def(
-      "clusterer_from_config",
-      [](const std::filesystem::path& config, const std::vector<std::string>& overrides,
-         std::optional<std::int64_t> seed, const std::string& stream) {
-        std::string plugin;
-        auto p = make_from_config(PluginKind::Clusterer, config, overrides, seed, stream, plugin);
-        return PyClusterer(std::static_pointer_cast<Clusterer>(p), plugin);
-      },
-      py::arg("config"), py::arg("overrides") = std::vector<std::string>{},
-      py::arg("seed") = py::none(), py::arg("stream") = "apply",
+  def_factories<Clusterer, PyClusterer>(
+      m, PluginKind::Clusterer, "clusterer", "apply",
+      "A clusterer plugin by name with its YAML section.",
       "The clusterer of a config file, as `skillab apply` makes it.");
-  m.def(
-      "learner_from_config",
-      [](const std::filesystem::path& config, const std::vector<std::string>& overrides,
-         std::optional<std::int64_t> seed, const std::string& stream) {
-        std::string plugin;
-        auto p = make_from_config(PluginKind::Learner, config, overrides, seed, stream, plugin);
-        return PyLearner(std::static_pointer_cast<Learner>(p), plugin);
-      },
-      py::arg("config"), py::arg("overrides") = std::vector<std::string>{},
-      py::arg("seed") = py::none(), py::arg("stream") = "solve",
-      "The learner of a config file, as `skillab solve` makes it.");
+  def_factories<Learner, PyLearner>(m, PluginKind::Learner, "learner", "solve",
+                                    "A learner plugin by name with its YAML section.",
+                                    "The learner of a config file, as `skillab solve` makes it.");
 }
 
 }  // namespace skillab::python

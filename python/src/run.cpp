@@ -24,21 +24,6 @@ namespace {
 
 constexpr const char* kIncomplete = kIncompleteMarker;
 
-std::string time_text(const char* format) {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, format, &tm);
-  return buf;
-}
-
-std::string overrides_yaml(const std::vector<std::string>& overrides) {
-  ConfigNode list = ConfigNode::sequence();
-  for (const auto& o : overrides) list.push_back(ConfigNode::scalar(o, {}, true));
-  return overrides.empty() ? "[]\n" : list.to_yaml();
-}
-
 // The command's rules for the output directory (skillab/run_dir.hpp), spelled as Python's
 // arguments.
 void prepare_out_dir(const fs::path& out, bool overwrite) {
@@ -93,14 +78,12 @@ py::tuple run(const std::filesystem::path& config, const std::vector<std::string
 
   fs::path out = out_arg ? fs::path(*out_arg) : fs::path();
   if (out_arg && out_arg->empty()) throw_usage("out is empty; give a directory or None");
-  if (out.empty())
-    out = fs::path("runs") / (fs::path(config).stem().string() + "-" + time_text("%Y%m%d-%H%M%S"));
+  if (out.empty()) out = default_run_dir(config);
   prepare_out_dir(out, overwrite);
   req.out_dir = out;
   write_file_atomic(out / kIncomplete,
                     "This run has not completed: skillab.run() (Python, process " +
-                        std::to_string(::getpid()) + ") started it at " +
-                        time_text("%Y-%m-%d %H:%M:%S") +
+                        std::to_string(::getpid()) + ") started it at " + local_time_text() +
                         "; the file is removed when the run finishes.\n");
   write_file_atomic(out / "config.yaml", req.config.root.to_yaml());
   std::vector<std::string> ovs = overrides;
@@ -117,8 +100,7 @@ py::tuple run(const std::filesystem::path& config, const std::vector<std::string
       code = run_experiment(req);
     } catch (const std::exception& e) {
       write_file_atomic(out / kIncomplete, "This run did not complete: it failed at " +
-                                               time_text("%Y-%m-%d %H:%M:%S") + ": " + e.what() +
-                                               "\n");
+                                               local_time_text() + ": " + e.what() + "\n");
       throw;
     }
   }
@@ -127,7 +109,7 @@ py::tuple run(const std::filesystem::path& config, const std::vector<std::string
     fs::remove(out / kIncomplete, ec);
   } else {
     write_file_atomic(out / kIncomplete, "This run did not complete: it ended at " +
-                                             time_text("%Y-%m-%d %H:%M:%S") + " with exit code " +
+                                             local_time_text() + " with exit code " +
                                              std::to_string(code) + ".\n");
   }
   return py::make_tuple(out.string(), code);

@@ -14,7 +14,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 
 #include "skillab/json.hpp"
@@ -282,14 +281,9 @@ TEST(EndToEnd, SkillChunkOptionRunsTheSkill) {
   EXPECT_EQ(str(opts[1], "kind"), "skill_chunk_explore");
   EXPECT_GT(num(opts[1], "iterations"), 0);
   // Per option: windows (iterations) and those with the cup toppled at some step.
-  std::ifstream in(out / "samples.csv");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  {
-    std::stringstream hs(line);
-    for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
-  }
+  const auto rows = skillab::test::read_csv(out / "samples.csv");
+  ASSERT_FALSE(rows.empty());
+  const std::vector<std::string>& header = rows[0];
   auto col = [&](const std::string& name) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
@@ -297,10 +291,8 @@ TEST(EndToEnd, SkillChunkOptionRunsTheSkill) {
                     toppled = col("cup_toppled");
   ASSERT_LT(toppled, header.size());
   std::map<std::string, std::map<std::string, bool>> windows;  // option -> iteration -> toppled
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ls(line);
-    for (std::string v; std::getline(ls, v, ',');) f.push_back(v);
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const std::vector<std::string>& f = rows[r];
     if (f.size() <= toppled || f[phase] != "curiosity") continue;
     bool& w = windows[f[opt]][f[it]];
     w = w || f[toppled] == "1";

@@ -39,6 +39,7 @@ Result run(const std::string& args, const TempDir& tmp) {
   return r;
 }
 
+using skillab::test::read_csv;
 using skillab::test::read_text;
 
 // Width and height from a PNG's IHDR chunk.
@@ -50,20 +51,6 @@ std::pair<int, int> png_size(const fs::path& p) {
            (static_cast<unsigned char>(b[o + 2]) << 8) | static_cast<unsigned char>(b[o + 3]);
   };
   return {static_cast<int>(be32(16)), static_cast<int>(be32(20))};
-}
-
-std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
-  std::vector<std::vector<std::string>> rows;
-  std::ifstream in(p);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
 }
 
 const char* kWorld = "seed: 5\nsimulator: grid\nrenderer: sketch\nroadmap: grid_trm\n";

@@ -45,6 +45,18 @@ std::string read_text(const fs::path& file) {
   return s.str();
 }
 
+std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    rows.push_back(std::move(cells));
+  }
+  return rows;
+}
+
 ShellResult run_shell(const std::string& command) {
   ShellResult r;
   FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace skillab::test {
 
@@ -26,6 +27,10 @@ std::filesystem::path skillab_binary();
 
 /// A whole file's text ("" if it cannot be read).
 std::string read_text(const std::filesystem::path& file);
+
+/// The rows of a CSV file whose cells hold no commas or quotes (the run's own tables), each split
+/// at the commas; the header is the first row. Empty if the file cannot be read.
+std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& file);
 
 struct ShellResult {
   int exit_code = -1;  ///< the command's exit status; -1 if it did not exit normally

@@ -13,6 +13,15 @@ namespace skillab {
 /// The marker a run keeps in its directory until it has finished.
 inline constexpr const char* kIncompleteMarker = "INCOMPLETE";
 
+/// The local time as strftime `format` gives it ("%Y-%m-%d %H:%M:%S" in run.log and INCOMPLETE).
+std::string local_time_text(const char* format = "%Y-%m-%d %H:%M:%S");
+
+/// A run's directory when none is given: runs/<config's stem>-<YYYYmmdd-HHMMSS>.
+std::filesystem::path default_run_dir(const std::filesystem::path& config);
+
+/// overrides.yaml: the overrides as given, a YAML list of strings ("[]" when there are none).
+std::string overrides_yaml(const std::vector<std::string>& overrides);
+
 /// Whether `name` (a file name inside a run directory) is one that a run writes (and so one that
 /// overwriting may remove): config.yaml, overrides.yaml, run.log, metrics.csv, samples.csv,
 /// summary.json, report.html, figures/, abstractions/, skills/, INCOMPLETE and any *.partial.

@@ -229,7 +229,7 @@ bool update_active(const PipelineSettings& settings, ExperimentState& st, Explor
   st.bind_skill_options();  // a skill built on this freeze makes its options available
   const ActiveChange c = change_active_options(
       ex.active,
-      wanted_options(st.options, st.frozen_options(), cs.assign_options, st.skill_count()));
+      wanted_options(st.options, st.frozen_options(), cs.assign_options, st.skills.size()));
   for (int i : c.joined)
     spdlog::info("option '{}' joins the internal state set",
                  st.options[static_cast<std::size_t>(i)].name);
@@ -270,7 +270,7 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
   // the options assigned to a frozen module (with assign_options: their stream is encoded).
   Explorer ex;
   st.bind_skill_options();
-  ex.active = wanted_options(opts, st.frozen_options(), cs.assign_options, st.skill_count());
+  ex.active = wanted_options(opts, st.frozen_options(), cs.assign_options, st.skills.size());
   for (std::size_t i = 0; i < opts.size(); ++i)
     if (option_assigned(static_cast<int>(i), st.frozen_options(), cs.assign_options))
       spdlog::info("option '{}' is assigned to a loaded abstraction: it is not explored",

@@ -145,8 +145,6 @@ struct ExperimentState {
   OptionExecution execution(const OptionSpec& o) const;
   /// Binds every skill_biased_explore option whose skill now exists to the skill's reward cell.
   void bind_skill_options();
-  /// The number of skills that exist (for wanted_options).
-  std::size_t skill_count() const { return skills.size(); }
   /// The frozen modules, for gating.
   std::vector<const Module*> frozen_modules() const;
   /// The option index of each frozen module (-1: not an option of this run).
