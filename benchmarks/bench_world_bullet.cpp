@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <memory>
+#include <string>
 
 #include "../plugins/bullet/test/dls_ik.hpp"
 #include "skillab/config.hpp"
@@ -24,8 +25,15 @@ PluginLoader& loader() {
   return l;
 }
 
+// Simulator settings under test: `--sim '<yaml map>'` on the command line (default: none, the
+// shipped defaults), e.g. --sim '{solver_iterations: 5}' to see what a setting costs.
+std::string& sim_yaml() {
+  static std::string s = "{}";
+  return s;
+}
+
 std::shared_ptr<Simulator> make_sim() {
-  static const ConfigNode cfg = ConfigNode::parse("{}", "bench");
+  static const ConfigNode cfg = ConfigNode::parse(sim_yaml(), "--sim");
   static Roadmap roadmap;
   PluginArgs args;
   args.config = &cfg;
@@ -107,6 +115,13 @@ BENCHMARK(BM_BulletPlusOsmesa)->Unit(benchmark::kMicrosecond)->MinTime(3.0);
 
 int main(int argc, char** argv) {
   setenv("LP_NUM_THREADS", "0", 0);  // llvmpipe on the calling thread: faster for small images
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::string(argv[i]) != "--sim") continue;
+    sim_yaml() = argv[i + 1];
+    for (int j = i; j + 2 <= argc; ++j) argv[j] = argv[j + 2];
+    argc -= 2;
+    break;
+  }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -28,6 +28,7 @@ effort_scale: 1.0              # multiplies every arm/torso/head motor's torque 
 inertia_floor: 0.003           # minimum principal inertia of a robot link, kg m^2 (keeps the motor rows of
                                # the light wrist links well conditioned: sub-millimetre tracking)
 joint_limits: true             # hard joint-limit constraints in Bullet besides the motors
+left_arm: kinematic            # kinematic: the left arm (it touches nothing) follows its joint targets exactly; dynamic: driven by motors
 hand_height: 0.125             # height of the palm's lower face above the table at every roadmap node, metres
 grip_yaw_deg: 45.0             # world yaw of the fingers' closing axis (the hand-rotation joint keeps it; 45
                                # degrees keeps the fingers clear of a cup in a neighbouring cell)

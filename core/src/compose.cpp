@@ -332,6 +332,7 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
             (fs::absolute(item.loc().file).parent_path() / item.text()).lexically_normal().string(),
             item.loc());
   if (!root.find("seed")) root.set("seed", ConfigNode::scalar("0"));
+  if (!root.find("threads")) root.set("threads", ConfigNode::scalar("auto"));
   apply_overrides(root, rest);
   out.root = std::move(root);
   return out;

@@ -220,8 +220,7 @@ TEST(SkillOptions, ChunkExecutionRunsTheSkillThenExplores) {
     const Action a = exec.next(world, rng);
     taken.push_back(a);
     world.step(a);
-    world.observe();
-    exec.after_step(world);
+    exec.after_step(world.observe());
   }
   EXPECT_EQ(taken, (std::vector<Action>{Action::East, Action::East, Action::West, Action::West}));
   EXPECT_FALSE(exec.in_chunk());

@@ -52,28 +52,21 @@ void execute_window(const OptionSpec& opt, ExperimentState& st) {
   const int walked = approach(*st.world, opt, st.option_rng);
   st.approach_steps += walked;
   if (walked > 0) st.window_continuous = false;
-  OptionExecution exec = st.execution(opt);
-  if (opt.kind != OptionKind::Noise) exec.begin(*st.world);
+  if (opt.kind != OptionKind::Noise) {
+    OptionExecution exec = st.execution(opt);
+    exec.begin(*st.world);
+    run_option_steps(*st.world, exec, st.option_rng, tau, st.window.data(), st.records.data());
+    return;
+  }
   for (int t = 0; t < tau; ++t) {
     StepRecord& r = st.records[static_cast<std::size_t>(t)];
     Eigen::VectorXf& x = st.window[static_cast<std::size_t>(t)];
-    r.from = st.world->cell();
-    r.hand_from = st.world->hand().closed;
-    r.moved_from = st.world->hand().moved;
+    r.from = r.to = st.world->cell();
+    r.hand_from = r.hand_to = st.world->hand().closed;
+    r.moved_from = r.moved_to = st.world->hand().moved;
+    r.action = -1;
     if (x.size() != st.spec.size()) x.resize(st.spec.size());
-    if (opt.kind == OptionKind::Noise) {
-      r.action = -1;
-      fill_noise(x, st.noise_rng);
-    } else {
-      const Action a = exec.next(*st.world, st.option_rng);
-      st.world->step(a);
-      r.action = static_cast<int>(a);
-      x = st.world->observe();
-      exec.after_step(*st.world);
-    }
-    r.to = st.world->cell();
-    r.hand_to = st.world->hand().closed;
-    r.moved_to = st.world->hand().moved;
+    fill_noise(x, st.noise_rng);
     r.gt = st.world->truth();
   }
 }

@@ -76,45 +76,47 @@ ScoredRun score_run(const EvaluationSettings& ev, ExperimentState& st, World& ev
   csv += '\n';
   eval.reset(
       random_cell(std::vector<char>(static_cast<std::size_t>(cells), 1), st.cols, st.eval_rng));
-  int t_in_exec = 0;
   int eval_fs = -1;
   int run_length = 0;
   OptionExecution exec = st.execution(opt);
-  for (int t = 0; t < ev.samples; ++t) {
-    if (t_in_exec == 0) {
-      if (approach(eval, opt, st.eval_rng) > 0) eval_fs = -1;
-      exec.begin(eval);
+  std::vector<Eigen::VectorXf> frames(static_cast<std::size_t>(opt.timeout));
+  std::vector<StepRecord> records(static_cast<std::size_t>(opt.timeout));
+  for (int t0 = 0; t0 < ev.samples; t0 += opt.timeout) {
+    if (approach(eval, opt, st.eval_rng) > 0) eval_fs = -1;
+    exec.begin(eval);
+    const int len = std::min(opt.timeout, ev.samples - t0);
+    run_option_steps(eval, exec, st.eval_rng, len, frames.data(), records.data());
+    for (int k = 0; k < len; ++k) {
+      const int t = t0 + k;
+      const StepRecord& r = records[static_cast<std::size_t>(k)];
+      const Eigen::VectorXf& x = frames[static_cast<std::size_t>(k)];
+      const Eigen::VectorXd y = f.module.encoder->encode(x);
+      const GroundTruth& gt = r.gt;
+      EvalStep s;
+      s.feature_state = f.meta.quantizer.state(y, eval_fs);
+      run_length = s.feature_state == eval_fs ? run_length + 1 : 1;
+      eval_fs = s.feature_state;
+      auto& ex = out.examples[s.feature_state == 1 ? 1 : 0];
+      if (run_length == kExampleSettle && ex.size() < kExamplesPerState) ex.push_back(x);
+      s.cell = gt.hand.y * st.cols + gt.hand.x;
+      s.hand_closed = r.hand_to;
+      for (std::size_t l = 0; l < kLabelNames.size(); ++l) s.labels[l] = label_value(gt, l);
+      steps.push_back(s);
+      append_int(csv, t);
+      csv += ',';
+      append_int(csv, gt.hand.x);
+      csv += ',';
+      append_int(csv, gt.hand.y);
+      csv += s.hand_closed ? ",closed," : ",open,";
+      csv += action_name(static_cast<Action>(r.action));
+      csv += ',';
+      append_num(csv, y.size() ? y(0) : NAN);
+      csv += ',';
+      append_int(csv, s.feature_state);
+      for (std::size_t l = 0; l < kLabelNames.size(); ++l) csv += s.labels[l] ? ",1" : ",0";
+      csv += '\n';
+      ++st.eval_samples;
     }
-    t_in_exec = (t_in_exec + 1) % opt.timeout;
-    const Action a = exec.next(eval, st.eval_rng);
-    eval.step(a);
-    const Eigen::VectorXd y = f.module.encoder->encode(eval.observe());
-    exec.after_step(eval);
-    const GroundTruth gt = eval.truth();
-    EvalStep s;
-    s.feature_state = f.meta.quantizer.state(y, eval_fs);
-    run_length = s.feature_state == eval_fs ? run_length + 1 : 1;
-    eval_fs = s.feature_state;
-    auto& ex = out.examples[s.feature_state == 1 ? 1 : 0];
-    if (run_length == kExampleSettle && ex.size() < kExamplesPerState) ex.push_back(eval.x());
-    s.cell = gt.hand.y * st.cols + gt.hand.x;
-    s.hand_closed = eval.hand().closed;
-    for (std::size_t l = 0; l < kLabelNames.size(); ++l) s.labels[l] = label_value(gt, l);
-    steps.push_back(s);
-    append_int(csv, t);
-    csv += ',';
-    append_int(csv, gt.hand.x);
-    csv += ',';
-    append_int(csv, gt.hand.y);
-    csv += s.hand_closed ? ",closed," : ",open,";
-    csv += action_name(a);
-    csv += ',';
-    append_num(csv, y.size() ? y(0) : NAN);
-    csv += ',';
-    append_int(csv, s.feature_state);
-    for (std::size_t l = 0; l < kLabelNames.size(); ++l) csv += s.labels[l] ? ",1" : ",0";
-    csv += '\n';
-    ++st.eval_samples;
   }
   out.match = match_label(steps, cells, ev.min_minority);
   return out;
@@ -195,6 +197,10 @@ bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const
   const bool l0 = label >= 0 && label_value(eval.truth(), static_cast<std::size_t>(label));
   int fs = fs0;
   const bool debug = use_skill && spdlog::should_log(spdlog::level::debug);
+  // The random walk's actions and, with a matched label, its event do not depend on what it sees:
+  // its frames are drawn (beside the next step's physics when the world has a render thread) but
+  // not encoded.
+  const bool blind = !use_skill && label >= 0 && !frames;
   std::string trace = debug ? fmt::format(" y(0)={:.3f}", y.size() ? y(0) : NAN) : "";
   for (int t = 1; t <= es.horizon; ++t) {
     const Action a = use_skill ? skill.act(eval.cell(), eval.hand().closed, fs, eval.hand().moved)
@@ -204,9 +210,13 @@ bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const
                            eval.hand().closed ? "c" : "o", fs, action_name(a).substr(0, 2));
     eval.step(a);
     ++st.eval_samples;
-    y = es.f.module.encoder->encode(eval.observe());
-    if (frames) frames->push_back(eval.x());
-    fs = tracker.update(y);
+    if (blind) {
+      eval.observe_unseen();
+    } else {
+      y = es.f.module.encoder->encode(eval.observe());
+      if (frames) frames->push_back(eval.x());
+      fs = tracker.update(y);
+    }
     const bool event =
         label >= 0 ? label_value(eval.truth(), static_cast<std::size_t>(label)) != l0 : fs != fs0;
     if (event) {
@@ -295,6 +305,7 @@ void evaluate(const RunRequest& req, const PipelineSettings& settings, Experimen
   World eval(st.comps.make<Simulator>("evaluation"), st.comps.make<Renderer>("evaluation"), st.cols,
              st.rows);
   eval.simulator().set_roadmap(st.roadmap);
+  eval.set_threads(settings.threads);
   // The random walk the abstractions are also scored on: the run's first random-walk option, or
   // the six actions uniformly with the paper's τ.
   OptionSpec walk;

@@ -65,15 +65,6 @@ struct AbstractionEval {
   bool walk_evaluated = false;
 };
 
-/// One step of the current curiosity window (only what the window needs is kept).
-struct StepRecord {
-  GridCell from, to;
-  bool hand_from = false, hand_to = false;    ///< the robot's hand command before and after
-  bool moved_from = false, moved_to = false;  ///< moved since the hand closed, before and after
-  int action = -1;                            ///< -1: no action (noise)
-  GroundTruth gt;
-};
-
 struct ExperimentState {
   /// Reads the seed and makes the components and the run's four random streams from `req`'s
   /// config (which must outlive the state).

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <numeric>
+#include <thread>
 
 namespace skillab::pipeline {
 
@@ -32,8 +33,13 @@ bool OptionSpec::in_region(GridCell c) const {
 const std::vector<std::string>& pipeline_sections() {
   static const std::vector<std::string> s = {"options",     "curiosity",    "skills",
                                              "evaluation",  "abstractions", "output",
-                                             "description", "name"};
+                                             "description", "name",         "threads"};
   return s;
+}
+
+int default_threads() {
+  const unsigned cores = std::thread::hardware_concurrency();
+  return cores >= 2 ? 2 : 1;
 }
 
 namespace {
@@ -108,6 +114,16 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
 
 PipelineSettings read_settings(const ConfigNode& root) {
   PipelineSettings s;
+  {
+    // `auto` (the composed default) or a count.
+    const ConfigNode* t = root.find("threads");
+    if (t && !(t->is_scalar() && t->text() == "auto")) {
+      ConfigReader r(root, "<top level>");
+      s.threads = static_cast<int>(r.integer("threads", 1, Bounds::range(1, 1024)));
+    } else {
+      s.threads = default_threads();
+    }
+  }
   s.options = read_options(root);
 
   {

@@ -1,6 +1,7 @@
 // The skill builder, run on every freeze: the eq. (6) model of the frozen module's option from its
 // logged transitions and fresh steps under the frozen abstraction, solved by the learner into a
 // skill (target option), which is saved (README, "Skills").
+#include <algorithm>
 #include <cmath>
 
 #include <spdlog/spdlog.h>
@@ -39,6 +40,8 @@ void build_skill_for(const RunRequest& req, const PipelineSettings& settings, Ex
   GridCell prev{};
   bool have_prev = false;
   int done = 0;
+  std::vector<Eigen::VectorXf> frames(static_cast<std::size_t>(opt.timeout));
+  std::vector<StepRecord> steps(static_cast<std::size_t>(opt.timeout));
   while (done < n) {
     const int walked = approach(*st.world, opt, st.option_rng);
     st.approach_steps += walked;
@@ -51,25 +54,25 @@ void build_skill_for(const RunRequest& req, const PipelineSettings& settings, Ex
     }
     OptionExecution exec = st.execution(opt);
     exec.begin(*st.world);
-    for (int t = 0; t < opt.timeout && done < n; ++t, ++done) {
-      const Action a = exec.next(*st.world, st.option_rng);
-      const bool hand_from = st.world->hand().closed;
-      const bool moved_from = st.world->hand().moved;
-      st.world->step(a);
-      Eigen::VectorXd y = f.module.encoder->encode(st.world->observe());
-      exec.after_step(*st.world);
-      Transition tn{prev, a, st.world->cell(), y_prev, y, t > 0 || chained_next};
-      tn.hand_from = hand_from;
-      tn.hand_to = st.world->hand().closed;
-      tn.moved_from = moved_from;
-      tn.moved_to = st.world->hand().moved;
+    const int len = std::min(opt.timeout, n - done);
+    run_option_steps(*st.world, exec, st.option_rng, len, frames.data(), steps.data());
+    for (int t = 0; t < len; ++t) {
+      const StepRecord& r = steps[static_cast<std::size_t>(t)];
+      Eigen::VectorXd y = f.module.encoder->encode(frames[static_cast<std::size_t>(t)]);
+      const auto a = static_cast<Action>(r.action);
+      Transition tn{prev, a, r.to, y_prev, y, t > 0 || chained_next};
+      tn.hand_from = r.hand_from;
+      tn.hand_to = r.hand_to;
+      tn.moved_from = r.moved_from;
+      tn.moved_to = r.moved_to;
       model.add(tn);
-      log_sample(settings, st, "skill", iteration, f.option, tn.to, static_cast<int>(a),
-                 f.module.id, false, f.module.id, &y, NAN, NAN, st.world->truth());
+      log_sample(settings, st, "skill", iteration, f.option, tn.to, r.action, f.module.id, false,
+                 f.module.id, &y, NAN, NAN, r.gt);
       ++st.skill_samples;
       prev = tn.to;
       y_prev = std::move(y);
     }
+    done += len;
   }
   model.finish();
   SkillInfo k;

@@ -67,8 +67,31 @@ Action OptionExecution::next(const World& world, Rng& rng) const {
   return option_action(*option_, world.cell(), world.cols(), world.rows(), rng, &world.hand());
 }
 
-void OptionExecution::after_step(const World& world) {
-  if (chunk_ && chunk_->running()) chunk_->observe(abstraction_->encode(world.x()));
+void OptionExecution::after_step(const Eigen::VectorXf& frame) {
+  if (chunk_ && chunk_->running()) chunk_->observe(abstraction_->encode(frame));
+}
+
+void run_option_steps(World& world, OptionExecution& exec, Rng& rng, int steps,
+                      Eigen::VectorXf* frames, StepRecord* records) {
+  for (int t = 0; t < steps; ++t) {
+    StepRecord& r = records[t];
+    r.from = world.cell();
+    r.hand_from = world.hand().closed;
+    r.moved_from = world.hand().moved;
+    const Action a = exec.next(world, rng);
+    world.step(a);
+    r.action = static_cast<int>(a);
+    world.observe_into(frames[t]);
+    if (exec.in_chunk()) {
+      world.sync();
+      exec.after_step(frames[t]);
+    }
+    r.to = world.cell();
+    r.hand_to = world.hand().closed;
+    r.moved_to = world.hand().moved;
+    r.gt = world.truth();
+  }
+  world.sync();
 }
 
 }  // namespace skillab::pipeline

@@ -1,10 +1,73 @@
 // The world wrapper and the exploratory options' policies.
 #include "skillab/pipeline/world.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <stdexcept>
+#include <utility>
+
+#include "skillab/check.hpp"
 
 namespace skillab::pipeline {
+
+namespace {
+
+// Spins until `state` is no longer `from` or about `spin` has passed, then sleeps on it.
+int await_change(std::atomic<int>& state, int from, std::chrono::microseconds spin) {
+  const auto until = std::chrono::steady_clock::now() + spin;
+  for (int i = 0;; ++i) {
+    const int s = state.load(std::memory_order_acquire);
+    if (s != from) return s;
+    if ((i & 63) == 63 && std::chrono::steady_clock::now() > until) break;
+  }
+  for (;;) {
+    state.wait(from, std::memory_order_acquire);
+    const int s = state.load(std::memory_order_acquire);
+    if (s != from) return s;
+  }
+}
+
+constexpr std::chrono::microseconds kSpin{200};
+
+}  // namespace
+
+RenderThread::RenderThread(Renderer& renderer) : renderer_(renderer) {
+  thread_ = std::thread([this] { loop(); });
+}
+
+RenderThread::~RenderThread() {
+  await_change(state_, kBusy, kSpin);
+  state_.store(kStop, std::memory_order_release);
+  state_.notify_all();
+  thread_.join();
+}
+
+void RenderThread::start(const SceneView* scene, Eigen::VectorXf* out) {
+  SKILLAB_CHECK(state_.load(std::memory_order_acquire) == kIdle,
+                "RenderThread::start() while a frame is in flight");
+  scene_ = scene;
+  out_ = out;
+  state_.store(kBusy, std::memory_order_release);
+  state_.notify_all();
+}
+
+void RenderThread::wait() {
+  await_change(state_, kBusy, kSpin);
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+}
+
+void RenderThread::loop() {
+  for (;;) {
+    if (await_change(state_, kIdle, kSpin) == kStop) return;
+    try {
+      renderer_.render(*scene_, *out_);
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+    state_.store(kIdle, std::memory_order_release);
+    state_.notify_all();
+  }
+}
 
 World::World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer, int cols, int rows)
     : sim_(std::move(sim)), renderer_(std::move(renderer)), cols_(cols), rows_(rows) {
@@ -12,7 +75,26 @@ World::World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer,
   x_.setZero(spec_.size());
 }
 
+World::~World() {
+  if (!render_thread_) return;
+  try {
+    render_thread_->wait();
+  } catch (...) {
+    // A frame nobody waited for failed; the world is going away.
+  }
+}
+
+void World::set_threads(int threads) {
+  SKILLAB_CHECK(threads >= 1, "World::set_threads() needs at least one thread");
+  if (threads >= 2 && !render_thread_) render_thread_ = std::make_unique<RenderThread>(*renderer_);
+  if (threads < 2 && render_thread_) {
+    render_thread_->wait();
+    render_thread_.reset();
+  }
+}
+
 void World::step(Action a) {
+  // The physics may run while a frame is drawn: the render thread reads only the scene buffer.
   if (a == Action::HandClose && !hand_.closed) hand_ = {true, sim_->hand_cell(), false};
   if (a == Action::HandOpen) hand_ = {false, {-1, -1}, false};
   const GridCell before = sim_->hand_cell();
@@ -21,9 +103,26 @@ void World::step(Action a) {
 }
 
 const Eigen::VectorXf& World::observe() {
-  sim_->scene(scene_);
-  renderer_->render(scene_, x_);
+  observe_into(x_);
+  sync();
   return x_;
+}
+
+void World::observe_into(Eigen::VectorXf& out) {
+  if (out.size() != spec_.size()) out.resize(spec_.size());
+  if (!render_thread_) {
+    sim_->scene(scene_);
+    renderer_->render(scene_, out);
+    return;
+  }
+  // The scene buffer is free once the frame in flight is drawn.
+  render_thread_->wait();
+  sim_->scene(scene_);
+  render_thread_->start(&scene_, &out);
+}
+
+void World::sync() {
+  if (render_thread_) render_thread_->wait();
 }
 
 std::vector<char> option_cells(const OptionSpec& option, int cols, int rows) {

@@ -1,6 +1,7 @@
 // Simulator `bullet`: a Bullet 3 humanoid upper body (btMultiBody with joint motors) at a table
 // with a light cup, and an interactor that puts a toppled cup back.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -44,6 +45,7 @@ struct Config {
   double motor_gain = 1.0;
   double effort_scale = 1.0;
   bool joint_limits = true;
+  bool left_arm_dynamic = false;  ///< `left_arm`: dynamic (motors) or kinematic (at its targets)
   double inertia_floor = 3e-3;
   double cup_mass = 0.05, cup_radius = 0.03, cup_height = 0.10;
   double cup_friction = 1.0, cup_rolling_friction = 0.02, cup_spinning_friction = 0.002;
@@ -90,6 +92,7 @@ Config read_config(const PluginArgs& args) {
   c.motor_gain = r.number("motor_gain", c.motor_gain, Bounds{0.0, 1.0, true, false});
   c.effort_scale = r.number("effort_scale", c.effort_scale, Bounds::positive());
   c.joint_limits = r.flag("joint_limits", c.joint_limits);
+  c.left_arm_dynamic = r.text("left_arm", "kinematic", {"kinematic", "dynamic"}) == "dynamic";
   c.inertia_floor = r.number("inertia_floor", c.inertia_floor, Bounds::range(0, 0.1));
   g.hand_height = r.number("hand_height", g.hand_height, Bounds::range(0.11, 0.3));
   g.grip_yaw_deg = r.number("grip_yaw_deg", g.grip_yaw_deg, Bounds::range(-180, 180));
@@ -211,7 +214,13 @@ struct Physics {
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
-  std::unique_ptr<btMultiBody> robot;
+  /// The robot's multibodies: one, or with the trunk welded (fixed gaze) one per arm.
+  std::vector<std::unique_ptr<btMultiBody>> bodies;
+  std::array<btMultiBody*, kNumLinks> body_of{};  ///< null: not simulated (the welded trunk)
+  std::array<int, kNumLinks> local{};             ///< the link's index in its multibody
+  std::array<btMultiBodyLinkCollider*, kNumLinks> collider{};  ///< null when not simulated
+  std::array<bool, kNumLinks> kinematic{};  ///< follows its joint target exactly (kin_q)
+  std::array<double, kNumLinks> kin_q{};    ///< a kinematic link's joint position
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<btMultiBodyJointMotor>>
       motors;  ///< indexed by link; null for fixed links
@@ -229,7 +238,7 @@ struct Physics {
       if (m) world->removeMultiBodyConstraint(m.get());
     for (auto& l : limits) world->removeMultiBodyConstraint(l.get());
     for (auto& c : colliders) world->removeCollisionObject(c.get());
-    if (robot) world->removeMultiBody(robot.get());
+    for (auto& b : bodies) world->removeMultiBody(b.get());
     if (cup && cup_in_world) world->removeRigidBody(cup.get());
     if (interactor_arm) world->removeRigidBody(interactor_arm.get());
     for (auto& s : statics) world->removeRigidBody(s.get());
@@ -347,7 +356,9 @@ class BulletWorld final : public Simulator {
       const double a = std::min(1.0, static_cast<double>(k) / (n - cfg_.settle_substeps));
       const double b = std::min(1.0, static_cast<double>(k) / cfg_.hand_substeps);
       for (int i = 0; i < kNumLinks; ++i) {
-        if (!P.motors[static_cast<std::size_t>(i)]) continue;
+        const auto li = static_cast<std::size_t>(i);
+        if (P.kinematic[li]) P.kin_q[li] = from[i] + (to[i] - from[i]) * a;
+        if (!P.motors[li]) continue;
         double q = from[i] + (to[i] - from[i]) * a;
         if (i == kRFingerA || i == kRFingerB)
           q = grasped_ ? held_finger_[i - kRFingerA]
@@ -385,7 +396,7 @@ class BulletWorld final : public Simulator {
     for (int i = 0; i < kNumLinks; ++i) {
       const LinkSpec& l = model_.links()[static_cast<std::size_t>(i)];
       if (!l.visible) continue;
-      const btMultiBodyLinkCollider* c = P.robot->getLinkCollider(i);
+      const btMultiBodyLinkCollider* c = P.collider[static_cast<std::size_t>(i)];
       if (c) {
         const btTransform& tr = c->getWorldTransform();
         out.primitives.push_back(prim(l, Pose{eig(tr.getBasis()), eig(tr.getOrigin())}, true));
@@ -521,7 +532,12 @@ class BulletWorld final : public Simulator {
     return !cfg_.geometry.follow_pose &&
            (i == kTorsoYaw || i == kTorsoPitch || i == kNeckPan || i == kNeckTilt);
   }
-  double joint_pos(int i) const { return rigid(i) ? held_angle(i) : phys_->robot->getJointPos(i); }
+  double joint_pos(int i) const {
+    if (rigid(i)) return held_angle(i);
+    const auto k = static_cast<std::size_t>(i);
+    if (phys_->kinematic[k]) return phys_->kin_q[k];
+    return phys_->body_of[k]->getJointPos(phys_->local[k]);
+  }
   double held_angle(int i) const { return model_.held_torso_head()[i - kTorsoYaw]; }
 
   btCollisionShape* keep(std::unique_ptr<btCollisionShape> s) {
@@ -540,90 +556,151 @@ class BulletWorld final : public Simulator {
     P.world->setGravity(btVector3(0, 0, btScalar(-cfg_.gravity)));
     P.world->getSolverInfo().m_numIterations = cfg_.solver_iterations;
 
-    // Robot: fixed-base multibody, one link per LinkSpec, motors on every joint.
+    // Robot: fixed-base multibodies, one link per LinkSpec, motors on every joint. With the trunk
+    // welded (fixed gaze) each arm hangs from a body that cannot move, so each arm is its own
+    // fixed-base multibody rooted at the torso's frame: the same dynamics, but a constraint row
+    // (every motor is one) only walks its own arm's links, and Bullet's cost per row grows with
+    // the multibody's link count. The welded trunk is drawn from the analytic frames.
     const auto& links = model_.links();
-    P.robot =
-        std::make_unique<btMultiBody>(kNumLinks, btScalar(0), btVector3(0, 0, 0), true, false);
-    P.robot->setBaseWorldTransform(
-        btTransform(btQuaternion::getIdentity(), btv(model_.base_pose().p)));
+    Eigen::VectorXd q_full = q0;
+    for (int i = 0; i < kNumLinks; ++i)
+      if (rigid(i)) q_full[i] = held_angle(i);
+    const auto frames = model_.link_frames(q_full);
+    // root[i]: the first link of link i's multibody; -1: not simulated.
+    std::array<int, kNumLinks> root{};
+    std::vector<std::vector<int>> groups;
     for (int i = 0; i < kNumLinks; ++i) {
-      const LinkSpec& l = links[static_cast<std::size_t>(i)];
-      btVector3 inertia(0, 0, 0);
-      if (l.visible) {
-        make_shape(l.shape, l.size)->calculateLocalInertia(btScalar(l.mass), inertia);
-      } else {
-        btSphereShape(0.02f).calculateLocalInertia(btScalar(l.mass), inertia);
-      }
-      // A floor on the inertia keeps the light wrist links from making the motor rows
-      // ill-conditioned.
-      inertia.setMax(btVector3(1, 1, 1) * btScalar(cfg_.inertia_floor));
-      const Eigen::Vector3d parent_com =
-          l.parent < 0 ? Eigen::Vector3d::Zero() : links[static_cast<std::size_t>(l.parent)].com;
-      const btVector3 e = btv(l.pivot - parent_com), d = btv(l.com);
-      if (rigid(i)) {
-        // Bullet's revolute frame at angle q rotates parent vectors by quat(axis, -q).
-        P.robot->setupFixed(i, btScalar(l.mass), inertia, l.parent,
-                            btQuaternion(btv(l.axis), btScalar(-held_angle(i))), e, d, true);
+      const auto k = static_cast<std::size_t>(i);
+      const int parent = links[k].parent;
+      root[k] = rigid(i) ? -1
+                : parent >= 0 && root[static_cast<std::size_t>(parent)] >= 0
+                    ? root[static_cast<std::size_t>(parent)]
+                    : i;
+      if (root[k] == i) groups.emplace_back();
+      for (auto& g : groups)
+        if (root[k] >= 0 && (g.empty() || g.front() == root[k])) {
+          g.push_back(i);
+          break;
+        }
+    }
+    for (const auto& g : groups) {
+      // The left arm touches nothing (no collider of it meets the cup): unless `left_arm` is
+      // dynamic it follows its joint targets exactly, which is what its motors do to within their
+      // tracking error, and costs no physics.
+      if (g.front() == kLShoulderPitch && !cfg_.left_arm_dynamic) {
+        for (int i : g) {
+          P.kinematic[static_cast<std::size_t>(i)] = true;
+          P.kin_q[static_cast<std::size_t>(i)] = q0[i];
+        }
         continue;
       }
-      switch (l.joint) {
-        case LinkSpec::Joint::Revolute:
-          P.robot->setupRevolute(i, btScalar(l.mass), inertia, l.parent,
-                                 btQuaternion::getIdentity(), btv(l.axis), e, d, true);
-          break;
-        case LinkSpec::Joint::Prismatic:
-          P.robot->setupPrismatic(i, btScalar(l.mass), inertia, l.parent,
-                                  btQuaternion::getIdentity(), btv(l.axis), e, d, true);
-          break;
-        case LinkSpec::Joint::Fixed:
-          P.robot->setupFixed(i, btScalar(l.mass), inertia, l.parent, btQuaternion::getIdentity(),
-                              e, d, true);
-          break;
+      const int n = static_cast<int>(g.size());
+      auto body = std::make_unique<btMultiBody>(n, btScalar(0), btVector3(0, 0, 0), true, false);
+      const int parent = links[static_cast<std::size_t>(g.front())].parent;
+      if (parent < 0) {
+        body->setBaseWorldTransform(
+            btTransform(btQuaternion::getIdentity(), btv(model_.base_pose().p)));
+      } else {
+        // Bullet's link frame is the link's centre of mass with the link's orientation.
+        const Pose& pf = frames[static_cast<std::size_t>(parent)];
+        body->setBaseWorldTransform(
+            btTransform(btm(pf.R), btv(pf * links[static_cast<std::size_t>(parent)].com)));
       }
-    }
-    P.robot->finalizeMultiDof();
-    P.robot->setHasSelfCollision(false);
-    P.robot->setLinearDamping(0.01f);
-    P.robot->setAngularDamping(0.01f);
-    for (int i = 0; i < kNumLinks; ++i)
-      if (links[static_cast<std::size_t>(i)].joint != LinkSpec::Joint::Fixed && !rigid(i))
-        P.robot->setJointPos(i, btScalar(q0[i]));
-    P.world->addMultiBody(P.robot.get());
-    btAlignedObjectArray<btQuaternion> scratch_q;
-    btAlignedObjectArray<btVector3> scratch_m;
-    P.robot->forwardKinematics(scratch_q, scratch_m);
-    P.robot->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
-    // Every link gets a collider: Bullet solves a link's motor only when the link has one. Links
-    // that do not touch the cup get an empty collision mask.
-    for (int i = 0; i < kNumLinks; ++i) {
-      const LinkSpec& l = links[static_cast<std::size_t>(i)];
-      auto c = std::make_unique<btMultiBodyLinkCollider>(P.robot.get(), i);
-      c->setCollisionShape(
-          keep(l.visible ? make_shape(l.shape, l.size) : std::make_unique<btSphereShape>(0.01f)));
-      c->setFriction(btScalar(i == kRFingerA || i == kRFingerB ? cfg_.finger_friction : 0.5));
-      const btVector3 pos = P.robot->localPosToWorld(i, btVector3(0, 0, 0));
-      const btMatrix3x3 rot = P.robot->localFrameToWorld(i, btMatrix3x3::getIdentity());
-      c->setWorldTransform(btTransform(rot, pos));
-      P.world->addCollisionObject(c.get(), kGroupRobot, l.collides ? kGroupCup : 0);
-      P.robot->getLink(i).m_collider = c.get();
-      P.colliders.push_back(std::move(c));
+      for (int j = 0; j < n; ++j) {
+        P.body_of[static_cast<std::size_t>(g[static_cast<std::size_t>(j)])] = body.get();
+        P.local[static_cast<std::size_t>(g[static_cast<std::size_t>(j)])] = j;
+      }
+      for (int j = 0; j < n; ++j) {
+        const int i = g[static_cast<std::size_t>(j)];
+        const LinkSpec& l = links[static_cast<std::size_t>(i)];
+        btVector3 inertia(0, 0, 0);
+        if (l.visible) {
+          make_shape(l.shape, l.size)->calculateLocalInertia(btScalar(l.mass), inertia);
+        } else {
+          btSphereShape(0.02f).calculateLocalInertia(btScalar(l.mass), inertia);
+        }
+        // A floor on the inertia keeps the light wrist links from making the motor rows
+        // ill-conditioned.
+        inertia.setMax(btVector3(1, 1, 1) * btScalar(cfg_.inertia_floor));
+        const Eigen::Vector3d parent_com =
+            l.parent < 0 ? Eigen::Vector3d::Zero() : links[static_cast<std::size_t>(l.parent)].com;
+        const btVector3 e = btv(l.pivot - parent_com), d = btv(l.com);
+        const int lp = l.parent >= 0 && P.body_of[static_cast<std::size_t>(l.parent)] == body.get()
+                           ? P.local[static_cast<std::size_t>(l.parent)]
+                           : -1;
+        if (rigid(i)) {
+          // Bullet's revolute frame at angle q rotates parent vectors by quat(axis, -q).
+          body->setupFixed(j, btScalar(l.mass), inertia, lp,
+                           btQuaternion(btv(l.axis), btScalar(-held_angle(i))), e, d, true);
+          continue;
+        }
+        switch (l.joint) {
+          case LinkSpec::Joint::Revolute:
+            body->setupRevolute(j, btScalar(l.mass), inertia, lp, btQuaternion::getIdentity(),
+                                btv(l.axis), e, d, true);
+            break;
+          case LinkSpec::Joint::Prismatic:
+            body->setupPrismatic(j, btScalar(l.mass), inertia, lp, btQuaternion::getIdentity(),
+                                 btv(l.axis), e, d, true);
+            break;
+          case LinkSpec::Joint::Fixed:
+            body->setupFixed(j, btScalar(l.mass), inertia, lp, btQuaternion::getIdentity(), e, d,
+                             true);
+            break;
+        }
+      }
+      body->finalizeMultiDof();
+      body->setHasSelfCollision(false);
+      body->setLinearDamping(0.01f);
+      body->setAngularDamping(0.01f);
+      for (int j = 0; j < n; ++j) {
+        const int i = g[static_cast<std::size_t>(j)];
+        if (links[static_cast<std::size_t>(i)].joint != LinkSpec::Joint::Fixed && !rigid(i))
+          body->setJointPos(j, btScalar(q0[i]));
+      }
+      P.world->addMultiBody(body.get());
+      btAlignedObjectArray<btQuaternion> scratch_q;
+      btAlignedObjectArray<btVector3> scratch_m;
+      body->forwardKinematics(scratch_q, scratch_m);
+      body->updateCollisionObjectWorldTransforms(scratch_q, scratch_m);
+      // Every link gets a collider: Bullet solves a link's motor only when the link has one.
+      // Links that do not touch the cup get an empty collision mask.
+      for (int j = 0; j < n; ++j) {
+        const int i = g[static_cast<std::size_t>(j)];
+        const LinkSpec& l = links[static_cast<std::size_t>(i)];
+        auto c = std::make_unique<btMultiBodyLinkCollider>(body.get(), j);
+        c->setCollisionShape(
+            keep(l.visible ? make_shape(l.shape, l.size) : std::make_unique<btSphereShape>(0.01f)));
+        c->setFriction(btScalar(i == kRFingerA || i == kRFingerB ? cfg_.finger_friction : 0.5));
+        const btVector3 pos = body->localPosToWorld(j, btVector3(0, 0, 0));
+        const btMatrix3x3 rot = body->localFrameToWorld(j, btMatrix3x3::getIdentity());
+        c->setWorldTransform(btTransform(rot, pos));
+        P.world->addCollisionObject(c.get(), kGroupRobot, l.collides ? kGroupCup : 0);
+        body->getLink(j).m_collider = c.get();
+        P.collider[static_cast<std::size_t>(i)] = c.get();
+        P.colliders.push_back(std::move(c));
+      }
+      P.bodies.push_back(std::move(body));
     }
     P.motors.resize(kNumLinks);
     const double finger_scale = 1.0;
     for (int i = 0; i < kNumLinks; ++i) {
       const LinkSpec& l = links[static_cast<std::size_t>(i)];
-      if (l.joint == LinkSpec::Joint::Fixed || rigid(i)) continue;
+      if (l.joint == LinkSpec::Joint::Fixed || rigid(i) || !P.body_of[static_cast<std::size_t>(i)])
+        continue;
       const double effort =
           l.max_effort * (i == kRFingerA || i == kRFingerB ? finger_scale : cfg_.effort_scale);
-      auto m = std::make_unique<btMultiBodyJointMotor>(P.robot.get(), i, btScalar(0),
-                                                       btScalar(effort * dt_));
+      btMultiBody* body = P.body_of[static_cast<std::size_t>(i)];
+      const int j = P.local[static_cast<std::size_t>(i)];
+      auto m =
+          std::make_unique<btMultiBodyJointMotor>(body, j, btScalar(0), btScalar(effort * dt_));
       m->setVelocityTarget(0, 1);
       m->setPositionTarget(btScalar(q0[i]), btScalar(cfg_.motor_gain));
       P.world->addMultiBodyConstraint(m.get());
       P.motors[static_cast<std::size_t>(i)] = std::move(m);
       if (cfg_.joint_limits) {
-        auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(
-            P.robot.get(), i, btScalar(l.lower), btScalar(l.upper));
+        auto lim = std::make_unique<btMultiBodyJointLimitConstraint>(body, j, btScalar(l.lower),
+                                                                     btScalar(l.upper));
         P.world->addMultiBodyConstraint(lim.get());
         P.limits.push_back(std::move(lim));
       }
@@ -709,8 +786,7 @@ class BulletWorld final : public Simulator {
     Physics& P = *phys_;
     if (!P.cup_in_world || phase_ != Phase::Idle) return;
     bool touch[2] = {false, false};
-    const btCollisionObject* fingers[2] = {P.robot->getLinkCollider(kRFingerA),
-                                           P.robot->getLinkCollider(kRFingerB)};
+    const btCollisionObject* fingers[2] = {P.collider[kRFingerA], P.collider[kRFingerB]};
     const int nm = P.dispatcher->getNumManifolds();
     for (int m = 0; m < nm; ++m) {
       const btPersistentManifold* man = P.dispatcher->getManifoldByIndexInternal(m);
@@ -733,8 +809,10 @@ class BulletWorld final : public Simulator {
     }
     if (contact_run_ < cfg_.grasp_stable_substeps) return;
     // The cup is held where it is, lifted by grasp_lift, and stops colliding with the hand.
-    const btVector3 link_pos = P.robot->localPosToWorld(kRHandRot, btVector3(0, 0, 0));
-    const btMatrix3x3 link_rot = P.robot->localFrameToWorld(kRHandRot, btMatrix3x3::getIdentity());
+    btMultiBody* hand = P.body_of[kRHandRot];
+    const int hand_link = P.local[kRHandRot];
+    const btVector3 link_pos = hand->localPosToWorld(hand_link, btVector3(0, 0, 0));
+    const btMatrix3x3 link_rot = hand->localFrameToWorld(hand_link, btMatrix3x3::getIdentity());
     const btVector3 cup_target = btv(cp.p) + btVector3(0, 0, btScalar(cfg_.grasp_lift));
     const btVector3 pivot_in_hand = link_rot.transpose() * (cup_target - link_pos);
     // grasp_hold: upright holds it upright (its yaw kept): a grasp straightens a slightly leaning
@@ -742,13 +820,13 @@ class BulletWorld final : public Simulator {
     const btMatrix3x3 frame_in_hand =
         link_rot.transpose() * btm(cfg_.grasp_upright ? upright(cp.R) : cp.R);
     P.grasp = std::make_unique<btMultiBodyFixedConstraint>(
-        P.robot.get(), kRHandRot, P.cup.get(), pivot_in_hand, btVector3(0, 0, 0), frame_in_hand,
+        hand, hand_link, P.cup.get(), pivot_in_hand, btVector3(0, 0, 0), frame_in_hand,
         btMatrix3x3::getIdentity());
     P.grasp->setMaxAppliedImpulse(btScalar(5.0 * cfg_.cup_mass));
     P.world->addMultiBodyConstraint(P.grasp.get());
     set_cup_mask(kGroupStatic);
-    held_finger_[0] = P.robot->getJointPos(kRFingerA);
-    held_finger_[1] = P.robot->getJointPos(kRFingerB);
+    held_finger_[0] = joint_pos(kRFingerA);
+    held_finger_[1] = joint_pos(kRFingerB);
     grasped_ = true;
   }
 

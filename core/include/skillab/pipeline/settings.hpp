@@ -147,7 +147,14 @@ struct OutputSettings {
   bool figures = true;      ///< run scripts/plot_run.py at the end
 };
 
+/// The threads one run may use (top-level key `threads`): 1 keeps everything on one thread;
+/// 2 draws the frames on a second thread while the physics steps (the results are the same bit
+/// for bit). More than 2 does not help yet and is treated as 2. Default: the machine's cores,
+/// capped at 2. A sweep running several jobs at once gives each its share of the cores.
+int default_threads();
+
 struct PipelineSettings {
+  int threads = 1;  ///< see default_threads(); set from the config by read_settings()
   std::vector<OptionSpec> options;
   CuriositySettings curiosity;
   SkillSettings skills;

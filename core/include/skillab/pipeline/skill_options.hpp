@@ -92,8 +92,8 @@ class OptionExecution {
   void begin(World& world);
   /// The next action in `world`.
   Action next(const World& world, Rng& rng) const;
-  /// Feeds the frame after the action (the world's x()) to the chunk while it runs.
-  void after_step(const World& world);
+  /// Feeds `frame`, the frame after the action, to the chunk while it runs.
+  void after_step(const Eigen::VectorXf& frame);
   /// Whether the skill's chunk is still running.
   bool in_chunk() const { return chunk_ && chunk_->running(); }
 
@@ -102,5 +102,12 @@ class OptionExecution {
   const Encoder* abstraction_ = nullptr;
   std::optional<SkillChunk> chunk_;
 };
+
+/// Steps `world` `steps` times under `exec` (next(), then after_step()): the frame after step t
+/// into frames[t] and the step into records[t]. While a skill's chunk runs, its policy looks at
+/// every frame, so each is drawn at once; otherwise a frame is drawn on the world's render thread
+/// (if it has one) while the next step's physics runs. Every frame is drawn when it returns.
+void run_option_steps(World& world, OptionExecution& exec, Rng& rng, int steps,
+                      Eigen::VectorXf* frames, StepRecord* records);
 
 }  // namespace skillab::pipeline

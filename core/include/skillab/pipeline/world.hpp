@@ -2,7 +2,10 @@
 // and the exploratory options' policies that act on it.
 #pragma once
 
+#include <atomic>
+#include <exception>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,19 +27,79 @@ struct HandCommand {
   bool moved = false;          ///< the hand is closed and the arm has moved to another cell since
 };
 
+/// Draws frames on a thread of its own, one at a time, so that the caller can step the physics
+/// while the last frame is drawn. The renderer is used only on this thread once it exists (an
+/// OpenGL context is then current on one thread only). Frames come out exactly as when drawn on the
+/// caller's thread: the same renderer draws the same scenes in the same order.
+class RenderThread {
+ public:
+  explicit RenderThread(Renderer& renderer);
+  ~RenderThread();
+  RenderThread(const RenderThread&) = delete;
+  RenderThread& operator=(const RenderThread&) = delete;
+  /// Starts drawing `scene` into `out`; both must stay untouched until wait() returns. Call wait()
+  /// first if a frame may be in flight.
+  void start(const SceneView* scene, Eigen::VectorXf* out);
+  /// Waits for the frame in flight (none: returns at once); rethrows what the renderer threw.
+  void wait();
+
+ private:
+  enum State : int { kIdle, kBusy, kStop };
+  void loop();
+  Renderer& renderer_;
+  const SceneView* scene_ = nullptr;
+  Eigen::VectorXf* out_ = nullptr;
+  std::exception_ptr error_;
+  // Handed over by spinning for a short while, then sleeping: a frame is often done (or the next
+  // one due) within microseconds, and waking a sleeping thread costs tens of them.
+  std::atomic<int> state_{kIdle};
+  std::thread thread_;
+};
+
+/// One step of a window: where the hand was and went, the action, and the world's ground truth
+/// after it.
+struct StepRecord {
+  GridCell from, to;
+  bool hand_from = false, hand_to = false;    ///< the robot's hand command before and after
+  bool moved_from = false, moved_to = false;  ///< moved since the hand closed, before and after
+  int action = -1;                            ///< -1: no action (noise)
+  GroundTruth gt;
+};
+
 /// A simulator and a renderer; observe() renders the current scene into x().
+///
+/// With a render thread (set_threads(2)), observe_into() draws the frame while the caller goes on
+/// to the next physics step; nothing else changes: the frames, the states and every random draw
+/// are the same as without it.
 class World {
  public:
   World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer, int cols, int rows);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+  /// 1: everything on the caller's thread; 2 or more: frames are drawn on a render thread.
+  void set_threads(int threads);
+  int threads() const { return render_thread_ ? 2 : 1; }
   /// Starts over at `start` with the hand open or closed (a closed start holds nothing: the cell
   /// it was closed at is unknown).
   void reset(GridCell start, bool hand_closed = false) {
+    sync();
     sim_->reset(start, hand_closed);
     hand_ = HandCommand{hand_closed, {-1, -1}, false};
   }
   void step(Action a);
   const HandCommand& hand() const { return hand_; }
+  /// Renders the current scene into x() and returns it.
   const Eigen::VectorXf& observe();
+  /// Renders the current scene into `out` (sized here); with a render thread the frame may still be
+  /// in flight when this returns: `out` is complete after the next sync(), observe(), reset() or
+  /// observe_into(). Does not change x().
+  void observe_into(Eigen::VectorXf& out);
+  /// Draws the current frame that nobody looks at, so that a renderer's random stream (pixel
+  /// noise) stays in step with a run that looks; on the render thread if there is one.
+  void observe_unseen() { observe_into(unseen_); }
+  /// Waits until every frame started by observe_into() is drawn.
+  void sync();
   const Eigen::VectorXf& x() const { return x_; }
   GridCell cell() const { return sim_->hand_cell(); }
   GroundTruth truth() const { return sim_->ground_truth(); }
@@ -51,9 +114,10 @@ class World {
   std::shared_ptr<Renderer> renderer_;
   ImageSpec spec_;
   SceneView scene_;
-  Eigen::VectorXf x_;
+  Eigen::VectorXf x_, unseen_;
   int cols_, rows_;
   HandCommand hand_;
+  std::unique_ptr<RenderThread> render_thread_;
 };
 
 /// The cells of `option`'s region (its initiation set over S†) on a cols x rows grid, as a 0/1
