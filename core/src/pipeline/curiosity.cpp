@@ -208,8 +208,11 @@ void freeze(const RunRequest& req, const PipelineSettings& settings, ExperimentS
   st.frozen.push_back(std::move(f));
   ++st.new_modules;
   ++st.next_module_id;
-  if (settings.skills.build)
+  if (settings.skills.build) {
+    const auto tk = Clock::now();
     build_skill_for(req, settings, st, static_cast<int>(st.frozen.size()) - 1, iteration);
+    st.skill_seconds += std::chrono::duration<double>(Clock::now() - tk).count();
+  }
   st.adaptive = new_adaptive(settings, st);
   st.last_trained_option = -1;
 }
@@ -368,10 +371,13 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
     ex.last_action = action;
     ex.state = next;
   }
-  st.curiosity_seconds = std::chrono::duration<double>(Clock::now() - tc).count();
+  st.curiosity_seconds =
+      std::chrono::duration<double>(Clock::now() - tc).count() - st.skill_seconds;
   if (req.progress) show_progress(st, true);
-  spdlog::info("curiosity: {} iterations, {} samples, {} new modules, {:.1f} s", st.iterations,
-               st.samples, st.new_modules, st.curiosity_seconds);
+  spdlog::info(
+      "curiosity: {} iterations, {} samples, {} new modules, {:.1f} s ({:.1f} s more building "
+      "skills)",
+      st.iterations, st.samples, st.new_modules, st.curiosity_seconds, st.skill_seconds);
 }
 
 }  // namespace skillab::pipeline

@@ -4,6 +4,7 @@
 // fresh world and draws from the run's evaluation stream, in this order. The scoring of a run
 // (label matching, baselines) is in evaluation.cpp.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <spdlog/spdlog.h>
@@ -302,6 +303,7 @@ void evaluate(const RunRequest& req, const PipelineSettings& settings, Experimen
   const auto& ev = settings.evaluation;
   st.evals.assign(st.frozen.size(), {});
   if (!ev.enabled || st.frozen.empty()) return;
+  const auto t0 = Clock::now();
   World eval(st.comps.make<Simulator>("evaluation"), st.comps.make<Renderer>("evaluation"), st.cols,
              st.rows);
   eval.simulator().set_roadmap(st.roadmap);
@@ -318,6 +320,7 @@ void evaluate(const RunRequest& req, const PipelineSettings& settings, Experimen
   for (std::size_t fi = 0; fi < st.frozen.size(); ++fi)
     evaluate_abstraction(req, settings, st, eval, walk, fi);
   for (auto& k : st.skills) evaluate_skill(req, settings, st, eval, k);
+  st.evaluation_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
 }  // namespace skillab::pipeline

@@ -126,7 +126,9 @@ struct ExperimentState {
   /// per option: mean errors of its latest trained windows under the current adaptive module
   std::vector<std::deque<double>> window_errors;
   std::int64_t iterations_after_first = 0;
-  double curiosity_seconds = 0.0;
+  double curiosity_seconds = 0.0;   ///< the curiosity loop's wall time, skill building excluded
+  double skill_seconds = 0.0;       ///< building skills (model samples and the learner)
+  double evaluation_seconds = 0.0;  ///< the evaluation stage
 
   CsvFile metrics, samples_csv;
 

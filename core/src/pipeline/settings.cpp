@@ -6,6 +6,8 @@
 #include <numeric>
 #include <thread>
 
+#include <sched.h>
+
 namespace skillab::pipeline {
 
 std::string_view option_kind_name(OptionKind k) {
@@ -38,7 +40,12 @@ const std::vector<std::string>& pipeline_sections() {
 }
 
 int default_threads() {
-  const unsigned cores = std::thread::hardware_concurrency();
+  // The cores this process may run on (a Slurm task's or taskset's share, not the whole node's).
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  int cores = 0;
+  if (::sched_getaffinity(0, sizeof set, &set) == 0) cores = CPU_COUNT(&set);
+  if (cores <= 0) cores = static_cast<int>(std::thread::hardware_concurrency());
   return cores >= 2 ? 2 : 1;
 }
 

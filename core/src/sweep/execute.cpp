@@ -198,9 +198,10 @@ std::vector<std::size_t> pending_jobs(const Sweep& sweep) {
   return out;
 }
 
-std::vector<std::string> job_argv(const Sweep& sweep, std::size_t i) {
+std::vector<std::string> job_argv(const Sweep& sweep, std::size_t i, int threads) {
   std::vector<std::string> a = {sweep.runner.string(),     "run",           "--out",
                                 sweep.job_dir(i).string(), "--no-progress", sweep.base.string()};
+  if (threads > 0) a.push_back("threads=" + std::to_string(threads));
   for (const auto& o : sweep.jobs.at(i).overrides) a.push_back(o);
   return a;
 }
@@ -216,10 +217,15 @@ int available_cpus() {
   return n > 0 ? static_cast<int>(n) : 1;
 }
 
+int threads_per_job(int workers) { return std::max(1, available_cpus() / std::max(1, workers)); }
+
 RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
                    const RunOptions& opt) {
   RunReport rep;
   const int workers = std::max(1, opt.workers);
+  // Jobs that run side by side share the cores: each gets its share, so they do not fight over
+  // them (a run's render thread helps only on a core of its own).
+  const int job_threads = threads_per_job(std::min<int>(workers, static_cast<int>(jobs.size())));
   const SignalScope signals;
   const Clock::time_point t0 = Clock::now();
   std::map<pid_t, Running> running;
@@ -269,7 +275,7 @@ RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
     st.host = host;
     st.slurm_job = slurm_job;
     write_status(dir, st);
-    const CArgv argv(job_argv(sweep, i));
+    const CArgv argv(job_argv(sweep, i, job_threads));
     const int fd =
         ::open((dir / kConsoleFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) throw std::runtime_error("cannot write " + (dir / kConsoleFile).string());

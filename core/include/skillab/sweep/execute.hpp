@@ -48,8 +48,13 @@ void write_status(const std::filesystem::path& job_dir, const RunStatus& status)
 /// The jobs whose status is not "ok", in job order.
 std::vector<std::size_t> pending_jobs(const Sweep& sweep);
 
-/// The command line of job `i`.
-std::vector<std::string> job_argv(const Sweep& sweep, std::size_t i);
+/// The command line of job `i`. `threads` > 0 adds `threads=<threads>` before the job's own
+/// overrides (so a sweep that sets `threads` itself keeps its value).
+std::vector<std::string> job_argv(const Sweep& sweep, std::size_t i, int threads = 0);
+
+/// The threads each of `workers` parallel jobs gets on this machine: its share of the cores the
+/// process may use, at least 1.
+int threads_per_job(int workers);
 
 struct RunOptions {
   int workers = 1;                ///< parallel processes (at least 1)
