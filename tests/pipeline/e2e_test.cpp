@@ -77,6 +77,33 @@ const fs::path& topple_run() {
   return out;
 }
 
+// Every file two runs wrote is the same, apart from what says how the run was made (the config,
+// the overrides, the log, the report) and the summary's times: the CSVs, the saved abstractions
+// and skills byte for byte, summary.json without its "totals".
+void expect_same_run(const fs::path& a, const fs::path& b) {
+  std::size_t compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), a);
+    const std::string name = rel.filename().string();
+    if (name == "run.log" || name == "config.yaml" || name == "overrides.yaml" ||
+        name == "report.html" || *rel.begin() == "figures")
+      continue;
+    ASSERT_TRUE(fs::exists(b / rel)) << rel;
+    if (name == "summary.json") {
+      skillab::json sa = summary(a), sb = summary(b);
+      sa.erase("totals");
+      sb.erase("totals");
+      EXPECT_EQ(sa, sb) << "summary.json differs";
+    } else {
+      EXPECT_TRUE(skillab::test::read_text(e.path()) == skillab::test::read_text(b / rel))
+          << rel << " differs";
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 5u);
+}
+
 }  // namespace
 
 // Experiment 1's outcome in a run's summary: one abstraction, matched to cup_toppled at ≥ 0.9 and
@@ -92,6 +119,25 @@ void expect_topple_learned(const skillab::json& s) {
   ASSERT_EQ(skills.size(), 1u);
   EXPECT_GE(num(skills[0], "success_rate"), 0.8);
   EXPECT_GE(num(skills[0], "success_rate"), 2 * num(skills[0], "random_walk_success_rate"));
+}
+
+// `threads: 2` draws the frames on a second thread while the world steps; the run is the same bit
+// for bit as with one thread (grid world: Experiment 1, and Experiment 2 from it).
+TEST(EndToEnd, ThreadsDoNotChangeTheRun) {
+  for (const char* name : {"topple", "grasp"}) {
+    fs::path out[2];
+    for (int k = 0; k < 2; ++k) {
+      out[k] = dirs().root / (std::string(name) + "_threads" + std::to_string(k + 1));
+      const std::string load =
+          std::string(name) == "grasp" ? " abstractions.load=" + topple_run().string() : "";
+      const Result r = run("run " + experiment(name) + " " + kGrid + load +
+                           " output.figures=false threads=" + std::to_string(k + 1) + " --out " +
+                           out[k].string());
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      EXPECT_EQ(num(summary(out[k]).at("totals"), "threads"), k + 1);
+    }
+    expect_same_run(out[0], out[1]);
+  }
 }
 
 // Experiment 1 on the grid world: the topple abstraction and skill are learned, and every run
@@ -134,16 +180,20 @@ TEST(EndToEnd, NoAbstractionFoundIsReported) {
 // roadmap, IncSFA, ROC, LSPI), default seed, learns the topple abstraction and skill within 300 MB.
 // Measured on the development machine: cup_toppled at 0.949 (pose-only 0.712, pose and hand
 // 0.716), skill 90 % from starts with the hand drawn against the random walk's 18 %, 158 MB; the
-// bounds leave room for another CPU's floating point.
+// bounds leave room for another CPU's floating point. Run with one and two threads (frames drawn on
+// a second thread while the physics steps): the two runs are the same bit for bit.
 TEST(EndToEnd, ToppleOnTheBulletWorld) {
-  const fs::path out = dirs().root / "topple_bullet";
-  const Result r =
-      run("run " + experiment("topple") +
-          " output.figures=false output.samples_csv=false --no-progress --out " + out.string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const skillab::json s = summary(out);
+  fs::path out[2];
+  for (int k = 0; k < 2; ++k) {
+    out[k] = dirs().root / ("topple_bullet_threads" + std::to_string(k + 1));
+    const Result r = run("run " + experiment("topple") + " output.figures=false threads=" +
+                         std::to_string(k + 1) + " --no-progress --out " + out[k].string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const skillab::json s = summary(out[1]);
   expect_topple_learned(s);
   EXPECT_LT(num(s.at("totals"), "peak_rss_mb"), 300);
+  expect_same_run(out[0], out[1]);
 }
 #endif
 

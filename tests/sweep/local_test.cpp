@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "skillab/json.hpp"
+#include "skillab/sweep/execute.hpp"
 #include "test_util.hpp"
 
 namespace sw = skillab::sweep;
@@ -58,6 +59,11 @@ TEST(SweepLocal, RunsEveryJobInItsDirectory) {
   }
   EXPECT_NE(sweeptest::read_text(root / "0004" / "overrides.yaml").find("fake.a=2"),
             std::string::npos);
+  // Two jobs at a time share the cores: when a job's share is one core it is told `threads=1`;
+  // a larger share is left to the run's `threads: auto`.
+  const bool told =
+      sweeptest::read_text(root / "0004" / "overrides.yaml").find("threads=1") != std::string::npos;
+  EXPECT_EQ(told, sw::threads_per_job(2) == 1);
   const auto rows = csv(root / "results.csv");
   ASSERT_EQ(rows.size(), 7u);
   const auto& h = rows[0];

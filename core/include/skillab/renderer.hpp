@@ -27,6 +27,11 @@ class Renderer {
   /// Throws std::invalid_argument if the scene has a different number of cameras than
   /// spec().cameras or `out` has the wrong size. Pixel noise, if configured, comes from the
   /// renderer's seeded stream.
+  ///
+  /// Threads: a run with `threads: 2` calls render() on a thread of its own, not the one that made
+  /// the renderer, while the simulator steps on the run's thread; render() is never called from
+  /// two threads at once, and always on the same thread once that thread exists. A renderer that
+  /// needs per-thread state (an OpenGL context) makes it current in render().
   virtual void render(const SceneView& scene, Eigen::Ref<Eigen::VectorXf> out) = 0;
 };
 

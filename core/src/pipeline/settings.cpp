@@ -128,7 +128,7 @@ PipelineSettings read_settings(const ConfigNode& root) {
       ConfigReader r(root, "<top level>");
       s.threads = static_cast<int>(r.integer("threads", 1, Bounds::range(1, 1024)));
     } else {
-      s.threads = default_threads();
+      s.threads = 0;
     }
   }
   s.options = read_options(root);

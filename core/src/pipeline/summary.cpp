@@ -190,7 +190,7 @@ void write_outputs(const RunRequest& req, const PipelineSettings& settings, Expe
                      {"curiosity_seconds", json(st.curiosity_seconds)},
                      {"skill_seconds", json(st.skill_seconds)},
                      {"evaluation_seconds", json(st.evaluation_seconds)},
-                     {"threads", json(settings.threads)},
+                     {"threads", json(st.world ? st.world->threads() : 1)},
                      {"samples_per_second", json(wall > 0 ? total / wall : NAN)},
                      {"curiosity_samples_per_second",
                       json(st.curiosity_seconds > 0 ? st.samples / st.curiosity_seconds : NAN)},

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include <spdlog/spdlog.h>
+
 #include "skillab/check.hpp"
 
 namespace skillab::pipeline {
@@ -84,9 +86,12 @@ World::~World() {
   }
 }
 
-void World::set_threads(int threads) {
+void World::set_threads(int threads, bool probe) {
   SKILLAB_CHECK(threads >= 1, "World::set_threads() needs at least one thread");
-  if (threads >= 2 && !render_thread_) render_thread_ = std::make_unique<RenderThread>(*renderer_);
+  probe_left_ = threads >= 2 && probe && !render_thread_ ? kProbeFrames + kProbeWarmUp : 0;
+  probe_seconds_ = 0.0;
+  if (threads >= 2 && !probe && !render_thread_)
+    render_thread_ = std::make_unique<RenderThread>(*renderer_);
   if (threads < 2 && render_thread_) {
     render_thread_->wait();
     render_thread_.reset();
@@ -112,7 +117,23 @@ void World::observe_into(Eigen::VectorXf& out) {
   if (out.size() != spec_.size()) out.resize(spec_.size());
   if (!render_thread_) {
     sim_->scene(scene_);
+    if (probe_left_ == 0) {
+      renderer_->render(scene_, out);
+      return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
     renderer_->render(scene_, out);
+    // The first frames are not timed: they pay for first-use set-up (memory, shader compilation).
+    if (probe_left_ <= kProbeFrames)
+      probe_seconds_ +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (--probe_left_ == 0) {
+      const bool worth = probe_seconds_ >= kWorthFrame * kProbeFrames;
+      spdlog::debug("threads: auto: {} frames (after the first {}) took {:.0f} µs each: {}",
+                    kProbeFrames, kProbeWarmUp, 1e6 * probe_seconds_ / kProbeFrames,
+                    worth ? "frames are drawn on a render thread" : "one thread");
+      if (worth) render_thread_ = std::make_unique<RenderThread>(*renderer_);
+    }
     return;
   }
   // The scene buffer is free once the frame in flight is drawn.

@@ -275,7 +275,8 @@ RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
     st.host = host;
     st.slurm_job = slurm_job;
     write_status(dir, st);
-    const CArgv argv(job_argv(sweep, i, job_threads));
+    // A share of 2 or more is left to the run's own `threads: auto`.
+    const CArgv argv(job_argv(sweep, i, job_threads == 1 ? 1 : 0));
     const int fd =
         ::open((dir / kConsoleFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) throw std::runtime_error("cannot write " + (dir / kConsoleFile).string());

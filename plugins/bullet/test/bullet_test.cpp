@@ -496,6 +496,56 @@ std::vector<double> state_bits(const Simulator& s) {
 }
 
 // The same seed and actions give bit-identical states (also after a reset); another seed differs.
+// The left arm touches nothing, so by default it follows its joint targets exactly instead of
+// being simulated (`left_arm: kinematic`, no physics cost). Against the motor-driven arm
+// (`left_arm: dynamic`) over 200 random steps its hand is drawn within 1 mm (measured: 0.01 mm), the
+// right palm within 0.1 mm, and the three scripted pushes of ToppleIsRepeatable leave the cup where they leave it with
+// the motor-driven arm, within 1 cm.
+TEST(BulletPhysics, KinematicLeftArmMatchesTheMotorDrivenOne) {
+  World kin = make_world("interactor: false"),
+        dyn = make_world("{interactor: false, left_arm: dynamic}");
+  kin.sim->reset({1, 2});
+  dyn.sim->reset({1, 2});
+  Rng pick(5);
+  double worst_left = 0.0, worst_palm = 0.0;
+  SceneView a, b;
+  for (int i = 0; i < 200; ++i) {
+    const auto act = static_cast<Action>(pick.below(kNumActions));
+    kin.sim->step(act);
+    dyn.sim->step(act);
+    kin.sim->scene(a);
+    dyn.sim->scene(b);
+    for (const char* name : {"l_hand", "r_hand_rotation"}) {
+      const Primitive* pa = find(a, name);
+      const Primitive* pb = find(b, name);
+      ASSERT_TRUE(pa && pb) << name;
+      double& worst = std::string(name) == "l_hand" ? worst_left : worst_palm;
+      worst = std::max(worst, (pa->position - pb->position).norm());
+    }
+  }
+  std::printf("largest distance: left hand %.2f mm, right palm %.3f mm\n", 1e3 * worst_left,
+              1e3 * worst_palm);
+  EXPECT_LT(worst_left, 0.001);
+  EXPECT_LT(worst_palm, 0.0001);
+  struct Case {
+    GridCell start;
+    Action a;
+  };
+  for (Case c :
+       {Case{{4, 2}, Action::West}, Case{{2, 4}, Action::South}, Case{{2, 0}, Action::North}}) {
+    Eigen::Vector3d lies[2];
+    for (int k = 0; k < 2; ++k) {
+      Simulator& s = k == 0 ? *kin.sim : *dyn.sim;
+      s.reset(c.start);
+      run(s, {Action::HandClose, c.a, c.a});
+      idle(s, 30);
+      ASSERT_TRUE(s.ground_truth().cup_toppled) << action_name(c.a);
+      lies[k] = s.ground_truth().cup_position;
+    }
+    EXPECT_LT((lies[0] - lies[1]).norm(), 0.01) << "push " << action_name(c.a);
+  }
+}
+
 TEST(BulletPhysics, SeededAndDeterministic) {
   auto trajectory = [](std::uint64_t seed) {
     World w = make_world("interactor_delay: [5, 20]", seed);

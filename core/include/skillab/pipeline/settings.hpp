@@ -147,14 +147,16 @@ struct OutputSettings {
   bool figures = true;      ///< run scripts/plot_run.py at the end
 };
 
-/// The threads one run may use (top-level key `threads`): 1 keeps everything on one thread;
-/// 2 draws the frames on a second thread while the physics steps (the results are the same bit
-/// for bit). More than 2 does not help yet and is treated as 2. Default: the machine's cores,
-/// capped at 2. A sweep running several jobs at once gives each its share of the cores.
+/// The threads a run may use with `threads: auto` (the default): 2 when the process may run on two
+/// cores or more (its affinity mask: a Slurm task's or taskset's share), else 1.
 int default_threads();
 
 struct PipelineSettings {
-  int threads = 1;  ///< see default_threads(); set from the config by read_settings()
+  /// Top-level key `threads`: 1 keeps everything on one thread; 2 draws the frames on a second
+  /// thread while the physics steps (the results are the same bit for bit); more works as 2.
+  /// 0 is `auto`: default_threads(), and the render thread only once the first frames show that
+  /// drawing a frame takes long enough to be worth it (World::set_threads).
+  int threads = 0;
   std::vector<OptionSpec> options;
   CuriositySettings curiosity;
   SkillSettings skills;

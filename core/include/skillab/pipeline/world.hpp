@@ -77,8 +77,16 @@ class World {
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
-  /// 1: everything on the caller's thread; 2 or more: frames are drawn on a render thread.
-  void set_threads(int threads);
+  /// 1: everything on the caller's thread; 2 or more: frames are drawn on a render thread. With
+  /// `probe`, the first kProbeWarmUp + kProbeFrames frames are drawn on the caller's thread, the
+  /// last kProbeFrames of them timed, and the
+  /// render thread starts only if they took kWorthFrame or more on average (handing a frame to
+  /// another thread costs a few microseconds: a world that draws in microseconds runs slower with
+  /// it). Either way the frames are the same.
+  void set_threads(int threads, bool probe = false);
+  static constexpr int kProbeFrames = 50;
+  static constexpr int kProbeWarmUp = 20;
+  static constexpr double kWorthFrame = 100e-6;  ///< seconds per frame
   int threads() const { return render_thread_ ? 2 : 1; }
   /// Starts over at `start` with the hand open or closed (a closed start holds nothing: the cell
   /// it was closed at is unknown).
@@ -118,6 +126,8 @@ class World {
   int cols_, rows_;
   HandCommand hand_;
   std::unique_ptr<RenderThread> render_thread_;
+  int probe_left_ = 0;          ///< frames still to time before the render thread may start
+  double probe_seconds_ = 0.0;  ///< time of the frames timed so far
 };
 
 /// The cells of `option`'s region (its initiation set over S†) on a cols x rows grid, as a 0/1
