@@ -3,7 +3,7 @@
 the number of frozen modules and the number of options, each with one and two threads; and a
 sweep's wall time against its number of runs on one and two workers.
 
-    benchmarks/bench_costs.py [--build build] [--samples 3000] [--no-sweep]
+    benchmarks/bench_costs.py [--build build] [--samples 3000] [--repeats 3] [--no-sweep]
 
 Every curiosity run here stops after --samples samples (curiosity.max_samples, fewer than any
 module needs to freeze on topple.yaml), without evaluation or figures, so its samples/s is the
@@ -16,6 +16,7 @@ import argparse
 import json
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -37,22 +38,26 @@ def run(skillab, config, out, overrides):
         return time.monotonic() - t0, json.load(f)["totals"]
 
 
+REPEATS = 3
+
+
 def curiosity_rate(skillab, tmp, tag, config, overrides, samples):
-    """Curiosity samples/s with 1 and 2 threads."""
-    rates = []
-    for threads in (1, 2):
-        out = os.path.join(tmp, "%s-t%d" % (tag, threads))
-        _, t = run(skillab, config, out, overrides + [
-            "curiosity.max_samples=%d" % samples, "curiosity.min_samples=%d" % samples,
-            "skills.build=false", "evaluation.enabled=false",
-            "threads=%d" % threads])
-        rates.append(t["curiosity_samples_per_second"])
-    return rates
+    """Median curiosity samples/s with 1 and 2 threads over REPEATS alternating pairs."""
+    rates = {1: [], 2: []}
+    for r in range(REPEATS):
+        for threads in (1, 2):
+            out = os.path.join(tmp, "%s-t%d-r%d" % (tag, threads, r))
+            _, t = run(skillab, config, out, overrides + [
+                "curiosity.max_samples=%d" % samples, "curiosity.min_samples=%d" % samples,
+                "skills.build=false", "evaluation.enabled=false", "threads=%d" % threads])
+            rates[threads].append(t["curiosity_samples_per_second"])
+            shutil.rmtree(out, ignore_errors=True)
+    return [statistics.median(rates[1]), statistics.median(rates[2])]
 
 
 def table(title, head, rows):
     print("\n" + title)
-    print("  | %s | samples/s, 1 thread | 2 threads | ratio |" % head)
+    print("  | %s | samples/s, 1 thread | 2 threads | ratio |  (medians of %d)" % (head, REPEATS))
     print("  |---|---|---|---|")
     for name, (a, b) in rows:
         print("  | %s | %.0f | %.0f | %.2fx |" % (name, a, b, b / a), flush=True)
@@ -63,7 +68,10 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--samples", type=int, default=3000)
     ap.add_argument("--no-sweep", action="store_true")
+    ap.add_argument("--repeats", type=int, default=3, help="alternating pairs per row (medians)")
     args = ap.parse_args()
+    global REPEATS
+    REPEATS = args.repeats
     skillab = os.path.join(os.path.abspath(args.build), "bin", "skillab")
     tmp = tempfile.mkdtemp(prefix="bench_costs.")
     print("%d CPUs; runs in %s" % (os.cpu_count(), tmp), flush=True)

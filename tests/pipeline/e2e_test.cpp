@@ -178,8 +178,8 @@ TEST(EndToEnd, NoAbstractionFoundIsReported) {
 #ifdef SKILLAB_HAVE_BULLET_WORLD
 // The README's main job: Experiment 1 on the default plugins (Bullet humanoid, OSMesa, xNES
 // roadmap, IncSFA, ROC, LSPI), default seed, learns the topple abstraction and skill within 300 MB.
-// Measured on the development machine: cup_toppled at 0.949 (pose-only 0.712, pose and hand
-// 0.716), skill 90 % from starts with the hand drawn against the random walk's 18 %, 158 MB; the
+// Measured on the development machine: cup_toppled at 0.965 (pose-only 0.706, pose and hand
+// 0.710), skill 91 % from starts with the hand drawn against the random walk's 15 %, 158 MB; the
 // bounds leave room for another CPU's floating point. Run with one and two threads (frames drawn on
 // a second thread while the physics steps): the two runs are the same bit for bit.
 TEST(EndToEnd, ToppleOnTheBulletWorld) {

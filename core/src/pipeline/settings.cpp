@@ -124,11 +124,16 @@ PipelineSettings read_settings(const ConfigNode& root) {
   {
     // `auto` (the composed default) or a count.
     const ConfigNode* t = root.find("threads");
+    s.threads = 0;
     if (t && !(t->is_scalar() && t->text() == "auto")) {
-      ConfigReader r(root, "<top level>");
-      s.threads = static_cast<int>(r.integer("threads", 1, Bounds::range(1, 1024)));
-    } else {
-      s.threads = 0;
+      char* end = nullptr;
+      const std::string text = t->is_scalar() ? t->text() : "";
+      const long n = text.empty() ? 0 : std::strtol(text.c_str(), &end, 10);
+      if (text.empty() || *end != '\0' || n < 1 || n > 1024)
+        throw ConfigError(t->loc(), "threads: expected auto or a number of threads from 1 to "
+                                    "1024, got " +
+                                        (t->is_scalar() ? "'" + text + "'" : t->type_name()));
+      s.threads = static_cast<int>(n);
     }
   }
   s.options = read_options(root);
