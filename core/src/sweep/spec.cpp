@@ -1,4 +1,6 @@
-// Sweep specs: parsing (command line and YAML), expansion, manifests.
+// Sweep specs: loading a YAML spec and the command line's sweep arguments into a SweepSpec, its
+// expansion into jobs, and the manifest (sweep.json). The syntax of a sweep value (ranges, lists,
+// quoting) is in values.cpp, Slurm resources in resources.cpp.
 #include "skillab/sweep/spec.hpp"
 
 #include <algorithm>
@@ -9,155 +11,15 @@
 #include "skillab/compose.hpp"
 #include "skillab/config.hpp"
 #include "skillab/io.hpp"
+#include "values.hpp"
 
 namespace fs = std::filesystem;
 
 namespace skillab::sweep {
 
+using namespace detail;
+
 namespace {
-
-SourceLoc at_override(const std::string& text) {
-  SourceLoc l;
-  l.override = text;
-  return l;
-}
-
-std::string trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
-  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
-  return s.substr(a, b - a);
-}
-
-// Splits at commas outside brackets, braces, parentheses and quotes.
-std::vector<std::string> split_top_level(const std::string& s) {
-  std::vector<std::string> parts;
-  std::string cur;
-  int depth = 0;
-  char quote = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    if (quote) {
-      cur += c;
-      if (c == '\\' && quote == '"' && i + 1 < s.size()) {
-        cur += s[++i];
-      } else if (c == quote) {
-        quote = 0;
-      }
-      continue;
-    }
-    if (c == '"' || c == '\'') {
-      quote = c;
-    } else if (c == '[' || c == '{' || c == '(') {
-      ++depth;
-    } else if (c == ']' || c == '}' || c == ')') {
-      --depth;
-    } else if (c == ',' && depth == 0) {
-      parts.push_back(trim(cur));
-      cur.clear();
-      continue;
-    }
-    cur += c;
-  }
-  parts.push_back(trim(cur));
-  return parts;
-}
-
-bool parse_number(const std::string& s, double& out, bool& integral) {
-  const std::string t = trim(s);
-  if (t.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(t.c_str(), &end);
-  if (end != t.c_str() + t.size() || !std::isfinite(out)) return false;
-  integral = t.find_first_of(".eE") == std::string::npos;
-  return true;
-}
-
-// `name(args)` → args, when the text has that form.
-bool call_form(const std::string& v, const std::string& name, std::string& args) {
-  if (v.size() < name.size() + 2 || v.compare(0, name.size(), name) != 0) return false;
-  std::size_t i = name.size();
-  while (i < v.size() && v[i] == ' ') ++i;
-  if (i >= v.size() || v[i] != '(' || v.back() != ')') return false;
-  args = v.substr(i + 1, v.size() - i - 2);
-  return true;
-}
-
-std::vector<std::string> expand_range(const std::string& args, const std::string& where) {
-  const std::vector<std::string> a = split_top_level(args);
-  if (a.empty() || a.size() > 3 || (a.size() == 1 && a[0].empty()))
-    throw ConfigError(at_override(where),
-                      "range() takes 1 to 3 numbers: range(stop), "
-                      "range(start, stop) or range(start, stop, step)");
-  double n[3] = {0, 0, 1};
-  bool all_int = true;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    bool integral = false;
-    double v = 0;
-    if (!parse_number(a[i], v, integral))
-      throw ConfigError(at_override(where), "range(): '" + a[i] + "' is not a number");
-    all_int = all_int && integral;
-    n[a.size() == 1 ? 1 : i] = v;
-  }
-  const double start = n[0], stop = n[1], step = n[2];
-  if (step == 0) throw ConfigError(at_override(where), "range(): the step must not be 0");
-  const double span = (stop - start) / step;
-  const long long count = span <= 0 ? 0 : static_cast<long long>(std::ceil(span - 1e-9));
-  if (count <= 0)
-    throw ConfigError(at_override(where),
-                      "range() is empty (stop is excluded: range(0, 3) is 0, 1, 2)");
-  if (count > 100000) throw ConfigError(at_override(where), "range() has more than 100000 values");
-  std::vector<std::string> out;
-  for (long long i = 0; i < count; ++i) {
-    const double v = start + static_cast<double>(i) * step;
-    if (all_int) {
-      out.push_back(std::to_string(static_cast<long long>(std::llround(v))));
-    } else {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.12g", v);
-      std::string s = buf;
-      if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-      out.push_back(s);
-    }
-  }
-  return out;
-}
-
-// Escapes a string as a YAML double-quoted scalar.
-std::string yaml_quote(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-
-std::string flow_text(const ConfigNode& n) {
-  switch (n.type()) {
-    case ConfigNode::Type::Null:
-      return "null";
-    case ConfigNode::Type::Scalar:
-      return n.quoted() || n.text().empty() ? yaml_quote(n.text()) : n.text();
-    case ConfigNode::Type::Sequence: {
-      std::string s = "[";
-      for (std::size_t i = 0; i < n.items().size(); ++i)
-        s += (i ? ", " : "") + flow_text(n.items()[i]);
-      return s + "]";
-    }
-    case ConfigNode::Type::Map: {
-      std::string s = "{";
-      for (std::size_t i = 0; i < n.entries().size(); ++i)
-        s += (i ? ", " : "") + n.entries()[i].key + ": " + flow_text(n.entries()[i].value);
-      return s + "}";
-    }
-  }
-  return "";
-}
 
 // Splits an override into prefix ("", "+", "++", "~"), key and (optional)
 // value.
@@ -223,60 +85,6 @@ void check_keys(const ConfigNode& map, const std::vector<std::string>& known,
     }
 }
 
-Resources resources_from(const ConfigNode& n) {
-  if (!n.is_map()) throw ConfigError(n.loc(), "'resources' must be a map");
-  Resources r;
-  for (const auto& e : n.entries()) {
-    std::string k = e.key;
-    std::replace(k.begin(), k.end(), '-', '_');
-    const ConfigNode& v = e.value;
-    auto str = [&]() -> std::string {
-      if (!v.is_scalar()) throw ConfigError(v.loc(), "resources." + e.key + " must be a scalar");
-      return v.text();
-    };
-    auto positive = [&]() -> int {
-      const std::int64_t i = v.as_int();
-      if (i < 0 || i > 1000000)
-        throw ConfigError(v.loc(), "resources." + e.key + " must be a non-negative integer");
-      return static_cast<int>(i);
-    };
-    if (k == "partition")
-      r.partition = str();
-    else if (k == "time")
-      r.time = str();
-    else if (k == "mem")
-      r.mem = str();
-    else if (k == "account")
-      r.account = str();
-    else if (k == "qos")
-      r.qos = str();
-    else if (k == "gres")
-      r.gres = str();
-    else if (k == "constraint")
-      r.constraint = str();
-    else if (k == "cpus_per_task")
-      r.cpus_per_task = positive();
-    else if (k == "max_parallel")
-      r.max_parallel = positive();
-    else if (k == "extra") {
-      if (v.is_scalar())
-        r.extra.push_back(v.text());
-      else if (v.is_sequence())
-        for (const auto& i : v.items()) r.extra.push_back(i.as_string());
-      else
-        throw ConfigError(v.loc(), "resources.extra must be a list of sbatch options");
-    } else {
-      static const std::vector<std::string> known = {
-          "partition", "time",       "mem",           "account",      "qos",
-          "gres",      "constraint", "cpus_per_task", "max_parallel", "extra"};
-      const std::string near = nearest_word(k, known);
-      throw ConfigError(e.key_loc, "unknown key '" + e.key + "' in resources" +
-                                       (near.empty() ? "" : " (did you mean '" + near + "'?)"));
-    }
-  }
-  return r;
-}
-
 fs::path find_base(const std::string& text, const fs::path& spec_file, const SourceLoc& where) {
   const fs::path p(text);
   if (p.is_absolute()) {
@@ -301,92 +109,6 @@ std::string sanitize(const std::string& s) {
 }
 
 }  // namespace
-
-void Resources::merge(const Resources& o) {
-  auto s = [](std::string& a, const std::string& b) {
-    if (!b.empty()) a = b;
-  };
-  s(partition, o.partition);
-  s(time, o.time);
-  s(mem, o.mem);
-  s(account, o.account);
-  s(qos, o.qos);
-  s(gres, o.gres);
-  s(constraint, o.constraint);
-  if (o.cpus_per_task) cpus_per_task = o.cpus_per_task;
-  if (o.max_parallel) max_parallel = o.max_parallel;
-  for (const auto& e : o.extra) extra.push_back(e);
-}
-
-json Resources::to_json() const {
-  json j = json::object();
-  auto s = [&](const char* k, const std::string& v) {
-    if (!v.empty()) j[k] = v;
-  };
-  s("partition", partition);
-  s("time", time);
-  s("mem", mem);
-  s("account", account);
-  s("qos", qos);
-  s("gres", gres);
-  s("constraint", constraint);
-  if (cpus_per_task) j["cpus_per_task"] = cpus_per_task;
-  if (max_parallel) j["max_parallel"] = max_parallel;
-  if (!extra.empty()) j["extra"] = extra;
-  return j;
-}
-
-Resources Resources::from_json(const json& j) {
-  Resources r;
-  r.partition = string_or(j, "partition");
-  r.time = string_or(j, "time");
-  r.mem = string_or(j, "mem");
-  r.account = string_or(j, "account");
-  r.qos = string_or(j, "qos");
-  r.gres = string_or(j, "gres");
-  r.constraint = string_or(j, "constraint");
-  r.cpus_per_task = static_cast<int>(number_or(j, "cpus_per_task", 0));
-  r.max_parallel = static_cast<int>(number_or(j, "max_parallel", 0));
-  if (const auto e = j.find("extra"); e != j.end() && e->is_array())
-    for (const auto& i : *e) r.extra.push_back(i.get<std::string>());
-  return r;
-}
-
-std::vector<std::string> sweep_values(const std::string& value, const std::string& where,
-                                      bool* is_sweep) {
-  const std::string v = trim(value);
-  std::string args;
-  *is_sweep = true;
-  if (call_form(v, "range", args)) return expand_range(args, where);
-  if (call_form(v, "choice", args)) {
-    std::vector<std::string> parts = split_top_level(args);
-    for (const auto& p : parts)
-      if (p.empty()) throw ConfigError(at_override(where), "choice() has an empty value");
-    return parts;
-  }
-  for (const char* f : {"glob", "interval", "shuffle", "sort", "tag"})
-    if (call_form(v, f, args))
-      throw ConfigError(at_override(where), std::string(f) +
-                                                "() is not supported in sweeps; use "
-                                                "a list a,b,c, range() or choice()");
-  if (v.empty() || v.front() == '"' || v.front() == '\'') {
-    // A quoted value is one value even with commas inside ("a,b").
-    const std::vector<std::string> parts = split_top_level(v);
-    if (parts.size() == 1) {
-      *is_sweep = false;
-      return {v};
-    }
-  }
-  std::vector<std::string> parts = split_top_level(v);
-  if (parts.size() == 1) {
-    *is_sweep = false;
-    return parts;
-  }
-  for (const auto& p : parts)
-    if (p.empty())
-      throw ConfigError(at_override(where), "empty value in the sweep list '" + value + "'");
-  return parts;
-}
 
 bool is_spec_file(const fs::path& file) {
   if (!fs::is_regular_file(file))
