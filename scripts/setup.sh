@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages skillab needs (when missing) and builds it into build/.
 # Usage: scripts/setup.sh [--test-deps] [extra cmake -D options...]
-#   --test-deps  also installs what the full test suite uses (Slurm and munge for the cluster backend test)
+#   --test-deps  also installs what the full test suite uses (Slurm and munge for the cluster backend test,
+#                Chromium to look at report.html as a browser draws it)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,7 +15,7 @@ packages=(
 cmake_args=()
 for arg in "$@"; do
   case "$arg" in
-    --test-deps) packages+=(slurm-wlm munge) ;;
+    --test-deps) packages+=(slurm-wlm munge chromium) ;;
     *) cmake_args+=("$arg") ;;
   esac
 done

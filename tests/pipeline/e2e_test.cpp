@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -396,4 +397,44 @@ TEST(EndToEnd, ReportShowsWhatTheRobotSaw) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
     EXPECT_NE(html.find(f), std::string::npos) << f;
   }
+}
+
+// report.html as a person sees it: headless Chromium (Debian's `chromium`, installed by
+// `scripts/setup.sh --test-deps`) draws the grid-world report with its figures, and the picture
+// holds the figures' plot lines (matplotlib's default blue, thousands of pixels); the same page
+// with its figures folder removed shows none, so the count measures images the browser loaded.
+// Skipped when Chromium is not installed.
+TEST(EndToEnd, ReportRendersInABrowser) {
+  if (!fs::exists("/usr/bin/chromium")) GTEST_SKIP() << "/usr/bin/chromium is not installed";
+  const fs::path out = dirs().root / "browser";
+  const Result r =
+      run("run " + experiment("topple") + " " + kGrid + " --no-progress --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::is_directory(out / "figures"));
+  // The page without its figures: a copy of report.html beside no figures folder.
+  const fs::path bare = dirs().root / "browser_bare";
+  fs::create_directories(bare);
+  fs::copy_file(out / "report.html", bare / "report.html", fs::copy_options::overwrite_existing);
+  auto blue_pixels = [](const fs::path& page) {
+    const fs::path shot = page.parent_path() / "screenshot.png";
+    const auto c = skillab::test::run_shell(
+        "cd " + page.parent_path().string() +
+        " && timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu "
+        "--hide-scrollbars --window-size=1280,6000 --screenshot=" +
+        shot.string() + " file://" + page.string() + " 2>&1");
+    EXPECT_TRUE(fs::exists(shot)) << c.output;
+    // Pixels within 40 of matplotlib's default line colour (31, 119, 180), counted with Python.
+    const auto n = skillab::test::run_shell(
+        "/usr/bin/python3 -c \"import matplotlib.image as m, numpy as np; "
+        "a = m.imread('" +
+        shot.string() +
+        "')[..., :3] * 255; "
+        "print(int((np.abs(a - [31, 119, 180]).max(axis=2) < 40).sum()))\"");
+    EXPECT_EQ(n.exit_code, 0) << n.output;
+    return std::atol(n.output.c_str());
+  };
+  const long with_figures = blue_pixels(out / "report.html");
+  const long without = blue_pixels(bare / "report.html");
+  EXPECT_GT(with_figures, 2000);
+  EXPECT_LT(without, 50);
 }
