@@ -48,3 +48,59 @@ function(skillab_add_test target)
     GTest::gtest_main ${T_LIBRARIES})
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS "${T_LABELS}")
 endfunction()
+
+# skillab_add_conformance_test(<plugin-target> KIND <kind> NAME <name> [SEEDED]
+#                              [SIMULATOR <name>] [RENDERER <name>] [ROADMAP <name>])
+# The kind's contract tests (tests/conformance/<kind>_conformance.cpp) run on plugin <name>, as the
+# test executable <name>_conformance_test labelled `unit` (tests named <name>/<Kind>Conformance.*).
+# SEEDED: the plugin draws from its seed, so a different seed must change its output. A simulator
+# names the ROADMAP and RENDERER it works with; a roadmap names the SIMULATOR whose chain it covers.
+# Only inside the skillab tree (a no-op elsewhere).
+function(skillab_add_conformance_test plugin_target)
+  cmake_parse_arguments(C "SEEDED" "KIND;NAME;SIMULATOR;RENDERER;ROADMAP" "" ${ARGN})
+  if(NOT C_KIND OR NOT C_NAME)
+    message(FATAL_ERROR "skillab_add_conformance_test(${plugin_target}): KIND and NAME are required")
+  endif()
+  set(_dir ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/../tests/conformance)
+  if(NOT SKILLAB_BUILD_TESTS OR NOT TARGET skillab_test_support OR NOT EXISTS ${_dir}/${C_KIND}_conformance.cpp)
+    return()
+  endif()
+  set(_test ${C_NAME}_conformance_test)
+  skillab_add_test(${_test} SOURCES ${_dir}/${C_KIND}_conformance.cpp ${_dir}/conformance.cpp LABELS unit)
+  target_include_directories(${_test} PRIVATE ${_dir})
+  get_filename_component(_configs ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/../configs ABSOLUTE)
+  set(_seeded 0)
+  if(C_SEEDED)
+    set(_seeded 1)
+  endif()
+  target_compile_definitions(${_test} PRIVATE
+    SKILLAB_CONFORMANCE_ID=${C_NAME}
+    SKILLAB_CONFORMANCE_NAME="${C_NAME}"
+    SKILLAB_CONFORMANCE_GROUP_FILE="${_configs}/${C_KIND}/${C_NAME}.yaml"
+    SKILLAB_CONFORMANCE_CONFIG_DIR="${_configs}"
+    SKILLAB_CONFORMANCE_SEEDED=${_seeded}
+    SKILLAB_CONFORMANCE_SIMULATOR="${C_SIMULATOR}"
+    SKILLAB_CONFORMANCE_RENDERER="${C_RENDERER}"
+    SKILLAB_CONFORMANCE_ROADMAP="${C_ROADMAP}")
+  add_dependencies(${_test} ${plugin_target})
+  # The partners are loaded at run time: build them first when they are part of this build (checked
+  # once every plugin folder has been read).
+  set(_partners "")
+  foreach(_p simulator_${C_SIMULATOR} renderer_${C_RENDERER} roadmap_${C_ROADMAP})
+    if(NOT _p MATCHES "_$")
+      list(APPEND _partners skillab_${_p})
+    endif()
+  endforeach()
+  if(_partners)
+    cmake_language(EVAL CODE "cmake_language(DEFER DIRECTORY \"${PROJECT_SOURCE_DIR}\"
+      CALL _skillab_conformance_partners ${_test} ${_partners})")
+  endif()
+endfunction()
+
+function(_skillab_conformance_partners test)
+  foreach(_p ${ARGN})
+    if(TARGET ${_p})
+      add_dependencies(${test} ${_p})
+    endif()
+  endforeach()
+endfunction()
