@@ -19,3 +19,4 @@ if(TARGET bullet_test)
   target_compile_definitions(bullet_test PRIVATE
     SKILLAB_BULLET_GROUP_FILE="${PROJECT_SOURCE_DIR}/configs/simulator/bullet.yaml")
 endif()
+skillab_add_conformance_test(skillab_simulator_bullet KIND simulator NAME bullet SEEDED ROADMAP nes_trm RENDERER osmesa)

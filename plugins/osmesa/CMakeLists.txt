@@ -13,3 +13,4 @@ if(TARGET osmesa_test)
   target_compile_definitions(osmesa_test PRIVATE
     OSMESA_GROUP_FILE="${PROJECT_SOURCE_DIR}/configs/renderer/osmesa.yaml")
 endif()
+skillab_add_conformance_test(skillab_renderer_osmesa KIND renderer NAME osmesa)
