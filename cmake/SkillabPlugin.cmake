@@ -33,8 +33,9 @@ endfunction()
 
 # skillab_add_test(<target> SOURCES <files...> [LIBRARIES <libs...>] [LABELS <labels...>])
 # A GoogleTest executable registered with CTest (only inside the skillab tree). LABELS defaults to
-# `unit` (in-process, seconds); tests that run the `skillab` program or whole experiments say
-# `command` (`ctest -L unit` runs the fast ones only).
+# `unit` (in-process, seconds). Tests that run the `skillab` program say `command` and also
+# `integration` (single commands) or `e2e` (whole experiments); binaries whose tests take over about
+# 10 s each add `slow`. `ctest -L unit` runs the fast ones only; `ctest -LE slow` skips the slow ones.
 function(skillab_add_test target)
   cmake_parse_arguments(T "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
   if(NOT T_LABELS)
@@ -46,7 +47,14 @@ function(skillab_add_test target)
   add_executable(${target} ${T_SOURCES})
   target_link_libraries(${target} PRIVATE skillab_core skillab_test_support GTest::gtest
     GTest::gtest_main ${T_LIBRARIES})
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS "${T_LABELS}")
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # The labels are set by a script CTest reads after the discovered tests (gtest_discover_tests'
+  # PROPERTIES would split a list of several labels into separate properties).
+  set(_script ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
+  file(WRITE ${_script} "if(${target}_TESTS)\n"
+    "  set_tests_properties(\${${target}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\n"
+    "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_script})
 endfunction()
 
 # skillab_add_conformance_test(<plugin-target> KIND <kind> NAME <name> [SEEDED]

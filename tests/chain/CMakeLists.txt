@@ -10,7 +10,7 @@ if(TARGET encoder_chain_test)
 endif()
 
 # `skillab run` / `validate` with a chain on the grid world (seconds), and `apply --stages`, as subprocesses.
-skillab_add_test(encoder_chain_run_test SOURCES run_test.cpp LABELS command)
+skillab_add_test(encoder_chain_run_test SOURCES run_test.cpp LABELS command integration)
 if(TARGET encoder_chain_run_test)
   target_compile_definitions(encoder_chain_run_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   foreach(_dep skillab skillab_encoder_histogram skillab_encoder_incsfa skillab_encoder_kurtosis_select

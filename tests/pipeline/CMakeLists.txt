@@ -5,7 +5,7 @@ skillab_add_test(skill_options_test SOURCES skill_options_test.cpp)
 skillab_add_test(world_test SOURCES world_test.cpp)
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/plugins/grid/CMakeLists.txt AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.cpp)
-  skillab_add_test(pipeline_e2e_test SOURCES e2e_test.cpp LABELS command)
+  skillab_add_test(pipeline_e2e_test SOURCES e2e_test.cpp LABELS command e2e slow)
   target_compile_definitions(pipeline_e2e_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(pipeline_e2e_test skillab)
   foreach(_p skillab_simulator_grid skillab_renderer_sketch skillab_roadmap_grid_trm skillab_encoder_incsfa

@@ -1,5 +1,5 @@
 # End-to-end tests of `skillab render` on the fast world (grid + sketch + grid_trm), run as a subprocess.
-skillab_add_test(render_command_test SOURCES render_command_test.cpp LABELS command)
+skillab_add_test(render_command_test SOURCES render_command_test.cpp LABELS command integration)
 if(TARGET render_command_test)
   add_dependencies(render_command_test skillab skillab_simulator_grid skillab_renderer_sketch
     skillab_roadmap_grid_trm)
