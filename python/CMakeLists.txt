@@ -79,21 +79,21 @@ if(SKILLAB_BUILD_TESTS)
     add_test(NAME PythonBindings
       COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-    set_tests_properties(PythonBindings PROPERTIES ENVIRONMENT "${_py_env}" LABELS "python;command"
+    set_tests_properties(PythonBindings PROPERTIES ENVIRONMENT "${_py_env}" LABELS "python;command;integration;slow"
       TIMEOUT 600)
     add_test(NAME PythonExampleExperiment1Grid
       COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/experiment1_grid.py
         --out ${CMAKE_CURRENT_BINARY_DIR}/example_run
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(PythonExampleExperiment1Grid PROPERTIES ENVIRONMENT "${_py_env}"
-      LABELS "python;command" TIMEOUT 600)
+      LABELS "python;command;e2e" TIMEOUT 600)
     # `cmake --install` into a temporary prefix, then import from there. Serial: the install also
     # writes the plugin directory the out_of_tree_plugin test installs.
     add_test(NAME PythonInstalledImport
       COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
         -DPYTHON=${Python3_EXECUTABLE} -DPYTHON_INSTALL_DIR=${SKILLAB_PYTHON_INSTALL_DIR}
         -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
-    set_tests_properties(PythonInstalledImport PROPERTIES LABELS "python;command" TIMEOUT 300
+    set_tests_properties(PythonInstalledImport PROPERTIES LABELS "python;command;integration" TIMEOUT 300
       RUN_SERIAL TRUE)
   endif()
 endif()

@@ -50,4 +50,4 @@ add_test(NAME out_of_tree_plugin
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
           -DWORK_DIR=${CMAKE_BINARY_DIR}/out-of-tree-test
           -P ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_test.cmake)
-set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 600 LABELS command)
+set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 600 LABELS "command;integration")
