@@ -51,12 +51,15 @@ struct Subject {
   friend void PrintTo(const Subject& s, std::ostream* os) { *os << s.name; }
 };
 
-/// The subject this executable was compiled for.
+#ifdef SKILLAB_CONFORMANCE_NAME
+/// The subject this executable was compiled for (only in a kind's suite: the shared helpers in
+/// conformance.cpp are compiled once, for every plugin).
 inline Subject subject() {
   return {SKILLAB_CONFORMANCE_NAME,        SKILLAB_CONFORMANCE_GROUP_FILE,
           SKILLAB_CONFORMANCE_SEEDED != 0, SKILLAB_CONFORMANCE_SIMULATOR,
           SKILLAB_CONFORMANCE_RENDERER,    SKILLAB_CONFORMANCE_ROADMAP};
 }
+#endif
 
 /// One loader for the whole test program (plugins stay loaded).
 inline PluginLoader& loader() {
