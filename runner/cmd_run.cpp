@@ -123,9 +123,12 @@ struct RunArgs {
   std::string out;
   bool overwrite = false;
   bool no_progress = false;
+  std::string threads;  ///< --threads: appended as the override threads=<value>
 };
 
-int run(const RunArgs& a) {
+int run(const RunArgs& args) {
+  RunArgs a = args;
+  if (!a.threads.empty()) a.config.overrides.push_back("threads=" + a.threads);
   skillab::RunRequest req;
   req.config = a.config.resolve();
   // Everything is checked before the output directory is touched.
@@ -190,6 +193,12 @@ skillab::cli::Command reg("run", 10, [](CLI::App& app) -> skillab::cli::Handler 
                 "Allow an output directory that already holds a run: its files are removed first "
                 "(refused if the directory holds anything else)");
   sub->add_flag("--no-progress", a->no_progress, "Do not draw the progress line");
+  sub->add_option(
+         "--threads", a->threads,
+         "Threads for the run: auto (the default: two when two cores are free and the frames "
+         "are slow enough to gain from a render thread), 1, or 2; the results are the same "
+         "(same as the override threads=N)")
+      ->type_name("N|auto");
   return [a] { return run(*a); };
 });
 

@@ -139,6 +139,20 @@ TEST_F(RunCommand, EmptyOutIsRefused) {
 // While a run goes its log is on disk (flushed line by line) and INCOMPLETE marks the directory;
 // SIGTERM ends it with exit 143, SIGINT with 130, each with a last log line saying it was
 // interrupted and INCOMPLETE saying so.
+// --threads N is the override threads=N: it is recorded in overrides.yaml and the run reports the
+// threads it used; a value that is neither auto nor a count is refused with exit 2, naming it.
+TEST_F(RunCommand, ThreadsOptionIsTheOverride) {
+  const fs::path out = dir_ / "threads";
+  const auto r = run("--no-progress --threads 2 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(has(read_text(out / "overrides.yaml"), "threads=2"));
+  EXPECT_TRUE(has(read_text(out / "summary.json"), "\"threads\": 2"));
+  const auto bad = run("--no-progress --threads many --out " + (dir_ / "bad").string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_TRUE(has(bad.output, "threads: expected auto or a number of threads")) << bad.output;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
 TEST_F(RunCommand, SignalsEndTheRunWithALogLine) {
   for (const int sig : {SIGTERM, SIGINT}) {
     const fs::path out = dir_ / ("sig" + std::to_string(sig));
