@@ -20,6 +20,7 @@
 #include "config_args.hpp"
 #include "skillab/config.hpp"
 #include "skillab/io.hpp"
+#include "skillab/process.hpp"
 #include "skillab/sweep/execute.hpp"
 #include "skillab/sweep/results.hpp"
 #include "skillab/sweep/slurm.hpp"
@@ -204,7 +205,7 @@ int run_sweep(const SweepArgs& a) {
                        "), then resume");
   }
   sw::RunOptions o;
-  o.workers = a.jobs > 0 ? a.jobs : sw::available_cpus();
+  o.workers = a.jobs > 0 ? a.jobs : skillab::available_cpus();
   o.progress = !a.no_progress && skillab::cli::stderr_is_tty();
   spdlog::info("sweep {}: running {} of {} jobs, {} at a time, in {}", sweep.name, todo.size(),
                sweep.jobs.size(), o.workers, sweep.root.string());

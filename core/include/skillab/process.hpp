@@ -35,6 +35,10 @@ pid_t spawn(const CArgv& argv, int out_fd = -1, const sigset_t* mask = nullptr, 
 /// could not be started.
 int run_capture(const std::vector<std::string>& argv, std::string* output);
 
+/// Number of CPUs this process may run on (its affinity mask: a Slurm task's or taskset's share,
+/// not the whole machine's); at least 1.
+int available_cpus();
+
 /// Absolute path of the running program (/proc/self/exe). Throws std::runtime_error.
 std::filesystem::path self_exe();
 

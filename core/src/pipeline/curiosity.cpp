@@ -129,18 +129,10 @@ double train_on_window(const PipelineSettings& settings, ExperimentState& st, st
     if (opt.kind != OptionKind::Noise && settings.skills.logged_samples > 0) {
       const bool has_prev = t > 0 || same_stream;
       if (has_prev) {
-        Transition tn;
-        tn.from = r.from;
-        tn.action = static_cast<Action>(r.action);
-        tn.to = r.to;
-        tn.hand_from = r.hand_from;
-        tn.hand_to = r.hand_to;
-        tn.moved_from = r.moved_from;
-        tn.moved_to = r.moved_to;
-        tn.y_from = t > 0 ? tr.outputs[t - 1] : st.last_trained_y;
-        tn.y_to = tr.outputs[t];
-        tn.chained = !log.empty() && log.back().to == tn.from && t > 0;
-        if (t == 0 && same_stream && !log.empty()) tn.chained = true;
+        const bool chained =
+            !log.empty() && ((log.back().to == r.from && t > 0) || (t == 0 && same_stream));
+        Transition tn =
+            transition_of(r, t > 0 ? tr.outputs[t - 1] : st.last_trained_y, tr.outputs[t], chained);
         log.push_back(std::move(tn));
         while (static_cast<int>(log.size()) > settings.skills.logged_samples) log.pop_front();
       }

@@ -4,9 +4,8 @@
 #include <algorithm>
 #include <cstdlib>
 #include <numeric>
-#include <thread>
 
-#include <sched.h>
+#include "skillab/process.hpp"
 
 namespace skillab::pipeline {
 
@@ -39,15 +38,7 @@ const std::vector<std::string>& pipeline_sections() {
   return s;
 }
 
-int default_threads() {
-  // The cores this process may run on (a Slurm task's or taskset's share, not the whole node's).
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  int cores = 0;
-  if (::sched_getaffinity(0, sizeof set, &set) == 0) cores = CPU_COUNT(&set);
-  if (cores <= 0) cores = static_cast<int>(std::thread::hardware_concurrency());
-  return cores >= 2 ? 2 : 1;
-}
+int default_threads() { return available_cpus() >= 2 ? 2 : 1; }
 
 namespace {
 
@@ -130,9 +121,10 @@ PipelineSettings read_settings(const ConfigNode& root) {
       const std::string text = t->is_scalar() ? t->text() : "";
       const long n = text.empty() ? 0 : std::strtol(text.c_str(), &end, 10);
       if (text.empty() || *end != '\0' || n < 1 || n > 1024)
-        throw ConfigError(t->loc(), "threads: expected auto or a number of threads from 1 to "
-                                    "1024, got " +
-                                        (t->is_scalar() ? "'" + text + "'" : t->type_name()));
+        throw ConfigError(t->loc(),
+                          "threads: expected auto or a number of threads from 1 to "
+                          "1024, got " +
+                              (t->is_scalar() ? "'" + text + "'" : t->type_name()));
       s.threads = static_cast<int>(n);
     }
   }

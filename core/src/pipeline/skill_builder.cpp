@@ -37,7 +37,6 @@ void build_skill_for(const RunRequest& req, const PipelineSettings& settings, Ex
   // Further samples of the option under the frozen abstraction.
   const int n = ss.extra_samples;
   Eigen::VectorXd y_prev;
-  GridCell prev{};
   bool have_prev = false;
   int done = 0;
   std::vector<Eigen::VectorXf> frames(static_cast<std::size_t>(opt.timeout));
@@ -48,7 +47,6 @@ void build_skill_for(const RunRequest& req, const PipelineSettings& settings, Ex
     if (walked > 0) have_prev = false;
     bool chained_next = have_prev;
     if (!have_prev) {
-      prev = st.world->cell();
       y_prev = f.module.encoder->encode(st.world->observe());
       have_prev = true;
     }
@@ -59,17 +57,10 @@ void build_skill_for(const RunRequest& req, const PipelineSettings& settings, Ex
     for (int t = 0; t < len; ++t) {
       const StepRecord& r = steps[static_cast<std::size_t>(t)];
       Eigen::VectorXd y = f.module.encoder->encode(frames[static_cast<std::size_t>(t)]);
-      const auto a = static_cast<Action>(r.action);
-      Transition tn{prev, a, r.to, y_prev, y, t > 0 || chained_next};
-      tn.hand_from = r.hand_from;
-      tn.hand_to = r.hand_to;
-      tn.moved_from = r.moved_from;
-      tn.moved_to = r.moved_to;
-      model.add(tn);
-      log_sample(settings, st, "skill", iteration, f.option, tn.to, r.action, f.module.id, false,
+      model.add(transition_of(r, y_prev, y, t > 0 || chained_next));
+      log_sample(settings, st, "skill", iteration, f.option, r.to, r.action, f.module.id, false,
                  f.module.id, &y, NAN, NAN, r.gt);
       ++st.skill_samples;
-      prev = tn.to;
       y_prev = std::move(y);
     }
     done += len;

@@ -94,4 +94,20 @@ void run_option_steps(World& world, OptionExecution& exec, Rng& rng, int steps,
   world.sync();
 }
 
+Transition transition_of(const StepRecord& r, Eigen::VectorXd y_from, Eigen::VectorXd y_to,
+                         bool chained) {
+  Transition tn;
+  tn.from = r.from;
+  tn.action = static_cast<Action>(r.action);
+  tn.to = r.to;
+  tn.y_from = std::move(y_from);
+  tn.y_to = std::move(y_to);
+  tn.chained = chained;
+  tn.hand_from = r.hand_from;
+  tn.hand_to = r.hand_to;
+  tn.moved_from = r.moved_from;
+  tn.moved_to = r.moved_to;
+  return tn;
+}
+
 }  // namespace skillab::pipeline

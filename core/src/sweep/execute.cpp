@@ -2,7 +2,6 @@
 #include "skillab/sweep/execute.hpp"
 
 #include <fcntl.h>
-#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -204,17 +203,6 @@ std::vector<std::string> job_argv(const Sweep& sweep, std::size_t i, int threads
   if (threads > 0) a.push_back("threads=" + std::to_string(threads));
   for (const auto& o : sweep.jobs.at(i).overrides) a.push_back(o);
   return a;
-}
-
-int available_cpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (::sched_getaffinity(0, sizeof set, &set) == 0) {
-    const int n = CPU_COUNT(&set);
-    if (n > 0) return n;
-  }
-  const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
-  return n > 0 ? static_cast<int>(n) : 1;
 }
 
 int threads_per_job(int workers) { return std::max(1, available_cpus() / std::max(1, workers)); }

@@ -357,7 +357,6 @@ class BulletWorld final : public Simulator {
       const double b = std::min(1.0, static_cast<double>(k) / cfg_.hand_substeps);
       for (int i = 0; i < kNumLinks; ++i) {
         const auto li = static_cast<std::size_t>(i);
-        if (P.kinematic[li]) P.kin_q[li] = from[i] + (to[i] - from[i]) * a;
         if (!P.motors[li]) continue;
         double q = from[i] + (to[i] - from[i]) * a;
         if (i == kRFingerA || i == kRFingerB)
@@ -372,6 +371,9 @@ class BulletWorld final : public Simulator {
       if (closing && !grasped_ && cfg_.grasp) try_grasp();
     }
     target_ = to;
+    // A kinematic link is only ever drawn after the step, when it is at its target.
+    for (int i = 0; i < kNumLinks; ++i)
+      if (P.kinematic[static_cast<std::size_t>(i)]) P.kin_q[static_cast<std::size_t>(i)] = to[i];
     if (restore_cup_mask_) {
       set_cup_mask(kGroupRobot | kGroupStatic);
       restore_cup_mask_ = false;

@@ -148,7 +148,7 @@ struct OutputSettings {
 };
 
 /// The threads a run may use with `threads: auto` (the default): 2 when the process may run on two
-/// cores or more (its affinity mask: a Slurm task's or taskset's share), else 1.
+/// cores or more (available_cpus(), process.hpp), else 1.
 int default_threads();
 
 struct PipelineSettings {

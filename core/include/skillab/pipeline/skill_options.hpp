@@ -110,4 +110,9 @@ class OptionExecution {
 void run_option_steps(World& world, OptionExecution& exec, Rng& rng, int steps,
                       Eigen::VectorXf* frames, StepRecord* records);
 
+/// The skill model's transition of step `r` (cells, action, hand commands) with the abstraction's
+/// outputs before and after it.
+Transition transition_of(const StepRecord& r, Eigen::VectorXd y_from, Eigen::VectorXd y_to,
+                         bool chained);
+
 }  // namespace skillab::pipeline

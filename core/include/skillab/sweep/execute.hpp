@@ -79,9 +79,6 @@ struct RunReport {
 /// are blocked in the calling thread while this runs.
 RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs, const RunOptions& opt);
 
-/// Number of CPUs this process may run on.
-int available_cpus();
-
 /// "2h05m", "3m20s", "12s".
 std::string format_duration(double seconds);
 
