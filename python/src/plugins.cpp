@@ -113,10 +113,38 @@ void PyEncoder::ensure(int dim) {
     initialized_ = true;
     return;
   }
+  check_dim(dim);
+}
+
+void PyEncoder::check_dim(Eigen::Index dim) const {
   if (dim != encoder_->input_dim())
     throw_usage("encoder '" + plugin_ + "' takes samples of " +
                 std::to_string(encoder_->input_dim()) + " values, got " + std::to_string(dim));
 }
+
+namespace {
+
+// The encoder's outputs for every row of `r` (`f(row, i)` gives one), as a (rows, j) array, or a
+// 1-D one for a single sample; the GIL is released while the plugin works.
+template <typename F>
+py::array_t<double> map_rows(const Rows& r, Eigen::Index j, F f) {
+  py::array_t<double> out({r.rows, j});
+  double* dst = out.mutable_data();
+  {
+    py::gil_scoped_release nogil;
+    for (Eigen::Index i = 0; i < r.rows; ++i) {
+      const Eigen::VectorXd y = f(Eigen::Map<const Eigen::VectorXf>(r.row(i), r.cols), i);
+      if (y.size() != j)
+        throw std::runtime_error("the encoder returned " + std::to_string(y.size()) +
+                                 " values, expected " + std::to_string(j));
+      std::copy(y.data(), y.data() + j, dst + i * j);
+    }
+  }
+  if (r.one) return out.attr("reshape")(j).cast<py::array_t<double>>();
+  return out;
+}
+
+}  // namespace
 
 py::array_t<double> PyEncoder::update(py::handle x, std::optional<bool> continues) {
   const Rows r = rows_of(x, "update");
@@ -135,22 +163,10 @@ py::array_t<double> PyEncoder::update(py::handle x, std::optional<bool> continue
 py::array_t<double> PyEncoder::train(py::handle x, bool continues) {
   const Rows r = rows_of(x, "train");
   ensure(static_cast<int>(r.cols));
-  const Eigen::Index j = encoder_->output_dim();
-  py::array_t<double> out({r.rows, j});
-  double* dst = out.mutable_data();
-  {
-    py::gil_scoped_release nogil;
-    for (Eigen::Index i = 0; i < r.rows; ++i) {
-      const Eigen::VectorXd y =
-          encoder_->update(Eigen::Map<const Eigen::VectorXf>(r.row(i), r.cols), i > 0 || continues);
-      if (y.size() != j)
-        throw std::runtime_error("the encoder returned " + std::to_string(y.size()) +
-                                 " values, expected " + std::to_string(j));
-      std::copy(y.data(), y.data() + j, dst + i * j);
-    }
-  }
+  py::array_t<double> out = map_rows(
+      r, encoder_->output_dim(),
+      [&](const auto& row, Eigen::Index i) { return encoder_->update(row, i > 0 || continues); });
   started_ = true;
-  if (r.one) return out.attr("reshape")(j).cast<py::array_t<double>>();
   return out;
 }
 
@@ -158,22 +174,9 @@ py::array_t<double> PyEncoder::encode(py::handle x) const {
   const Rows r = rows_of(x, "encode");
   if (!initialized_)
     throw_usage("encoder '" + plugin_ + "' has not learned anything yet (call update or train)");
-  if (r.cols != encoder_->input_dim())
-    throw_usage("encoder '" + plugin_ + "' takes samples of " +
-                std::to_string(encoder_->input_dim()) + " values, got " + std::to_string(r.cols));
-  const Eigen::Index j = encoder_->output_dim();
-  py::array_t<double> out({r.rows, j});
-  double* dst = out.mutable_data();
-  {
-    py::gil_scoped_release nogil;
-    for (Eigen::Index i = 0; i < r.rows; ++i) {
-      const Eigen::VectorXd y =
-          encoder_->encode(Eigen::Map<const Eigen::VectorXf>(r.row(i), r.cols));
-      std::copy(y.data(), y.data() + std::min<Eigen::Index>(j, y.size()), dst + i * j);
-    }
-  }
-  if (r.one) return out.attr("reshape")(j).cast<py::array_t<double>>();
-  return out;
+  check_dim(r.cols);
+  return map_rows(r, encoder_->output_dim(),
+                  [&](const auto& row, Eigen::Index) { return encoder_->encode(row); });
 }
 
 py::bytes PyEncoder::save() const {

@@ -35,6 +35,8 @@ class PyEncoder {
 
  private:
   void ensure(int dim);
+  /// Throws UsageError unless samples of `dim` values fit the encoder.
+  void check_dim(Eigen::Index dim) const;
   std::shared_ptr<Encoder> encoder_;
   std::string plugin_;
   bool initialized_ = false;
