@@ -307,8 +307,7 @@ void evaluate(const RunRequest& req, const PipelineSettings& settings, Experimen
   World eval(st.comps.make<Simulator>("evaluation"), st.comps.make<Renderer>("evaluation"), st.cols,
              st.rows);
   eval.simulator().set_roadmap(st.roadmap);
-  // As the run's world (an auto choice included), so both draw on the same kind of thread.
-  eval.set_threads(st.world->threads());
+  use_threads(eval, settings.threads);
   // The random walk the abstractions are also scored on: the run's first random-walk option, or
   // the six actions uniformly with the paper's τ.
   OptionSpec walk;

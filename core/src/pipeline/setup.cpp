@@ -116,8 +116,7 @@ void setup(const RunRequest& req, const PipelineSettings& settings, ExperimentSt
   st.rows = st.roadmap.rows;
   sim->set_roadmap(st.roadmap);
   st.world = std::make_unique<World>(sim, ren, st.cols, st.rows);
-  st.world->set_threads(settings.threads > 0 ? settings.threads : default_threads(),
-                        settings.threads == 0);
+  use_threads(*st.world, settings.threads);
   for (const auto& o : st.options) {
     if (o.kind == OptionKind::BiasedExplore && o.bound) {
       const auto m = option_cells(o, st.cols, st.rows);

@@ -146,6 +146,10 @@ void World::sync() {
   if (render_thread_) render_thread_->wait();
 }
 
+void use_threads(World& world, int setting) {
+  world.set_threads(setting > 0 ? setting : default_threads(), setting == 0);
+}
+
 std::vector<char> option_cells(const OptionSpec& option, int cols, int rows) {
   std::vector<char> m(static_cast<std::size_t>(cols * rows), 0);
   for (int y = 0; y < rows; ++y)

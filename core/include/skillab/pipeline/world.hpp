@@ -130,6 +130,10 @@ class World {
   double probe_seconds_ = 0.0;  ///< time of the frames timed so far
 };
 
+/// Sets `world`'s threads from the run's `threads` setting (PipelineSettings::threads; 0: auto,
+/// which probes the frames' cost before starting a render thread).
+void use_threads(World& world, int setting);
+
 /// The cells of `option`'s region (its initiation set over S†) on a cols x rows grid, as a 0/1
 /// mask.
 std::vector<char> option_cells(const OptionSpec& option, int cols, int rows);
