@@ -13,7 +13,6 @@ one may train on it). The sweep part runs grid-world Experiment 1 runs with `ski
 and `-j 2`. Prints tables for the README; nothing is asserted.
 """
 import argparse
-import json
 import os
 import shutil
 import statistics
@@ -22,20 +21,17 @@ import sys
 import tempfile
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import bench_e2e  # noqa: E402  (its run(): one `skillab run`, timed, and its summary totals)
+
+ROOT = bench_e2e.ROOT
 TOPPLE = os.path.join(ROOT, "configs/experiment/topple.yaml")
 GRASP = os.path.join(ROOT, "configs/experiment/grasp.yaml")
-QUIET = ["output.figures=false", "output.samples_csv=false", "--no-progress"]
+QUIET = ["output.figures=false", "output.samples_csv=false"]
 
 
 def run(skillab, config, out, overrides):
-    cmd = [skillab, "run", "--out", out, config] + QUIET + overrides
-    t0 = time.monotonic()
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    if p.returncode != 0:
-        sys.exit("failed: %s\n%s" % (" ".join(cmd), p.stdout[-2000:]))
-    with open(os.path.join(out, "summary.json")) as f:
-        return time.monotonic() - t0, json.load(f)["totals"]
+    return bench_e2e.run(skillab, config, out, QUIET + overrides)
 
 
 REPEATS = 3
