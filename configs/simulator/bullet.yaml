@@ -15,6 +15,9 @@ gaze_target: null              # the point on the table the head looks at [x, y,
 eye_separation: 0.068          # distance between the two eye cameras, metres
 eye_fov_deg: 30.0              # vertical field of view written into the scene's cameras, degrees (was 55:
                                # the cup was ~2 % of the image and the arm dominated its variance)
+seat_height: 0.75              # height of the robot's pelvis (its seat), metres; the table top is at 0.70
+trunk_pitch_deg: 0.0           # torso pitch held in fixed gaze, degrees (negative leans forward over the table)
+trunk_yaw_deg: 0.0             # torso yaw held in fixed gaze, degrees (positive turns left, towards x < 0)
 physics_hz: 240                # physics steps per simulated second (1/240 s steps)
 move_substeps: 16              # physics steps per control step (every action); a move interpolates the joint
                                # targets from one roadmap node to the next over move_substeps - settle_substeps

@@ -47,6 +47,8 @@ bool label_value(const GroundTruth& gt, std::size_t i) {
       return gt.hand_closed;
     case 3:
       return gt.interactor_active;
+    case 4:
+      return gt.cup_occluded;
   }
   return false;
 }

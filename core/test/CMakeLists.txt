@@ -35,6 +35,7 @@ foreach(_v ${_variants})
   list(APPEND _targets ${_t})
 endforeach()
 
+skillab_add_test(occlusion_test SOURCES occlusion_test.cpp)
 skillab_add_test(core_test SOURCES config_test.cpp compose_test.cpp loader_test.cpp cli_test.cpp
   io_test.cpp json_test.cpp run_dir_test.cpp)
 add_dependencies(core_test ${_targets} skillab)

@@ -35,13 +35,17 @@ struct GroundTruth {
   bool cup_grasped = false;        ///< cup held by the closed hand (moves with it)
   bool hand_closed = false;        ///< the hand's open/closed state
   bool interactor_active = false;  ///< the interactor's arm is in the scene
+  /// The robot's own body hides more than kCupOccludedShare of the cup's visible side in either eye
+  /// (occlusion.hpp); cup_occluded_share is that share, the larger of the two eyes'.
+  bool cup_occluded = false;
+  double cup_occluded_share = 0.0;
   Eigen::Vector3d cup_position = Eigen::Vector3d::Zero();  ///< world frame, metres
   double cup_tilt_deg = 0.0;  ///< angle between the cup axis and the vertical, degrees
 };
 
 /// The binary labels an abstraction can be matched against, by name, in a fixed order.
-inline constexpr std::array<std::string_view, 4> kLabelNames = {"cup_toppled", "cup_grasped",
-                                                                "hand_closed", "interactor_active"};
+inline constexpr std::array<std::string_view, 5> kLabelNames = {
+    "cup_toppled", "cup_grasped", "hand_closed", "interactor_active", "cup_occluded"};
 /// Value of label `i` (index into kLabelNames) in `gt`.
 bool label_value(const GroundTruth& gt, std::size_t i);
 

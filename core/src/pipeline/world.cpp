@@ -12,36 +12,35 @@
 
 namespace skillab::pipeline {
 
-namespace {
-
-// Spins until `state` is no longer `from` or about `spin` has passed, then sleeps on it.
-int await_change(std::atomic<int>& state, int from, std::chrono::microseconds spin) {
-  const auto until = std::chrono::steady_clock::now() + spin;
-  for (int i = 0;; ++i) {
-    const int s = state.load(std::memory_order_acquire);
-    if (s != from) return s;
-    if ((i & 63) == 63 && std::chrono::steady_clock::now() > until) break;
-  }
-  for (;;) {
-    state.wait(from, std::memory_order_acquire);
-    const int s = state.load(std::memory_order_acquire);
-    if (s != from) return s;
-  }
-}
-
-constexpr std::chrono::microseconds kSpin{200};
-
-}  // namespace
-
-RenderThread::RenderThread(Renderer& renderer) : renderer_(renderer) {
+RenderThread::RenderThread(Renderer& renderer, std::chrono::microseconds spin)
+    : renderer_(renderer), spin_(spin) {
   thread_ = std::thread([this] { loop(); });
 }
 
 RenderThread::~RenderThread() {
-  await_change(state_, kBusy, kSpin);
-  state_.store(kStop, std::memory_order_release);
-  state_.notify_all();
+  await_change(kBusy);
+  set_state(kStop);
   thread_.join();
+}
+
+void RenderThread::set_state(State s) {
+  {
+    std::lock_guard lock(mutex_);
+    state_.store(s, std::memory_order_release);
+  }
+  changed_.notify_all();
+}
+
+RenderThread::State RenderThread::await_change(State from) {
+  const auto until = std::chrono::steady_clock::now() + spin_;
+  for (int i = 0;; ++i) {
+    const int s = state_.load(std::memory_order_acquire);
+    if (s != from) return static_cast<State>(s);
+    if ((i & 63) == 63 && std::chrono::steady_clock::now() > until) break;
+  }
+  std::unique_lock lock(mutex_);
+  changed_.wait(lock, [&] { return state_.load(std::memory_order_relaxed) != from; });
+  return static_cast<State>(state_.load(std::memory_order_relaxed));
 }
 
 void RenderThread::start(const SceneView* scene, Eigen::VectorXf* out) {
@@ -49,25 +48,23 @@ void RenderThread::start(const SceneView* scene, Eigen::VectorXf* out) {
                 "RenderThread::start() while a frame is in flight");
   scene_ = scene;
   out_ = out;
-  state_.store(kBusy, std::memory_order_release);
-  state_.notify_all();
+  set_state(kBusy);
 }
 
 void RenderThread::wait() {
-  await_change(state_, kBusy, kSpin);
+  await_change(kBusy);
   if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 
 void RenderThread::loop() {
   for (;;) {
-    if (await_change(state_, kIdle, kSpin) == kStop) return;
+    if (await_change(kIdle) == kStop) return;
     try {
       renderer_.render(*scene_, *out_);
     } catch (...) {
       error_ = std::current_exception();
     }
-    state_.store(kIdle, std::memory_order_release);
-    state_.notify_all();
+    set_state(kIdle);
   }
 }
 

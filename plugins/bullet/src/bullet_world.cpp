@@ -20,6 +20,7 @@
 
 #include "humanoid.hpp"
 #include "skillab/config.hpp"
+#include "skillab/occlusion.hpp"
 #include "skillab/plugin.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/simulator.hpp"
@@ -97,6 +98,10 @@ Config read_config(const PluginArgs& args) {
   g.hand_height = r.number("hand_height", g.hand_height, Bounds::range(0.11, 0.3));
   g.grip_yaw_deg = r.number("grip_yaw_deg", g.grip_yaw_deg, Bounds::range(-180, 180));
   g.eye_separation = r.number("eye_separation", g.eye_separation, Bounds::range(0.0, 0.15));
+  // Where the eyes are: the robot's seat (pelvis height) and how its trunk is held.
+  g.base_position.z() = r.number("seat_height", g.base_position.z(), Bounds::range(0.6, 1.0));
+  g.trunk_pitch = r.number("trunk_pitch_deg", 0.0, Bounds::range(-28.0, 11.0)) * kPi / 180.0;
+  g.trunk_yaw = r.number("trunk_yaw_deg", 0.0, Bounds::range(-28.0, 28.0)) * kPi / 180.0;
   g.left_hand_radius = r.number("left_hand_radius", g.left_hand_radius, Bounds::positive());
   c.eye_fov_deg = r.number("eye_fov_deg", c.eye_fov_deg, Bounds::open(1, 170));
   c.cup_mass = r.number("cup_mass", c.cup_mass, Bounds::range(0.005, 2.0));
@@ -465,6 +470,10 @@ class BulletWorld final : public Simulator {
     g.cup_position = cp.p;
     g.cup_tilt_deg = std::acos(std::clamp(cp.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
     g.cup_toppled = toppled(cp);
+    SceneView view;  // how much of the cup the robot's own body hides (for evaluation only)
+    scene(view);
+    g.cup_occluded_share = cup_occluded_share(view);
+    g.cup_occluded = g.cup_occluded_share > kCupOccludedShare;
     return g;
   }
 

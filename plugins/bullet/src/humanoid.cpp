@@ -118,9 +118,11 @@ Humanoid::Humanoid(const HumanoidGeometry& g) : g_(g) {
     posture_links_.push_back(l);
   for (int l : posture_links_) joints_.push_back({L[l].name, L[l].lower, L[l].upper});
 
-  // Held head: looks at the gaze target with the torso upright (fixed-point iteration on the eye
-  // centre).
+  // Held head: looks at the gaze target with the torso at its held angles (fixed-point iteration
+  // on the eye centre).
   Eigen::VectorXd full = Eigen::VectorXd::Zero(kNumLinks);
+  full[kTorsoYaw] = g.trunk_yaw;
+  full[kTorsoPitch] = g.trunk_pitch;
   for (int it = 0; it < 30; ++it) {
     const auto f = link_frames(full);
     Eigen::Vector3d le, re, fw, up;
@@ -130,7 +132,7 @@ Humanoid::Humanoid(const HumanoidGeometry& g) : g_(g) {
     full[kNeckPan] = std::atan2(-d.x(), d.y());
     full[kNeckTilt] = std::atan2(d.z(), std::hypot(d.x(), d.y()));
   }
-  held_ = {0.0, 0.0, full[kNeckPan], full[kNeckTilt]};
+  held_ = {g.trunk_yaw, g.trunk_pitch, full[kNeckPan], full[kNeckTilt]};
 
   // Home: right hand above the middle of the grid, palm down; left hand beside the torso.
   const double right_home[7] = {0.24, -0.73, 0.68, 1.67, -0.31, -1.40, 0.41};

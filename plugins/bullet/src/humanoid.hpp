@@ -79,6 +79,8 @@ struct HumanoidGeometry {
   double finger_travel = 0.074;  ///< metres each finger slides from open to fully closed
   double palm_drop = 0.04;       ///< hand-rotation pivot to the palm's lower face, metres
   bool follow_pose = false;      ///< the roadmap drives torso and head (else both are held)
+  double trunk_yaw = 0.0;        ///< held torso yaw (fixed gaze; the home posture otherwise), rad
+  double trunk_pitch = 0.0;      ///< held torso pitch, rad (negative leans forward)
   int cols = 10, rows = 5;
   double cell = 0.06;
   Eigen::Vector3d grid_origin{-0.08, 0.20, 0.0};  ///< x, y of cell (0, 0); z is set from the table

@@ -607,3 +607,24 @@ TEST(BulletScene, GazeModesAndCameras) {
 
 }  // namespace
 }  // namespace skillab
+
+namespace skillab {
+namespace {
+
+// The ground truth cup_occluded: with the open hand just south of the upright cup (between the eyes
+// and the cup) the arm hides most of it; with the hand in the far south-east corner, none of it.
+TEST(BulletGroundTruth, CupOccludedByTheArmInFrontOfIt) {
+  World w = make_world("interactor: false");
+  w.sim->reset({2, 1});
+  GroundTruth g = w.sim->ground_truth();
+  EXPECT_FALSE(g.cup_toppled);
+  EXPECT_GT(g.cup_occluded_share, 0.5);
+  EXPECT_TRUE(g.cup_occluded);
+  w.sim->reset({9, 0});
+  g = w.sim->ground_truth();
+  EXPECT_EQ(g.cup_occluded_share, 0.0);
+  EXPECT_FALSE(g.cup_occluded);
+}
+
+}  // namespace
+}  // namespace skillab

@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 
 #include "skillab/config.hpp"
+#include "skillab/occlusion.hpp"
 #include "skillab/plugin.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/simulator.hpp"
@@ -521,6 +522,13 @@ class GridWorld final : public Simulator {
     g.interactor_active = active_;
     g.cup_position = started_ ? cup_position() : Vector3d::Zero();
     g.cup_tilt_deg = cup_ == Cup::Toppled ? 90.0 : 0.0;
+    if (started_) {
+      // How much of the cup the robot's own body hides (for evaluation only).
+      SceneView view;
+      scene(view);
+      g.cup_occluded_share = cup_occluded_share(view);
+      g.cup_occluded = g.cup_occluded_share > kCupOccludedShare;
+    }
     return g;
   }
 

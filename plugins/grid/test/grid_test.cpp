@@ -431,3 +431,23 @@ TEST(GridWorld, Scene) {
 
 }  // namespace
 }  // namespace skillab
+
+namespace skillab {
+namespace {
+
+// The ground truth cup_occluded: the hand just south of the upright cup, between the eyes and the
+// cup, hides most of it; in the far south-east corner nothing of it.
+TEST(GridWorld, CupOccludedByTheArmInFrontOfIt) {
+  World w = make_world("", 1, {2, 1});
+  GroundTruth g = w.sim->ground_truth();
+  EXPECT_FALSE(g.cup_toppled);
+  EXPECT_GT(g.cup_occluded_share, 0.5);
+  EXPECT_TRUE(g.cup_occluded);
+  w.sim->reset({9, 0});
+  g = w.sim->ground_truth();
+  EXPECT_EQ(g.cup_occluded_share, 0.0);
+  EXPECT_FALSE(g.cup_occluded);
+}
+
+}  // namespace
+}  // namespace skillab

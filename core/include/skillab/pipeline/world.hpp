@@ -3,8 +3,11 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <exception>
 #include <memory>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -33,7 +36,9 @@ struct HandCommand {
 /// caller's thread: the same renderer draws the same scenes in the same order.
 class RenderThread {
  public:
-  explicit RenderThread(Renderer& renderer);
+  /// How long a side busy-waits for the other before it sleeps.
+  static constexpr std::chrono::microseconds kDefaultSpin{200};
+  explicit RenderThread(Renderer& renderer, std::chrono::microseconds spin = kDefaultSpin);
   ~RenderThread();
   RenderThread(const RenderThread&) = delete;
   RenderThread& operator=(const RenderThread&) = delete;
@@ -46,13 +51,27 @@ class RenderThread {
  private:
   enum State : int { kIdle, kBusy, kStop };
   void loop();
+  /// Sets the state and wakes whoever sleeps on it. The store happens with mutex_ held, so a waiter
+  /// that found the old state under the lock is already asleep on changed_ and gets the wake-up.
+  void set_state(State s);
+  /// Returns the first state that differs from `from`: busy-waits for up to spin_, then sleeps
+  /// on changed_ with the predicate checked under mutex_.
+  State await_change(State from);
   Renderer& renderer_;
   const SceneView* scene_ = nullptr;
   Eigen::VectorXf* out_ = nullptr;
   std::exception_ptr error_;
-  // Handed over by spinning for a short while, then sleeping: a frame is often done (or the next
-  // one due) within microseconds, and waking a sleeping thread costs tens of them.
+  // The hand-off. A frame is often done (or the next one due) within microseconds and waking a
+  // sleeping thread costs tens of them, so each side spins on state_ a little before it sleeps.
+  // state_ is written only with mutex_ held (read without it while spinning): a condition
+  // variable whose predicate is read and written under its mutex cannot lose a wake-up. The
+  // hand-off before this one slept in std::atomic::wait (GCC 12's libstdc++) and once left a run
+  // with every thread asleep for good; a stress test did not reproduce that, so the cause is
+  // unknown, and this protocol does not depend on it.
   std::atomic<int> state_{kIdle};
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::chrono::microseconds spin_;
   std::thread thread_;
 };
 
