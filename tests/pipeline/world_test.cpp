@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <thread>
@@ -162,6 +164,69 @@ TEST(World, RendererErrorsReachTheCaller) {
     w.step(Action::East);
     EXPECT_EQ(w.observe()(0), 3.0f);
   }
+}
+
+// Two pixels in [0, 1]: the hand's cell index over 14 and the step count over 10^4.
+class CellRenderer final : public Renderer {
+ public:
+  ImageSpec spec() const override { return {2, 1, 1}; }
+  void render(const SceneView& scene, Eigen::Ref<Eigen::VectorXf> out) override {
+    out(0) = scene.background / 14.0f;
+    out(1) = static_cast<float>(scene.time) / 1e4f;
+  }
+};
+
+double lag1_autocorrelation(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m += x;
+  m /= static_cast<double>(v.size());
+  double num = 0.0, den = 0.0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    den += (v[i] - m) * (v[i] - m);
+    if (i > 0) num += (v[i] - m) * (v[i - 1] - m);
+  }
+  return num / den;
+}
+
+// A recording for the shuffled_frames option holds exactly the frames of the random walk its
+// draws describe (replayed here by hand from the same seed), in 8 bits.
+TEST(World, RecordingHoldsTheRandomWalksFrames) {
+  World w(std::make_shared<CountingSim>(), std::make_shared<CellRenderer>(), 5, 3);
+  Rng rng(11);
+  const std::vector<std::uint8_t> rec = record_random_walk(w, 300, rng);
+  ASSERT_EQ(rec.size(), 600u);
+  Rng replay(11);
+  GridCell cell{static_cast<int>(replay.below(5)), static_cast<int>(replay.below(3))};
+  for (int f = 0; f < 300; ++f) {
+    const GridCell n = neighbour(cell, static_cast<Action>(replay.below(kNumActions)));
+    if (n.x >= 0 && n.y >= 0 && n.x < 5 && n.y < 3) cell = n;
+    EXPECT_EQ(rec[2 * f], std::lround(255.0 * (cell.y * 5 + cell.x) / 14.0)) << "frame " << f;
+    EXPECT_EQ(rec[2 * f + 1], std::lround(255.0 * (f + 1) / 1e4)) << "frame " << f;
+  }
+}
+
+// Played back, the frames keep their gray levels and lose their order: the cell pixel, strongly
+// correlated from step to step in the walk, is uncorrelated from draw to draw, with the same mean.
+TEST(World, PlayedFramesKeepTheirLevelsAndLoseTheirOrder) {
+  World w(std::make_shared<CountingSim>(), std::make_shared<CellRenderer>(), 5, 3);
+  Rng rng(12);
+  const std::vector<std::uint8_t> rec = record_random_walk(w, 4000, rng);
+  std::vector<double> walk, played;
+  for (std::size_t f = 0; f < 4000; ++f) walk.push_back(rec[2 * f] / 255.0);
+  Eigen::VectorXf x;
+  for (int i = 0; i < 4000; ++i) {
+    play_recorded_frame(rec, 2, rng, x);
+    ASSERT_EQ(x.size(), 2);
+    played.push_back(x(0));
+  }
+  EXPECT_GT(lag1_autocorrelation(walk), 0.5);
+  EXPECT_LT(std::abs(lag1_autocorrelation(played)), 0.05);
+  double mw = 0.0, mp = 0.0;
+  for (std::size_t i = 0; i < walk.size(); ++i) {
+    mw += walk[i] / 4000.0;
+    mp += played[i] / 4000.0;
+  }
+  EXPECT_NEAR(mp, mw, 0.02);
 }
 
 }  // namespace

@@ -52,7 +52,7 @@ void execute_window(const OptionSpec& opt, ExperimentState& st) {
   const int walked = approach(*st.world, opt, st.option_rng);
   st.approach_steps += walked;
   if (walked > 0) st.window_continuous = false;
-  if (opt.kind != OptionKind::Noise) {
+  if (!is_recording(opt.kind)) {
     OptionExecution exec = st.execution(opt);
     exec.begin(*st.world);
     run_option_steps(*st.world, exec, st.option_rng, tau, st.window.data(), st.records.data());
@@ -66,7 +66,10 @@ void execute_window(const OptionSpec& opt, ExperimentState& st) {
     r.moved_from = r.moved_to = st.world->hand().moved;
     r.action = -1;
     if (x.size() != st.spec.size()) x.resize(st.spec.size());
-    fill_noise(x, st.noise_rng);
+    if (opt.kind == OptionKind::Noise)
+      fill_noise(x, st.noise_rng);
+    else
+      st.shuffled_frame(opt, x);
     r.gt = st.world->truth();
   }
 }
@@ -126,7 +129,7 @@ double train_on_window(const PipelineSettings& settings, ExperimentState& st, st
     st.recent_option.push_back(oi);
     while (static_cast<int>(st.recent_option.size()) > cs.structure_window)
       st.recent_option.pop_front();
-    if (opt.kind != OptionKind::Noise && settings.skills.logged_samples > 0) {
+    if (!is_recording(opt.kind) && settings.skills.logged_samples > 0) {
       const bool has_prev = t > 0 || same_stream;
       if (has_prev) {
         const bool chained =

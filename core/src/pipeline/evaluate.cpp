@@ -33,7 +33,7 @@ GridCell random_cell(const std::vector<char>& mask, int cols, Rng& rng) {
 
 int first_moving_option(const PipelineSettings& settings) {
   for (std::size_t i = 0; i < settings.options.size(); ++i)
-    if (settings.options[i].kind != OptionKind::Noise) return static_cast<int>(i);
+    if (!is_recording(settings.options[i].kind)) return static_cast<int>(i);
   return -1;
 }
 
@@ -131,10 +131,9 @@ void evaluate_abstraction(const RunRequest& req, const PipelineSettings& setting
   const auto& ev = settings.evaluation;
   FrozenInfo& f = st.frozen[fi];
   AbstractionEval& e = st.evals[fi];
-  e.option =
-      f.option >= 0 && st.options[static_cast<std::size_t>(f.option)].kind != OptionKind::Noise
-          ? f.option
-          : first_moving_option(settings);
+  e.option = f.option >= 0 && !is_recording(st.options[static_cast<std::size_t>(f.option)].kind)
+                 ? f.option
+                 : first_moving_option(settings);
   if (e.option < 0) return;
   const OptionSpec& opt = st.options[static_cast<std::size_t>(e.option)];
   const fs::path dir =

@@ -12,7 +12,23 @@ ExperimentState::ExperimentState(const RunRequest& req)
       option_rng(derive_seed(seed, "pipeline/options")),
       agent_rng(derive_seed(seed, "pipeline/agent")),
       noise_rng(derive_seed(seed, "pipeline/noise")),
-      eval_rng(derive_seed(seed, "pipeline/evaluation")) {}
+      eval_rng(derive_seed(seed, "pipeline/evaluation")),
+      recording_rng(derive_seed(seed, "pipeline/recording")) {}
+
+void ExperimentState::shuffled_frame(const OptionSpec& opt, Eigen::VectorXf& x) {
+  auto it = recordings.find(opt.name);
+  if (it == recordings.end()) {
+    const auto t0 = Clock::now();
+    World rec(comps.make<Simulator>("recording/" + opt.name),
+              comps.make<Renderer>("recording/" + opt.name), cols, rows);
+    rec.simulator().set_roadmap(roadmap);
+    it = recordings.emplace(opt.name, record_random_walk(rec, opt.frames, recording_rng)).first;
+    spdlog::info(
+        "option '{}': recorded {} frames of a random walk to play in random order ({:.1f} s)",
+        opt.name, opt.frames, std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  play_recorded_frame(it->second, spec.size(), recording_rng, x);
+}
 
 std::vector<const Module*> ExperimentState::frozen_modules() const {
   std::vector<const Module*> p;

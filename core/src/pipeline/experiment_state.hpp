@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -75,7 +76,7 @@ struct ExperimentState {
   std::uint64_t seed;
   Components comps;
   // One stream per consumer, so that e.g. the evaluation's draws never shift the options'.
-  Rng option_rng, agent_rng, noise_rng, eval_rng;
+  Rng option_rng, agent_rng, noise_rng, eval_rng, recording_rng;
   Clock::time_point t0 = Clock::now();
   Clock::time_point last_progress{};
 
@@ -131,6 +132,13 @@ struct ExperimentState {
   double evaluation_seconds = 0.0;  ///< the evaluation stage
 
   CsvFile metrics, samples_csv;
+
+  /// Per shuffled_frames option (by name): its recording, frames x I gray levels in 8 bits.
+  std::map<std::string, std::vector<std::uint8_t>> recordings;
+  /// Fills `x` with a frame drawn uniformly from shuffled_frames option `opt`'s recording, which
+  /// is made on the first call: a random walk of opt.frames steps in a world of its own (plugin
+  /// streams "recording/<name>"), from a random cell with the hand open.
+  void shuffled_frame(const OptionSpec& opt, Eigen::VectorXf& x);
 
   /// The skill a skill option is made from, when it exists yet (nullptr otherwise).
   const SkillInfo* option_skill(const OptionSpec& o) const;

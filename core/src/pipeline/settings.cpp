@@ -17,6 +17,8 @@ std::string_view option_kind_name(OptionKind k) {
       return "biased_explore";
     case OptionKind::Noise:
       return "noise";
+    case OptionKind::ShuffledFrames:
+      return "shuffled_frames";
   }
   return "?";
 }
@@ -65,14 +67,15 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
     const ConfigNode& item = list->items()[i];
     ConfigReader r(item, "options[" + std::to_string(i) + "]");
     OptionSpec o;
-    const std::string kind = r.text(
-        "kind", "random_walk",
-        {"random_walk", "biased_explore", "noise", "skill_biased_explore", "skill_chunk_explore"});
+    const std::string kind = r.text("kind", "random_walk",
+                                    {"random_walk", "biased_explore", "noise", "shuffled_frames",
+                                     "skill_biased_explore", "skill_chunk_explore"});
     const bool from_skill = kind == "skill_biased_explore" || kind == "skill_chunk_explore";
     o.kind = kind == "random_walk" || kind == "skill_chunk_explore" ? OptionKind::RandomWalk
              : kind == "biased_explore" || kind == "skill_biased_explore"
                  ? OptionKind::BiasedExplore
-                 : OptionKind::Noise;
+             : kind == "shuffled_frames" ? OptionKind::ShuffledFrames
+                                         : OptionKind::Noise;
     if (from_skill) {
       o.skill = static_cast<int>(r.integer("skill", 1, Bounds::range(1, 1000)));
       o.chunk = kind == "skill_chunk_explore";
@@ -81,7 +84,9 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
     o.name = r.text("name", kind);
     o.timeout = static_cast<int>(r.integer("timeout", 20, Bounds::range(2, 100000)));
     o.after_modules = static_cast<int>(r.integer("after_modules", 0, Bounds::range(0, 1000)));
-    if (o.kind != OptionKind::Noise && item.find("action_weights")) {
+    if (o.kind == OptionKind::ShuffledFrames)
+      o.frames = static_cast<int>(r.integer("frames", o.frames, Bounds::range(10, 1000000)));
+    if (!is_recording(o.kind) && item.find("action_weights")) {
       o.action_weights = r.numbers("action_weights", {}, kNumActions, Bounds::at_least(0.0));
       if (!(std::accumulate(o.action_weights.begin(), o.action_weights.end(), 0.0) > 0.0))
         r.fail("action_weights", "must not all be 0");

@@ -16,7 +16,7 @@ void build_skill_for(const RunRequest& req, const PipelineSettings& settings, Ex
   const SkillSettings& ss = settings.skills;
   FrozenInfo& f = st.frozen[static_cast<std::size_t>(fi)];
   const OptionSpec& opt = st.options[static_cast<std::size_t>(f.option)];
-  if (opt.kind == OptionKind::Noise) {
+  if (is_recording(opt.kind)) {
     spdlog::warn("module {} encodes the noise stream '{}': no skill is built", f.module.id,
                  opt.name);
     return;

@@ -1,7 +1,9 @@
 // The world wrapper and the exploratory options' policies.
 #include "skillab/pipeline/world.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 #include <utility>
@@ -224,6 +226,33 @@ int approach(World& world, const OptionSpec& option, Rng& rng) {
 
 void fill_noise(Eigen::Ref<Eigen::VectorXf> x, Rng& rng) {
   for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = static_cast<float>(rng.uniform());
+}
+
+std::vector<std::uint8_t> record_random_walk(World& world, int frames, Rng& rng) {
+  const auto pixels = static_cast<std::size_t>(world.spec().size());
+  world.reset({static_cast<int>(rng.below(static_cast<std::uint64_t>(world.cols()))),
+               static_cast<int>(rng.below(static_cast<std::uint64_t>(world.rows())))});
+  std::vector<std::uint8_t> out(pixels * static_cast<std::size_t>(std::max(frames, 0)));
+  for (int f = 0; f < frames; ++f) {
+    world.step(static_cast<Action>(rng.below(kNumActions)));
+    const Eigen::VectorXf& obs = world.observe();
+    std::uint8_t* row = out.data() + pixels * static_cast<std::size_t>(f);
+    for (std::size_t i = 0; i < pixels; ++i)
+      row[i] = static_cast<std::uint8_t>(
+          std::lround(255.0f * std::clamp(obs[static_cast<Eigen::Index>(i)], 0.0f, 1.0f)));
+  }
+  return out;
+}
+
+void play_recorded_frame(const std::vector<std::uint8_t>& recording, Eigen::Index pixels, Rng& rng,
+                         Eigen::VectorXf& x) {
+  SKILLAB_CHECK(
+      pixels > 0 && !recording.empty() && recording.size() % static_cast<std::size_t>(pixels) == 0,
+      "play_recorded_frame(): the recording is not whole frames");
+  const std::size_t frames = recording.size() / static_cast<std::size_t>(pixels);
+  const std::uint8_t* row = recording.data() + static_cast<std::size_t>(pixels) * rng.below(frames);
+  if (x.size() != pixels) x.resize(pixels);
+  for (Eigen::Index i = 0; i < pixels; ++i) x[i] = static_cast<float>(row[i]) / 255.0f;
 }
 
 }  // namespace skillab::pipeline

@@ -19,8 +19,17 @@ enum class OptionKind {
   RandomWalk,     ///< the six actions uniformly at random over the whole pose grid
   BiasedExplore,  ///< walk (unobserved) to a cell near `center`, then random-walk within `radius`
   Noise,  ///< "watching static": observations of seeded uniform noise; the robot does not move
+  /// The robot's own rendered frames in random order: `frames` frames of a seeded random walk in a
+  /// world of its own, recorded once, each observation drawn uniformly from them. The pixels are
+  /// the world's, without its temporal structure; the robot does not move.
+  ShuffledFrames,
 };
 std::string_view option_kind_name(OptionKind k);
+/// Whether the option's observations are a recording that does not depend on the robot (noise,
+/// shuffled frames): the robot does not move, no skill is built on its stream.
+inline bool is_recording(OptionKind k) {
+  return k == OptionKind::Noise || k == OptionKind::ShuffledFrames;
+}
 
 /// One exploratory option O^e_i.
 struct OptionSpec {
@@ -42,6 +51,7 @@ struct OptionSpec {
   /// with `abstractions.load` count first, in load order, then those learned in the run) and joins
   /// the internal state set once that skill exists. 0: a configured option.
   int skill = 0;
+  int frames = 2000;  ///< ShuffledFrames: how many frames are recorded
   /// skill_chunk_explore (kind RandomWalk): each execution first runs the skill's policy until it
   /// terminates, then random-walks for the rest of the τ steps.
   bool chunk = false;

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -183,5 +184,14 @@ int approach(World& world, const OptionSpec& option, Rng& rng);
 
 /// Fills `x` with seeded uniform noise in [0, 1) (the "watching static" stream).
 void fill_noise(Eigen::Ref<Eigen::VectorXf> x, Rng& rng);
+
+/// Records `frames` frames of a random walk in `world` (the six actions uniformly, from a random
+/// cell with the hand open; every draw from `rng`): frames x world.spec().size() gray levels in 8
+/// bits, frame after frame (frame f is what the robot sees after step f + 1).
+std::vector<std::uint8_t> record_random_walk(World& world, int frames, Rng& rng);
+/// Fills `x` (sized here) with a frame of `recording` (as record_random_walk writes it, `pixels`
+/// per frame) drawn uniformly from `rng`, its gray levels back in [0, 1].
+void play_recorded_frame(const std::vector<std::uint8_t>& recording, Eigen::Index pixels, Rng& rng,
+                         Eigen::VectorXf& x);
 
 }  // namespace skillab::pipeline
