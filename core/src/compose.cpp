@@ -160,33 +160,98 @@ fs::path find_group_file(const std::vector<fs::path>& dirs, const std::string& g
   throw ConfigError(where, msg);
 }
 
+// "'options' is a list of 3 items (indices 0 to 2)": a list at `path`, for messages.
+std::string list_text(const std::string& path, std::size_t n) {
+  if (n == 0) return "'" + path + "' is an empty list";
+  return "'" + path + "' is a list of " + std::to_string(n) + (n == 1 ? " item" : " items") +
+         " (indices 0 to " + std::to_string(n - 1) + ")";
+}
+
+// The index `part` names in `list` (at `path`), as OmegaConf reads `options.1.radius`: a decimal
+// number from 0 to the list's length - 1. Anything else is a ConfigError at the override.
+std::size_t list_index(const ConfigNode& list, const std::string& part, const std::string& path,
+                       const SourceLoc& loc) {
+  const std::size_t n = list.items().size();
+  const bool digits = !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
+    return std::isdigit(static_cast<unsigned char>(c));
+  });
+  if (!digits) {
+    const bool negative = part.size() > 1 && part.front() == '-' &&
+                          std::all_of(part.begin() + 1, part.end(), [](char c) {
+                            return std::isdigit(static_cast<unsigned char>(c));
+                          });
+    throw ConfigError(loc, list_text(path, n) + ": '" + part + "' is not an index" +
+                               (negative ? " (negative indices are not supported)"
+                                         : " (items are named by their index: " + path + ".0, " +
+                                               path + ".1, ...)"));
+  }
+  // Compared as text (without leading zeros), so that a huge number is out of range, not an
+  // overflow.
+  const std::size_t z = part.find_first_not_of('0');
+  const std::string index = z == std::string::npos ? "0" : part.substr(z);
+  const std::string length = std::to_string(n);
+  if (index.size() > length.size() || (index.size() == length.size() && index >= length))
+    throw ConfigError(loc, list_text(path, n) + ": there is no item " + part);
+  return static_cast<std::size_t>(std::stoull(index));
+}
+
+std::string joined(const std::string& walked, const std::string& part) {
+  return walked.empty() ? part : walked + "." + part;
+}
+
 }  // namespace
 
 void apply_overrides(ConfigNode& root, const std::vector<Override>& overrides) {
   for (const auto& o : overrides) {
     const SourceLoc loc = override_loc(o.text);
     const std::vector<std::string> parts = split_path(o.path);
+    const bool adds = o.op == Override::Op::Add || o.op == Override::Op::Upsert;
     ConfigNode* parent = &root;
     std::string walked;
     for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-      ConfigNode* next = parent->find(parts[i]);
-      if (!next) {
-        if (o.op == Override::Op::Add || o.op == Override::Op::Upsert) {
+      ConfigNode* next = nullptr;
+      if (parent->is_sequence()) {
+        next = &parent->items()[list_index(*parent, parts[i], walked, loc)];
+      } else {
+        next = parent->find(parts[i]);
+        if (!next) {
+          if (!adds) {
+            const std::string near = nearest_word(parts[i], keys_of(*parent));
+            throw ConfigError(loc, "no key '" + parts[i] + "'" +
+                                       (walked.empty() ? "" : " in '" + walked + "'") +
+                                       (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+          }
           next = &parent->set(parts[i], ConfigNode::map(loc), loc);
-        } else {
-          const std::string near = nearest_word(parts[i], keys_of(*parent));
-          throw ConfigError(loc, "no key '" + parts[i] + "'" +
-                                     (walked.empty() ? "" : " in '" + walked + "'") +
-                                     (near.empty() ? "" : " (did you mean '" + near + "'?)"));
         }
       }
-      if (!next->is_map() && !next->is_null())
-        throw ConfigError(loc, "'" + walked + (walked.empty() ? "" : ".") + parts[i] + "' is " +
-                                   next->type_name() + ", not a map");
-      walked += (walked.empty() ? "" : ".") + parts[i];
+      if (next->is_scalar())
+        throw ConfigError(loc, "'" + joined(walked, parts[i]) + "' is " + next->type_name() +
+                                   ", not a map or a list");
+      walked = joined(walked, parts[i]);
       parent = next;
     }
     const std::string& leaf = parts.back();
+    if (parent->is_sequence()) {
+      // An item of a list: it can be replaced (=, ++) or deleted (~), not added (+): the list's
+      // length is the config's.
+      auto& items = parent->items();
+      const std::size_t k = list_index(*parent, leaf, walked, loc);
+      switch (o.op) {
+        case Override::Op::Add:
+          throw ConfigError(loc, "item '" + o.path + "' already exists; write " + o.path +
+                                     "=... to change it (or ++" + o.path + "=...)");
+        case Override::Op::Set:
+        case Override::Op::Upsert:
+          items[k] = ConfigNode::parse_value(o.value, loc);
+          break;
+        case Override::Op::Delete:
+          if (o.has_value && ConfigNode::parse_value(o.value, loc).to_yaml() != items[k].to_yaml())
+            throw ConfigError(loc, "item '" + o.path + "' is not " + o.value + "; not deleted");
+          items.erase(items.begin() + static_cast<std::ptrdiff_t>(k));
+          break;
+      }
+      continue;
+    }
     ConfigNode* existing = parent->find(leaf);
     switch (o.op) {
       case Override::Op::Set:

@@ -19,7 +19,7 @@ namespace skillab {
 struct Override {
   enum class Op { Set, Add, Upsert, Delete };
   Op op = Op::Set;
-  std::string path;   ///< dotted key path
+  std::string path;   ///< dotted key path; a list's items by index (options.1.radius), as OmegaConf
   std::string value;  ///< raw value text (empty for a plain delete)
   bool has_value = false;
   std::string text;  ///< the override as the user wrote it
