@@ -1,6 +1,8 @@
 # End-to-end tests of `skillab run` on the grid world (run as a subprocess, found next to the test
-# executable): --overwrite, the INCOMPLETE marker, run.log flushed as the run goes, SIGINT / SIGTERM.
-skillab_add_test(run_command_test SOURCES run_command_test.cpp LABELS command integration)
+# executable): --overwrite, the INCOMPLETE marker, run.log flushed as the run goes, SIGINT / SIGTERM, and
+# options that can never join (unreachable_option_test.cpp).
+skillab_add_test(run_command_test SOURCES run_command_test.cpp unreachable_option_test.cpp
+  LABELS command integration)
 if(TARGET run_command_test)
   target_compile_definitions(run_command_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   foreach(_dep skillab skillab_simulator_grid skillab_renderer_sketch skillab_roadmap_grid_trm

@@ -12,6 +12,7 @@
 #include "skillab/clusterer.hpp"
 #include "skillab/encoder.hpp"
 #include "skillab/pipeline/curiosity_rules.hpp"
+#include "skillab/pipeline/option_reach.hpp"
 #include "stages.hpp"
 
 namespace skillab::pipeline {
@@ -370,6 +371,8 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
       "curiosity: {} iterations, {} samples, {} new modules, {:.1f} s ({:.1f} s more building "
       "skills)",
       st.iterations, st.samples, st.new_modules, st.curiosity_seconds, st.skill_seconds);
+  for (const auto& u : unjoined_options(opts, st.frozen.size(), st.skills.size()))
+    spdlog::warn("option '{}' never joined the internal state set: {}", u.name, u.reason);
 }
 
 }  // namespace skillab::pipeline

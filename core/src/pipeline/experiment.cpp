@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include "skillab/components.hpp"
+#include "skillab/pipeline/option_reach.hpp"
 #include "skillab/pipeline/report.hpp"
 #include "skillab/pipeline/settings.hpp"
 #include "skillab/renderer.hpp"
@@ -58,7 +59,14 @@ void validate_experiment(const ResolvedConfig& config, bool complete) {
       have_spec = true;
     }
   }
-  if (have_spec && !settings.load.paths.empty()) load_abstractions(c, settings, spec);
+  // What abstractions.load brings counts towards the skills and modules an option may wait for;
+  // without a renderer (a partial config) nothing is loaded and only an empty load is checked.
+  if (have_spec && !settings.load.paths.empty()) {
+    const Loaded loaded = load_abstractions(c, settings, spec);
+    check_options_reachable(root, settings, loaded.modules.size(), loaded.skills.size());
+  } else if (settings.load.paths.empty()) {
+    check_options_reachable(root, settings, 0, 0);
+  }
 }
 
 int run_experiment(const RunRequest& request) {

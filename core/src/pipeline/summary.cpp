@@ -7,6 +7,7 @@
 
 #include "skillab/io.hpp"
 #include "skillab/json.hpp"
+#include "skillab/pipeline/option_reach.hpp"
 #include "skillab/pipeline/store.hpp"
 #include "stages.hpp"
 
@@ -135,6 +136,8 @@ void write_outputs(const RunRequest& req, const PipelineSettings& settings, Expe
     }));
   }
   std::vector<json> options;
+  const std::vector<UnjoinedOption> unjoined =
+      unjoined_options(st.options, st.frozen.size(), st.skills.size());
   for (std::size_t i = 0; i < st.options.size(); ++i) {
     const auto& o = st.options[i];
     json fields = json::object({
@@ -152,6 +155,9 @@ void write_outputs(const RunRequest& req, const PipelineSettings& settings, Expe
     // A skill's option: the skill it is made from, and (biased) the cell it was bound to (null
     // when the skill never existed in the run).
     if (o.skill > 0) fields["skill"] = o.skill;
+    // An option that never joined the internal state set (run.log says so too).
+    for (const auto& u : unjoined)
+      if (u.name == o.name) fields["never_joined"] = u.reason;
     if (o.kind == OptionKind::BiasedExplore)
       fields["center"] = o.bound ? json::array({o.center.x, o.center.y}) : json();
     options.push_back(std::move(fields));
