@@ -19,6 +19,10 @@ option(SKILLAB_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SKILLAB_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 
 include(GNUInstallDirs)
+# The plugins are installed relative to the prefix (so `cmake --install build --prefix P` puts them into
+# P/lib/skillab/plugins, where P/bin/skillab and the core library look first); the full path is the
+# loader's last resort, the prefix this build was configured for.
+set(SKILLAB_INSTALL_PLUGIN_RELDIR ${CMAKE_INSTALL_LIBDIR}/skillab/plugins)
 set(SKILLAB_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/skillab/plugins)
 set(SKILLAB_INSTALL_CONFIG_DIR ${CMAKE_INSTALL_FULL_DATADIR}/skillab/configs)
 
@@ -90,7 +94,8 @@ install(DIRECTORY scripts/ DESTINATION ${CMAKE_INSTALL_DATADIR}/skillab/scripts 
 install(EXPORT skillabTargets NAMESPACE skillab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skillab)
 configure_package_config_file(cmake/skillabConfig.cmake.in
   ${CMAKE_BINARY_DIR}/skillabConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skillab)
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skillab
+  PATH_VARS SKILLAB_INSTALL_PLUGIN_RELDIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/skillabConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/skillabConfig.cmake ${CMAKE_BINARY_DIR}/skillabConfigVersion.cmake

@@ -27,7 +27,7 @@ function(skillab_add_plugin target)
   set_property(GLOBAL APPEND PROPERTY SKILLAB_PLUGIN_TARGETS ${target})
   if(DEFINED SKILLAB_PLUGIN_OUTPUT_DIR)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${SKILLAB_PLUGIN_OUTPUT_DIR})
-    install(TARGETS ${target} LIBRARY DESTINATION ${SKILLAB_INSTALL_PLUGIN_DIR})
+    install(TARGETS ${target} LIBRARY DESTINATION ${SKILLAB_INSTALL_PLUGIN_RELDIR})
   endif()
 endfunction()
 

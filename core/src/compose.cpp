@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <optional>
 
+#include "skillab/process.hpp"
+
 #ifndef SKILLAB_INSTALL_CONFIG_DIR
 #define SKILLAB_INSTALL_CONFIG_DIR "/usr/local/share/skillab/configs"
 #endif
@@ -130,6 +132,10 @@ std::vector<fs::path> config_search_dirs(const fs::path& config_file) {
     }
   }
   if (*SKILLAB_SOURCE_CONFIG_DIR) dirs.emplace_back(SKILLAB_SOURCE_CONFIG_DIR);
+  // The configs installed beside the core library (whatever prefix it was installed into), then
+  // those of the prefix this build was configured for.
+  if (const fs::path lib = core_library_dir(); !lib.empty())
+    dirs.push_back(lib.parent_path() / "share" / "skillab" / "configs");
   dirs.emplace_back(SKILLAB_INSTALL_CONFIG_DIR);
   return dirs;
 }

@@ -10,6 +10,8 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include "skillab/process.hpp"
+
 #ifndef SKILLAB_INSTALL_PLUGIN_DIR
 #define SKILLAB_INSTALL_PLUGIN_DIR "/usr/local/lib/skillab/plugins"
 #endif
@@ -131,11 +133,15 @@ PluginLoader::PluginLoader(std::vector<fs::path> config_paths) {
     }
   }
   for (auto& p : config_paths) paths_.push_back(std::move(p));
+  auto add = [this](const fs::path& p) {
+    if (std::find(paths_.begin(), paths_.end(), p) == paths_.end()) paths_.push_back(p);
+  };
   const fs::path exe = executable_dir();
-  if (!exe.empty())
-    paths_.push_back((exe / ".." / "lib" / "skillab" / "plugins").lexically_normal());
-  const fs::path install = SKILLAB_INSTALL_PLUGIN_DIR;
-  if (std::find(paths_.begin(), paths_.end(), install) == paths_.end()) paths_.push_back(install);
+  if (!exe.empty()) add((exe / ".." / "lib" / "skillab" / "plugins").lexically_normal());
+  // Beside the core library: an install into any prefix finds its own plugins (also from Python,
+  // whose program lives elsewhere), before the prefix this build was configured for.
+  if (const fs::path lib = core_library_dir(); !lib.empty()) add(lib / "skillab" / "plugins");
+  add(SKILLAB_INSTALL_PLUGIN_DIR);
 }
 
 PluginLoader::~PluginLoader() = default;

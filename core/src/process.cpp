@@ -1,6 +1,7 @@
 // Starting other programs (see process.hpp).
 #include "skillab/process.hpp"
 
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <sched.h>
 #include <sys/prctl.h>
@@ -103,6 +104,15 @@ fs::path self_exe() {
   return p;
 }
 
+fs::path core_library_dir() {
+  static const char marker = 0;  // an object of the library, whose file dladdr names
+  Dl_info info{};
+  if (::dladdr(&marker, &info) == 0 || !info.dli_fname) return {};
+  std::error_code ec;
+  const fs::path lib = fs::canonical(info.dli_fname, ec);
+  return ec ? fs::path() : lib.parent_path();
+}
+
 fs::path find_script(const std::string& name) {
   std::vector<fs::path> dirs;
   if (const char* d = std::getenv("SKILLAB_SCRIPTS_DIR"); d && *d) dirs.emplace_back(d);
@@ -114,6 +124,8 @@ fs::path find_script(const std::string& name) {
     dirs.push_back(self_exe().parent_path().parent_path() / "share" / "skillab" / "scripts");
   } catch (const std::exception&) {
   }
+  if (const fs::path lib = core_library_dir(); !lib.empty())
+    dirs.push_back(lib.parent_path() / "share" / "skillab" / "scripts");
   for (const auto& d : dirs) {
     std::error_code ec;
     if (fs::is_regular_file(d / name, ec)) return d / name;

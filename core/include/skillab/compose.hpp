@@ -32,7 +32,9 @@ Override parse_override(const std::string& text);
 const std::vector<std::string>& plugin_sections();
 
 /// Where group files are looked up for a config file: each ancestor directory of the file, the
-/// directories in SKILLAB_CONFIG_PATH, the source tree's configs/ and the installed configs.
+/// directories in SKILLAB_CONFIG_PATH, the source tree's configs/, the configs installed beside the
+/// core library (<prefix>/share/skillab/configs for the prefix it is installed in) and those of the
+/// prefix the build was configured for.
 std::vector<std::filesystem::path> config_search_dirs(const std::filesystem::path& config_file);
 
 /// The resolved, composed configuration of a run.

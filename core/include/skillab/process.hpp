@@ -42,8 +42,15 @@ int available_cpus();
 /// Absolute path of the running program (/proc/self/exe). Throws std::runtime_error.
 std::filesystem::path self_exe();
 
-/// scripts/<name>, looked for in $SKILLAB_SCRIPTS_DIR, the source tree, the install prefix and
-/// share/skillab/scripts beside the running program; empty if absent.
+/// The directory of the core library this code runs from (libskillab.so: build/lib in the build
+/// tree, <prefix>/lib after an install, wherever the program or the Python module loading it is);
+/// empty if it cannot be found. What is installed beside it is found from here whatever prefix it
+/// was installed into.
+std::filesystem::path core_library_dir();
+
+/// scripts/<name>, looked for in $SKILLAB_SCRIPTS_DIR, the source tree, the install prefix,
+/// share/skillab/scripts beside the running program and beside the core library; empty if
+/// absent.
 std::filesystem::path find_script(const std::string& name);
 
 }  // namespace skillab
