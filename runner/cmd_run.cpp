@@ -18,6 +18,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <thread>
 
 #include <spdlog/sinks/basic_file_sink.h>
@@ -28,6 +29,7 @@
 #include "skillab/io.hpp"
 #include "skillab/run.hpp"
 #include "skillab/run_dir.hpp"
+#include "skillab/run_dir_lock.hpp"
 
 namespace fs = std::filesystem;
 
@@ -42,6 +44,15 @@ std::string now_text() { return skillab::local_time_text(); }
 void prepare_out_dir(const fs::path& out, bool overwrite) {
   try {
     skillab::prepare_run_dir(out, overwrite);
+  } catch (const skillab::RunDirError& e) {
+    throw skillab::cli::UsageError(e.what());
+  }
+}
+
+// Takes the lock on `out` (skillab/run_dir_lock.hpp), creating it if needed.
+std::unique_ptr<skillab::RunDirLock> lock_out_dir(const fs::path& out) {
+  try {
+    return std::make_unique<skillab::RunDirLock>(out, "skillab run");
   } catch (const skillab::RunDirError& e) {
     throw skillab::cli::UsageError(e.what());
   }
@@ -136,6 +147,8 @@ int run(const RunArgs& args) {
 
   fs::path out = a.out;
   if (out.empty()) out = skillab::default_run_dir(a.config.config);
+  // Held until the process ends: a second run into `out` is refused before it changes anything.
+  const std::unique_ptr<skillab::RunDirLock> lock = lock_out_dir(out);
   prepare_out_dir(out, a.overwrite);
   req.out_dir = out;
   skillab::write_file_atomic(

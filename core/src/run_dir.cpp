@@ -5,6 +5,7 @@
 #include <ctime>
 
 #include "skillab/config.hpp"
+#include "skillab/run_dir_lock.hpp"
 
 namespace fs = std::filesystem;
 
@@ -30,10 +31,10 @@ std::string overrides_yaml(const std::vector<std::string>& overrides) {
 }
 
 bool is_run_output(const fs::path& name) {
-  static const std::vector<std::string> names = {"config.yaml", "overrides.yaml", "run.log",
-                                                 "metrics.csv", "samples.csv",    "summary.json",
-                                                 "report.html", "figures",        "abstractions",
-                                                 "skills",      kIncompleteMarker};
+  static const std::vector<std::string> names = {"config.yaml", "overrides.yaml",  "run.log",
+                                                 "metrics.csv", "samples.csv",     "summary.json",
+                                                 "report.html", "figures",         "abstractions",
+                                                 "skills",      kIncompleteMarker, kRunLockFile};
   const std::string n = name.string();
   if (std::find(names.begin(), names.end(), n) != names.end()) return true;
   return name.extension() == ".partial";
@@ -59,8 +60,10 @@ void prepare_run_dir(const fs::path& out, bool overwrite, const RunDirNames& nam
     return;
   }
   std::vector<fs::path> run_files, other;
+  // The lock file is the run's (RunDirLock, held by this process by now) and stays.
   for (const auto& e : fs::directory_iterator(out, ec))
-    (is_run_output(e.path().filename()) ? run_files : other).push_back(e.path());
+    if (e.path().filename() != kRunLockFile)
+      (is_run_output(e.path().filename()) ? run_files : other).push_back(e.path());
   if (ec) throw std::runtime_error("cannot list " + out.string() + ": " + ec.message());
   std::sort(run_files.begin(), run_files.end());
   std::sort(other.begin(), other.end());

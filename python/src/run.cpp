@@ -10,11 +10,13 @@
 #include <algorithm>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 
 #include "common.hpp"
 #include "skillab/io.hpp"
 #include "skillab/run.hpp"
 #include "skillab/run_dir.hpp"
+#include "skillab/run_dir_lock.hpp"
 
 namespace fs = std::filesystem;
 
@@ -29,6 +31,16 @@ constexpr const char* kIncomplete = kIncompleteMarker;
 void prepare_out_dir(const fs::path& out, bool overwrite) {
   try {
     prepare_run_dir(out, overwrite, RunDirNames{"out", "overwrite=True"});
+  } catch (const RunDirError& e) {
+    throw_usage(e.what());
+  }
+}
+
+// Takes the lock on `out` (skillab/run_dir_lock.hpp), creating it if needed.
+std::unique_ptr<RunDirLock> lock_out_dir(const fs::path& out) {
+  try {
+    return std::make_unique<RunDirLock>(out, "skillab.run() (Python)",
+                                        RunDirNames{"out", "overwrite=True"});
   } catch (const RunDirError& e) {
     throw_usage(e.what());
   }
@@ -79,6 +91,8 @@ py::tuple run(const std::filesystem::path& config, const std::vector<std::string
   fs::path out = out_arg ? fs::path(*out_arg) : fs::path();
   if (out_arg && out_arg->empty()) throw_usage("out is empty; give a directory or None");
   if (out.empty()) out = default_run_dir(config);
+  // Held until run() returns: another run into `out` is refused before it changes anything.
+  const std::unique_ptr<RunDirLock> lock = lock_out_dir(out);
   prepare_out_dir(out, overwrite);
   req.out_dir = out;
   write_file_atomic(out / kIncomplete,

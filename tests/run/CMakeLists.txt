@@ -1,6 +1,6 @@
 # End-to-end tests of `skillab run` on the grid world (run as a subprocess, found next to the test
-# executable): --overwrite, the INCOMPLETE marker, run.log flushed as the run goes, SIGINT / SIGTERM, and
-# options that can never join (unreachable_option_test.cpp).
+# executable): --overwrite, the INCOMPLETE marker, run.log flushed as the run goes, SIGINT / SIGTERM, the
+# run directory's lock, and options that can never join (unreachable_option_test.cpp).
 skillab_add_test(run_command_test SOURCES run_command_test.cpp unreachable_option_test.cpp
   LABELS command integration)
 if(TARGET run_command_test)

@@ -1,6 +1,7 @@
 // End-to-end tests of `skillab run` on the grid world: --overwrite removes the old run's files (or
 // refuses), INCOMPLETE marks a directory until its run has finished, run.log is written as the run
-// goes, and SIGINT / SIGTERM end a run with a line in its log and exit 130 / 143.
+// goes, SIGINT / SIGTERM end a run with a line in its log and exit 130 / 143, and a second run into
+// the directory of one that is going is refused (its lock).
 #include <gtest/gtest.h>
 
 #include "skillab/process.hpp"
@@ -13,6 +14,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -176,4 +178,56 @@ TEST_F(RunCommand, SignalsEndTheRunWithALogLine) {
     EXPECT_TRUE(has(read_text(out / "INCOMPLETE"), "interrupted by " + name))
         << read_text(out / "INCOMPLETE");
   }
+}
+
+namespace {
+
+// Every regular file under `dir` (relative path) with its content.
+std::map<std::string, std::string> files_of(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = read_text(e.path());
+  return out;
+}
+
+}  // namespace
+
+// A run holds its directory: while it goes (stopped with SIGSTOP, so its files stand still) a
+// second run into it, with or without --overwrite, exits 2 naming the directory and the first
+// run's process and start time, and changes nothing; once the first is killed with SIGKILL the
+// kernel has released the lock and a new run takes the directory.
+TEST_F(RunCommand, SecondRunIntoARunningOnesDirectoryIsRefused) {
+  const fs::path out = dir_ / "held";
+  const pid_t pid = start_endless(out);
+  ASSERT_GT(pid, 0);
+  const bool started = wait_for(out / "run.log", "joins the internal state set", 60);
+  ::kill(pid, SIGSTOP);
+  ASSERT_TRUE(started) << read_text(out / "run.log");
+  const std::string lock = read_text(out / "run.lock");
+  EXPECT_TRUE(has(lock, "pid " + std::to_string(pid) + "\n") && has(lock, "program skillab run") &&
+              has(lock, "started 20"))
+      << lock;
+  const auto before = files_of(out);
+  for (const char* flag : {"", "--overwrite "}) {
+    const auto r = run(std::string(flag) + "seed=2 --no-progress --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << flag << r.output;
+    EXPECT_TRUE(
+        has(r.output, "output directory " + out.string() + " is in use by another run: process " +
+                          std::to_string(pid) + " (skillab run on host ") &&
+        has(r.output, ", started 20") && has(r.output, "(kill " + std::to_string(pid) + ")"))
+        << r.output;
+    EXPECT_TRUE(files_of(out) == before) << "the refused run changed the first run's files";
+  }
+  ::kill(pid, SIGKILL);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL);
+  auto r = run("--no-progress --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "already holds a run")) << r.output;
+  r = run("--no-progress --overwrite --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "INCOMPLETE"));
+  EXPECT_FALSE(has(read_text(out / "run.lock"), "pid " + std::to_string(pid) + "\n"));
 }

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "skillab/json.hpp"
+#include "skillab/run_dir_lock.hpp"
 #include "skillab/sweep/execute.hpp"
 #include "test_util.hpp"
 
@@ -262,6 +263,27 @@ TEST(SweepLocal, JobsDieWithAKilledSweep) {
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("running 1 of 1 jobs"), std::string::npos) << r.out;
   EXPECT_EQ(status_of(root / "0000"), "ok");
+}
+
+// A job whose directory another run holds (its lock, skillab/run_dir_lock.hpp) is not started and
+// its directory is left as it was, naming the holder; the other jobs run.
+TEST(SweepLocal, HeldJobDirectoryIsLeftAlone) {
+  TempDir t;
+  const auto cfg = sweeptest::fake_config(t.path);
+  const fs::path root = t.path / "out" / "h";
+  const skillab::RunDirLock lock(root / "0001", "skillab run");
+  sweeptest::write(root / "0001" / "run.log", "the other run's log\n");
+  const auto r = run_skillab(plus(base_args(cfg, t.path / "out", "h"), {"fake.a=1,2,3"}));
+  EXPECT_EQ(r.code, 1) << r.out;  // a job failed
+  EXPECT_NE(r.out.find("job 0001 not started: output directory " + (root / "0001").string() +
+                       " is in use by another run: process " + std::to_string(::getpid()) +
+                       " (skillab run on host "),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(status_of(root / "0000"), "ok");
+  EXPECT_EQ(status_of(root / "0002"), "ok");
+  EXPECT_EQ(status_of(root / "0001"), "missing");
+  EXPECT_EQ(sweeptest::read_text(root / "0001" / "run.log"), "the other run's log\n");
 }
 
 // --dry-run lists every job with its number and swept overrides, and runs

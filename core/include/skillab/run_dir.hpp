@@ -24,7 +24,8 @@ std::string overrides_yaml(const std::vector<std::string>& overrides);
 
 /// Whether `name` (a file name inside a run directory) is one that a run writes (and so one that
 /// overwriting may remove): config.yaml, overrides.yaml, run.log, metrics.csv, samples.csv,
-/// summary.json, report.html, figures/, abstractions/, skills/, INCOMPLETE and any *.partial.
+/// summary.json, report.html, figures/, abstractions/, skills/, INCOMPLETE and any *.partial;
+/// also run.lock (RunDirLock), which overwriting keeps.
 bool is_run_output(const std::filesystem::path& name);
 
 /// "a, b/, c" (directories with a slash), at most `most` names, then "... (N in all)".
@@ -45,9 +46,10 @@ class RunDirError : public std::invalid_argument {
 };
 
 /// Makes `out` ready for a run: creates it, or (with `overwrite`) removes a previous run's files
-/// from it. Throws RunDirError for a path that is not a directory, a directory that already holds
-/// a run without `overwrite`, and one that holds anything but a run's files with it;
-/// std::runtime_error when listing or removing fails.
+/// from it (all but run.lock: take the directory's RunDirLock first, run_dir_lock.hpp). Throws
+/// RunDirError for a path that is not a directory, a directory that already holds a run without
+/// `overwrite`, and one that holds anything but a run's files with it; std::runtime_error when
+/// listing or removing fails.
 void prepare_run_dir(const std::filesystem::path& out, bool overwrite,
                      const RunDirNames& names = {});
 

@@ -21,6 +21,7 @@
 
 #include "skillab/io.hpp"
 #include "skillab/process.hpp"
+#include "skillab/run_dir_lock.hpp"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -254,9 +255,20 @@ RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
   };
   auto start_job = [&](std::size_t i) {
     const fs::path dir = sweep.job_dir(i);
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-    fs::create_directories(dir);
+    // The job's directory is cleared under its lock (skillab/run_dir_lock.hpp), so a run that
+    // holds it (started by hand, or by another sweep on the same directory) loses nothing: the
+    // job is not started. The lock is released before the job's `skillab run` takes it again.
+    try {
+      const RunDirLock lock(dir, "skillab sweep (clearing job " + sweep.jobs[i].dir + ")");
+      clear_run_dir(dir);
+    } catch (const RunDirError& e) {
+      clear_line();
+      spdlog::error("job {} not started: {}", sweep.jobs[i].dir, e.what());
+      ++finished;
+      ++rep.failed;
+      rep.last_exit_code = 2;
+      return;
+    }
     RunStatus st;
     st.status = "running";
     st.started = utc_now();
