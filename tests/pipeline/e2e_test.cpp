@@ -79,8 +79,8 @@ const fs::path& topple_run() {
 }
 
 // Every file two runs wrote is the same, apart from what says how the run was made (the config,
-// the overrides, the log, the report) and the summary's times: the CSVs, the saved abstractions
-// and skills byte for byte, summary.json without its "totals".
+// the overrides, the log, the report, the lock naming the process) and the summary's times: the
+// CSVs, the saved abstractions and skills byte for byte, summary.json without its "totals".
 void expect_same_run(const fs::path& a, const fs::path& b) {
   std::size_t compared = 0;
   for (const auto& e : fs::recursive_directory_iterator(a)) {
@@ -88,7 +88,7 @@ void expect_same_run(const fs::path& a, const fs::path& b) {
     const fs::path rel = fs::relative(e.path(), a);
     const std::string name = rel.filename().string();
     if (name == "run.log" || name == "config.yaml" || name == "overrides.yaml" ||
-        name == "report.html" || *rel.begin() == "figures")
+        name == "report.html" || name == "run.lock" || *rel.begin() == "figures")
       continue;
     ASSERT_TRUE(fs::exists(b / rel)) << rel;
     if (name == "summary.json") {
