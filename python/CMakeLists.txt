@@ -87,8 +87,8 @@ if(SKILLAB_BUILD_TESTS)
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
     set_tests_properties(PythonExampleExperiment1Grid PROPERTIES ENVIRONMENT "${_py_env}"
       LABELS "python;command;e2e" TIMEOUT 600)
-    # `cmake --install` into a temporary prefix, then import from there. Serial: the install also
-    # writes the plugin directory the out_of_tree_plugin test installs.
+    # `cmake --install` into a temporary prefix, then import from there. Serial: the install tests
+    # (this one, install_prefix) install from the same build tree, which writes install_manifest.txt.
     add_test(NAME PythonInstalledImport
       COMMAND ${CMAKE_COMMAND} -DBINARY_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
         -DPYTHON=${Python3_EXECUTABLE} -DPYTHON_INSTALL_DIR=${SKILLAB_PYTHON_INSTALL_DIR}
