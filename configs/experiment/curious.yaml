@@ -1,5 +1,6 @@
-# Beyond the paper: everything from nothing in one run. Three exploratory options -- the random walk,
-# "biased-init & explore" made from the first skill learned, and a stream of seeded noise (the robot "watching static") --
+# Beyond the paper: everything from nothing in one run. Four exploratory options -- the random walk,
+# "biased-init & explore" made from the first skill learned, and two unlearnable streams: seeded noise
+# (the robot "watching static") and the robot's own frames in random order --
 # and no abstraction to start with. Curiosity should learn the easier abstraction (toppling) first, then
 # the harder one (grasping), and learn to ignore the noise, which is unlearnable.
 defaults:
@@ -24,6 +25,10 @@ options:
   - name: static
     kind: noise          # uniform noise observations; the robot does not move
     timeout: 20
+  - name: replay
+    kind: shuffled_frames # the robot's own frames (2,000 of a seeded random walk in a world of its own)
+    frames: 2000         # played in random order: the world's pixels without their temporal structure,
+    timeout: 20          # unlearnable like the noise but not told apart from the world by its mean
 
 curiosity:
   delta: 0.3

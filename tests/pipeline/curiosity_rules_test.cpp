@@ -142,6 +142,18 @@ TEST(CuriosityRules, SkillOptionsWaitForTheirSkill) {
   EXPECT_EQ(wanted_options(opts, {0, 1}, false, 2), (std::vector<int>{0, 1, 2}));
 }
 
+// A skill_biased_explore option joins only once it is bound to its skill's reward cell: a skill
+// that earned no reward leaves it unbound, and it stays out although the skill exists.
+TEST(CuriosityRules, UnboundSkillOptionsStayOut) {
+  std::vector<OptionSpec> opts = {option("walk", 0), option("explore", 0)};
+  opts[1].skill = 1;
+  opts[1].kind = OptionKind::BiasedExplore;
+  opts[1].bound = false;
+  EXPECT_EQ(wanted_options(opts, {0}, true, 1), (std::vector<int>{}));
+  opts[1].bound = true;
+  EXPECT_EQ(wanted_options(opts, {0}, true, 1), (std::vector<int>{1}));
+}
+
 // Options that only join are appended to the state set (the agent's indices stay valid); when an
 // option leaves, the state set becomes the wanted options (the agent starts over); when none is
 // wanted, nothing is left.

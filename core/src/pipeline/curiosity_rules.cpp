@@ -76,7 +76,7 @@ std::vector<int> wanted_options(const std::vector<OptionSpec>& options,
   std::vector<int> w;
   for (std::size_t i = 0; i < options.size(); ++i)
     if (options[i].after_modules <= static_cast<int>(frozen_options.size()) &&
-        static_cast<std::size_t>(options[i].skill) <= skills &&
+        static_cast<std::size_t>(options[i].skill) <= skills && options[i].bound &&
         !option_assigned(static_cast<int>(i), frozen_options, assign_options))
       w.push_back(static_cast<int>(i));
   return w;

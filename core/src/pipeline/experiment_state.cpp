@@ -2,6 +2,8 @@
 // experiment_state.hpp).
 #include "experiment_state.hpp"
 
+#include <algorithm>
+
 #include <spdlog/spdlog.h>
 
 namespace skillab::pipeline {
@@ -58,7 +60,16 @@ OptionExecution ExperimentState::execution(const OptionSpec& o) const {
 void ExperimentState::bind_skill_options() {
   for (auto& o : options) {
     const SkillInfo* k = option_skill(o);
-    if (o.bound || !k) continue;
+    if (o.bound || o.unbindable || !k) continue;
+    const std::vector<double> earned = earned_reward_by_cell(k->skill);
+    if (std::none_of(earned.begin(), earned.end(), [](double r) { return r > 0.0; })) {
+      o.unbindable = true;
+      spdlog::warn(
+          "option '{}' is made from skill {}, which earned no reward in its model: there is "
+          "no cell to explore around, so the option never joins",
+          o.name, k->skill.id);
+      continue;
+    }
     o = bind_option_to_skill(o, k->skill);
     spdlog::info("option '{}' is made from skill {}: it explores within {} of cell ({}, {})",
                  o.name, k->skill.id, o.radius, o.center.x, o.center.y);

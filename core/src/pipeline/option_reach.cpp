@@ -67,7 +67,11 @@ std::vector<UnjoinedOption> unjoined_options(const std::vector<OptionSpec>& opti
                                              std::size_t modules, std::size_t skills) {
   std::vector<UnjoinedOption> out;
   for (const auto& o : options) {
-    if (o.skill > 0 && static_cast<std::size_t>(o.skill) > skills)
+    if (o.unbindable)
+      out.push_back(
+          {o.name, "it is made from skill " + std::to_string(o.skill) +
+                       ", which earned no reward in its model (no cell to explore around)"});
+    else if (o.skill > 0 && static_cast<std::size_t>(o.skill) > skills)
       out.push_back({o.name, "it is made from skill " + std::to_string(o.skill) +
                                  " and the run has " + count(skills, "skill")});
     else if (static_cast<std::size_t>(o.after_modules) > modules)

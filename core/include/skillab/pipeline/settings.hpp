@@ -58,6 +58,9 @@ struct OptionSpec {
   /// skill_biased_explore (kind BiasedExplore): `center` is not configured but taken from the
   /// skill's reward model when the skill exists (bind_option_to_skill); false until then.
   bool bound = true;
+  /// skill_biased_explore: its skill earned no reward in its model, so there is no cell to explore
+  /// around; the option never joins (run.log and summary.json say so).
+  bool unbindable = false;
   /// Whether `c` is in the option's region (its initiation set over S†).
   bool in_region(GridCell c) const;
 };
