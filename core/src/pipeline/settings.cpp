@@ -196,6 +196,10 @@ PipelineSettings read_settings(const ConfigNode& root) {
         static_cast<int>(r.integer("logged_samples", k.logged_samples, Bounds::range(0, 1e8)));
     k.extra_samples =
         static_cast<int>(r.integer("extra_samples", k.extra_samples, Bounds::range(0, 1e8)));
+    k.practice_rounds =
+        static_cast<int>(r.integer("practice_rounds", k.practice_rounds, Bounds::range(0, 1000)));
+    k.practice_episodes = static_cast<int>(
+        r.integer("practice_episodes", k.practice_episodes, Bounds::range(1, 1e6)));
     k.gamma = r.number("gamma", k.gamma, {0.0, 1.0, false, true});
     k.timeout = static_cast<int>(r.integer("timeout", k.timeout, Bounds::range(1, 1e6)));
     r.finish();

@@ -11,6 +11,50 @@
 
 namespace skillab::pipeline {
 
+namespace {
+
+// One practice episode of `skill` in the run's world from a random initiation state (a cell of
+// `cells`, the hand drawn), its transitions added to `model`; returns its steps.
+int practice_episode(const PipelineSettings& settings, ExperimentState& st, const FrozenInfo& f,
+                     const Skill& skill, const std::vector<char>& cells, SkillModel& model,
+                     int iteration) {
+  std::vector<int> starts;
+  for (int c = 0; c < static_cast<int>(cells.size()); ++c)
+    if (cells[static_cast<std::size_t>(c)]) starts.push_back(c);
+  if (starts.empty()) return 0;
+  const int c = starts[st.option_rng.below(starts.size())];
+  World& w = *st.world;
+  w.reset({c % st.cols, c / st.cols}, st.option_rng.below(2) == 1);
+  Eigen::VectorXd y = f.module.encoder->encode(w.observe());
+  FeatureTracker tracker(skill.quantizer, skill.persistence);
+  const int fs0 = tracker.reset(y);
+  int fs = fs0, t = 0;
+  while (!skill.terminates(fs0, fs, t)) {
+    StepRecord r;
+    r.from = w.cell();
+    r.hand_from = w.hand().closed;
+    r.moved_from = w.hand().moved;
+    const Action a = skill.act(r.from, r.hand_from, fs, r.moved_from);
+    r.action = static_cast<int>(a);
+    w.step(a);
+    Eigen::VectorXd y_next = f.module.encoder->encode(w.observe());
+    r.to = w.cell();
+    r.hand_to = w.hand().closed;
+    r.moved_to = w.hand().moved;
+    r.gt = w.truth();
+    model.add(transition_of(r, y, y_next, t > 0));
+    log_sample(settings, st, "skill", iteration, f.option, r.to, r.action, f.module.id, false,
+               f.module.id, &y_next, NAN, NAN, r.gt);
+    ++st.skill_samples;
+    y = std::move(y_next);
+    fs = tracker.update(y);
+    ++t;
+  }
+  return t;
+}
+
+}  // namespace
+
 void build_skill_for(const RunRequest& req, const PipelineSettings& settings, ExperimentState& st,
                      int fi, int iteration) {
   const SkillSettings& ss = settings.skills;
@@ -66,15 +110,23 @@ void build_skill_for(const RunRequest& req, const PipelineSettings& settings, Ex
     done += len;
   }
   model.finish();
+  const std::vector<char> cells = option_cells(opt, st.cols, st.rows);
   SkillInfo k;
-  k.skill = build_skill(model, *st.learner, ss.gamma, option_cells(opt, st.cols, st.rows),
-                        ss.timeout, ss.terminal);
+  k.skill = build_skill(model, *st.learner, ss.gamma, cells, ss.timeout, ss.terminal);
+  // Practice: the policy's own episodes correct what the model got wrong where the policy goes.
+  std::int64_t practiced = 0;
+  for (int round = 0; round < ss.practice_rounds; ++round) {
+    for (int e = 0; e < ss.practice_episodes; ++e)
+      practiced += practice_episode(settings, st, f, k.skill, cells, model, iteration);
+    model.finish();
+    k.skill = build_skill(model, *st.learner, ss.gamma, cells, ss.timeout, ss.terminal);
+  }
   k.skill.id = static_cast<int>(st.skills.size()) + 1;
   k.skill.abstraction = f.module.id;
   k.skill.option = opt.name;
   k.frozen = fi;
-  spdlog::info("built skill {} on abstraction {}: {} model samples ({} logged, {} new)", k.skill.id,
-               f.module.id, model.samples(), logged, n);
+  spdlog::info("built skill {} on abstraction {}: {} model samples ({} logged, {} new, {} practised)",
+               k.skill.id, f.module.id, model.samples(), logged, n, practiced);
   save_skill(req.out_dir / "skills" / ("skill_" + std::to_string(k.skill.id)), k.skill, f.meta,
              f.encoder_state, f.clusterer_state);
   st.skills.push_back(std::move(k));

@@ -133,6 +133,12 @@ struct SkillSettings {
   int logged_samples =
       2000;  ///< the option's latest logged (s, a, s', y) samples used for the model
   int extra_samples = 2000;  ///< further samples of the option under the frozen abstraction
+  /// Practice: rounds of `practice_episodes` episodes of the skill's current policy (from random
+  /// initiation states, the hand drawn), their transitions added to the model and the policy solved
+  /// again after each round. Where the model promises a reward that a few noisy samples made up,
+  /// the policy goes there, and the visits that earn nothing correct it. 0: no practice.
+  int practice_rounds = 0;
+  int practice_episodes = 30;
   double gamma = 0.9;        ///< discount of the skill MDP
   int timeout = 30;  ///< the skill terminates after this many steps without a feature change
 };
