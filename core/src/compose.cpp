@@ -385,7 +385,10 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
     if (section.is_null()) section = ConfigNode::map(SourceLoc{gf.string(), 1, 1, ""});
     if (!section.is_map())
       throw ConfigError(section.loc(), "a " + c.group + " config must be a map");
-    if (!section.find("plugin"))
+    // A plugin group names its plugin; a group of the pipeline's own settings (curiosity, skills,
+    // ...) has no plugin.
+    const auto& kinds = plugin_sections();
+    if (!section.find("plugin") && std::find(kinds.begin(), kinds.end(), c.group) != kinds.end())
       section.set("plugin", ConfigNode::scalar(c.name, SourceLoc{gf.string(), 1, 1, ""}));
     const ConfigNode* local = root.find(c.group);
     if (local && local->is_map()) section.merge(*local);

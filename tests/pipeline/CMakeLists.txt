@@ -3,6 +3,8 @@
 skillab_add_test(pipeline_unit_test SOURCES misfa_test.cpp curiosity_rules_test.cpp)
 skillab_add_test(skill_options_test SOURCES skill_options_test.cpp)
 skillab_add_test(world_test SOURCES world_test.cpp)
+skillab_add_test(default_groups_test SOURCES default_groups_test.cpp)
+target_compile_definitions(default_groups_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 skillab_add_test(render_thread_stress_test SOURCES render_thread_stress_test.cpp LABELS unit slow)
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/plugins/grid/CMakeLists.txt AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.cpp)

@@ -185,8 +185,9 @@ struct EpisodeSetup {
 // matched, the feature state changes) within the horizon, before the skill terminates.
 // `frames`: when given, every frame of the episode (the start's first).
 bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const Start& start,
-                 bool use_skill, int& steps_to_event,
+                 bool use_skill, int& steps_to_event, bool& feature_changed,
                  std::vector<Eigen::VectorXf>* frames = nullptr) {
+  feature_changed = false;
   const Skill& skill = es.k.skill;
   const int label = es.label;
   eval.reset(start.cell, start.hand_closed);
@@ -224,6 +225,7 @@ bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const
       return true;
     }
     if (use_skill && skill.terminates(fs0, fs, t)) {
+      feature_changed = fs != fs0;
       if (debug)
         spdlog::debug("skill {} episode from ({},{}) ended by {} without the event:{}", skill.id,
                       start.cell.x, start.cell.y, fs != fs0 ? "a feature change" : "its time-out",
@@ -246,12 +248,16 @@ EpisodeStats run_episodes(ExperimentState& st, World& eval, const EpisodeSetup& 
   std::vector<Eigen::VectorXf> frames;
   for (const Start& s : starts) {
     int steps = 0;
+    bool feature_changed = false;
     ++stats.episodes;
     const bool record = first_success && first_success->empty();
-    if (run_episode(st, eval, es, s, use_skill, steps, record ? &frames : nullptr)) {
+    if (run_episode(st, eval, es, s, use_skill, steps, feature_changed,
+                    record ? &frames : nullptr)) {
       ++stats.successes;
       steps_sum += steps;
       if (record) *first_success = std::move(frames);
+    } else if (feature_changed) {
+      ++stats.feature_changes_without_event;
     }
   }
   stats.mean_steps = stats.successes ? steps_sum / stats.successes : 0.0;
@@ -290,10 +296,11 @@ void evaluate_skill(const RunRequest& req, const PipelineSettings& settings, Exp
   k.random_walk = run_episodes(st, eval, es, starts, false);
   k.evaluated = true;
   spdlog::info(
-      "skill {} ('{}'): success {:.0f}% in {:.1f} steps; random walk {:.0f}% in {:.1f} steps "
-      "({} episodes, horizon {})",
+      "skill {} ('{}'): success {:.0f}% in {:.1f} steps ({} failures ended by a feature change "
+      "without the event); random walk {:.0f}% in {:.1f} steps ({} episodes, horizon {})",
       k.skill.id, e.match.name(), 100 * k.stats.success_rate(), k.stats.mean_steps,
-      100 * k.random_walk.success_rate(), k.random_walk.mean_steps, ev.episodes, horizon);
+      k.stats.feature_changes_without_event, 100 * k.random_walk.success_rate(),
+      k.random_walk.mean_steps, ev.episodes, horizon);
 }
 
 }  // namespace

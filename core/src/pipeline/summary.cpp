@@ -131,6 +131,8 @@ void write_outputs(const RunRequest& req, const PipelineSettings& settings, Expe
         {"horizon", json(k.horizon)},
         {"success_rate", json(k.evaluated ? k.stats.success_rate() : NAN)},
         {"mean_steps", json(k.evaluated ? k.stats.mean_steps : NAN)},
+        {"feature_changes_without_event",
+         json(k.evaluated ? json(k.stats.feature_changes_without_event) : json())},
         {"random_walk_success_rate", json(k.evaluated ? k.random_walk.success_rate() : NAN)},
         {"random_walk_mean_steps", json(k.evaluated ? k.random_walk.mean_steps : NAN)},
     }));

@@ -49,6 +49,10 @@ struct EpisodeStats {
   int episodes = 0;
   int successes = 0;
   double mean_steps = 0.0;  ///< over the successful episodes (0 when none)
+  /// Failed skill episodes that the skill ended because its own feature state changed without the
+  /// event (the abstraction changed for another reason: the arm hiding the cup, a grasp, ...); the
+  /// other failures ran out of time.
+  int feature_changes_without_event = 0;
   double success_rate() const { return episodes ? static_cast<double>(successes) / episodes : 0.0; }
 };
 

@@ -90,9 +90,9 @@ struct CuriositySettings {
   double gamma = 0.9;             ///< discount of the internal MDP
   double error_smoothing = 0.01;  ///< rate of the moving average of ξ compared with δ
   std::int64_t min_samples =
-      2000;  ///< a module trains on at least this many samples before it can freeze
+      5000;  ///< a module trains on at least this many samples before it can freeze
   int structure_window = 1000;  ///< recent outputs the two-cluster check looks at
-  double min_share = 0.03;      ///< each of the two main clusters holds at least this share of them
+  double min_share = 0.1;       ///< each of the two main clusters holds at least this share of them
   double min_separation = 1.0;  ///< and their centres are at least this far apart (feature units)
   double min_option_share = 0.8;  ///< and at least this share of them came from one option
   double max_flip_rate =
@@ -102,7 +102,7 @@ struct CuriositySettings {
   /// clusterer's two main centres, or the best two-group split of the recent outputs.
   LevelSource levels = LevelSource::Split;
   std::int64_t restart_samples =
-      0;  ///< an adaptive module that trained this long unfrozen is replaced (0: never)
+      10000;  ///< an adaptive module that trained this long unfrozen is replaced (0: never)
   std::int64_t max_samples = 100000;  ///< stop after this many curiosity samples
   int target_modules = 1;    ///< stop once this many new modules are frozen (0: run to max_samples)
   int extra_iterations = 0;  ///< iterations to keep running after the target is reached
@@ -129,10 +129,10 @@ struct SkillSettings {
   bool hand_motion = true;
   /// Pseudo-visits of zero reward per (s, a) in the mean eq. (6) reward (SkillModel).
   double reward_prior = 0.0;
-  int persistence = 1;  ///< steps a new feature state must hold to count as a change (1: at once)
+  int persistence = 10;  ///< steps a new feature state must hold to count as a change (1: at once)
   int logged_samples =
-      2000;  ///< the option's latest logged (s, a, s', y) samples used for the model
-  int extra_samples = 2000;  ///< further samples of the option under the frozen abstraction
+      500;  ///< the option's latest logged (s, a, s', y) samples used for the model
+  int extra_samples = 5000;  ///< further samples of the option under the frozen abstraction
   /// Practice: rounds of `practice_episodes` episodes of the skill's current policy (from random
   /// initiation states, the hand drawn), their transitions added to the model and the policy solved
   /// again after each round. Where the model promises a reward that a few noisy samples made up,
@@ -146,7 +146,7 @@ struct SkillSettings {
 /// Evaluation against ground truth (after learning; never fed back).
 struct EvaluationSettings {
   bool enabled = true;
-  int samples = 3000;  ///< length of the fresh exploration run each abstraction is scored on
+  int samples = 4000;  ///< length of the fresh exploration run each abstraction is scored on
   int episodes = 100;  ///< skill episodes from random initiation states (cell and hand drawn)
   /// Also score every abstraction on a fresh random walk when its option is not one.
   bool random_walk = true;
