@@ -19,6 +19,10 @@ defaults:
   encoder: incsfa
   clusterer: roc
   learner: lspi
+  curiosity: default
+  skills: default
+  evaluation: default
+  output: default
 seed: 0
 name: grasp
 simulator:
@@ -57,55 +61,25 @@ options:
                          # cup's cell knocks it over); one closed in the centre carries what it holds
                          # and opens only back there, so a grasped cup is moved around and put back
 
+# Where this experiment departs from the code's defaults (configs/curiosity/default.yaml and
+# configs/skills/default.yaml); one set for both experiments was measured not to work yet
+# (core/src/pipeline/README.md, "Known problems").
 curiosity:
-  delta: 0.3
   gate_delta: 0.1        # below δ: the topple abstraction's error on explore_cup's windows does not tell
                          # topples from grasps (bullet medians: grasp windows 0.27, topple 0.32,
                          # neither 0.40), so at δ = 0.3 it took 309 of 475 grasp windows and 18 of 39
                          # topple windows; at 0.1 about 1 % of the windows. The random walk's windows
                          # do not reach the adaptive module at all (assign_options).
-  eta: 0.2
-  epsilon: 1.0
-  epsilon_decay: 0.995
-  gamma: 0.9
-  error_smoothing: 0.01
   min_samples: 20000     # the grasp feature settles after ~15,000 samples (agreement over 5,000-sample
                          # blocks: 0.64-0.81 before, 0.86-0.94 after); at 2,000 a module froze at
                          # ~10,000 on a feature matching nothing
-  structure_window: 1000
   min_share: 0.03
-  min_separation: 1.0
-  min_contrast: 5.0
-  min_option_share: 0.8
-  max_flip_rate: 0.05
-  restart_samples: 0     # replace an adaptive module that trained this long without freezing (0: never)
+  restart_samples: 0     # never replace the adaptive module (it freezes at 20,000-40,000 samples)
   max_samples: 80000
   target_modules: 1      # one new module: the grasp (two when the topple module is learned here first)
-  extra_iterations: 0
-  start: null
 
 skills:
-  build: true
   quantizer: means       # the grasped prototype sat in the cluster's tail (see the pipeline README)
-  hysteresis: 0.5
-  reward: change
-  terminal: true
-  persistence: 10
-  logged_samples: 500
-  extra_samples: 5000
-  gamma: 0.9
-  timeout: 30
-
-evaluation:
-  enabled: true
-  samples: 4000
-  episodes: 100
-  horizon: 0
-  min_minority: 0.005
 
 abstractions:
   load: null             # e.g. runs/topple (a topple run directory)
-
-output:
-  samples_csv: true
-  figures: true
