@@ -360,7 +360,10 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
       set_choice(e.key, e.value.text(), e.value.loc());
     }
   }
-  const auto& groups = plugin_sections();
+  // The groups a scalar or a command-line `group=name` picks: the plugin kinds and the pipeline's
+  // own settings sections.
+  std::vector<std::string> groups = plugin_sections();
+  for (const char* g : {"curiosity", "skills", "evaluation", "output"}) groups.push_back(g);
   for (const auto& e : root.entries())
     if (std::find(groups.begin(), groups.end(), e.key) != groups.end() && e.value.is_scalar())
       set_choice(e.key, e.value.text(), e.value.loc());
@@ -396,7 +399,7 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
     root.set(c.group, std::move(section), kl);
   }
   root.erase("defaults");
-  for (const auto& g : groups) apply_when(root, g);
+  for (const auto& g : plugin_sections()) apply_when(root, g);
   // Relative plugin_paths are relative to the file that wrote them, so the resolved config (written
   // into a run directory) still finds them.
   if (ConfigNode* pp = root.find("plugin_paths"); pp && pp->is_sequence())

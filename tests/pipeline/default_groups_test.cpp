@@ -18,9 +18,9 @@ PipelineSettings settings_of(const std::string& yaml) {
   std::filesystem::create_directories(file.parent_path());
   for (const char* g : {"curiosity", "skills", "evaluation", "output"}) {
     std::filesystem::create_directories(dir.path / "configs" / g);
-    std::filesystem::copy_file(std::filesystem::path(SKILLAB_SOURCE_DIR) / "configs" / g /
-                                   "default.yaml",
-                               dir.path / "configs" / g / "default.yaml");
+    std::filesystem::copy_file(
+        std::filesystem::path(SKILLAB_SOURCE_DIR) / "configs" / g / "default.yaml",
+        dir.path / "configs" / g / "default.yaml");
   }
   std::ofstream(file) << yaml;
   return read_settings(resolve_config(file, {}).root);
@@ -98,6 +98,21 @@ TEST(DefaultGroups, AreSettingsNotPlugins) {
   ASSERT_NE(r.root.find("curiosity"), nullptr);
   EXPECT_EQ(r.root.find("curiosity")->find("plugin"), nullptr);
   EXPECT_EQ(read_settings(r.root).curiosity.delta, 0.2);
+}
+
+// `curiosity=mine` on the command line swaps the group, as `simulator=grid` swaps a plugin's.
+TEST(DefaultGroups, SwapByOverride) {
+  test::TempDir dir("skillab-default-groups");
+  const auto file = dir.write("configs/experiment/e.yaml", "defaults: {curiosity: default}\n");
+  std::filesystem::copy_file(
+      std::filesystem::path(SKILLAB_SOURCE_DIR) / "configs" / "curiosity" / "default.yaml",
+      dir.write("configs/curiosity/default.yaml", "").parent_path() / "default.yaml",
+      std::filesystem::copy_options::overwrite_existing);
+  dir.write("configs/curiosity/mine.yaml", "delta: 0.25\n");
+  const PipelineSettings s = read_settings(resolve_config(file, {"curiosity=mine"}).root);
+  EXPECT_EQ(s.curiosity.delta, 0.25);
+  EXPECT_EQ(s.curiosity.min_samples, CuriositySettings{}.min_samples);
+  EXPECT_THROW(resolve_config(file, {"curiosity=nope"}), ConfigError);
 }
 
 }  // namespace

@@ -125,8 +125,9 @@ void build_skill_for(const RunRequest& req, const PipelineSettings& settings, Ex
   k.skill.abstraction = f.module.id;
   k.skill.option = opt.name;
   k.frozen = fi;
-  spdlog::info("built skill {} on abstraction {}: {} model samples ({} logged, {} new, {} practised)",
-               k.skill.id, f.module.id, model.samples(), logged, n, practiced);
+  spdlog::info(
+      "built skill {} on abstraction {}: {} model samples ({} logged, {} new, {} practised)",
+      k.skill.id, f.module.id, model.samples(), logged, n, practiced);
   save_skill(req.out_dir / "skills" / ("skill_" + std::to_string(k.skill.id)), k.skill, f.meta,
              f.encoder_state, f.clusterer_state);
   st.skills.push_back(std::move(k));
