@@ -6,6 +6,8 @@ gate_delta: 0.6        # a frozen module takes a window whose mean error is belo
 assign_options: true   # the option a module was frozen on is assigned to it and not explored again
 reward: total          # the window-summed decrease of the module's error ξ (or: stream, progress)
 progress_windows: 4    # reward: progress: windows per half of the learning-progress comparison
+modules: per_stream    # a candidate module per option, trained on its own stream only (or: shared,
+                       # the paper's one adaptive module for every stream; the same with one option)
 eta: 0.2               # R^I <- (1 - eta) R^I + eta * reward (the paper gives no value)
 epsilon: 1.0           # initial epsilon of the epsilon-greedy internal policy (paper)
 epsilon_decay: 0.995   # epsilon <- epsilon * decay per iteration (paper)

@@ -38,6 +38,7 @@ TEST(DefaultGroups, HoldTheCodesDefaults) {
   EXPECT_EQ(a.stream_reward, b.stream_reward);
   EXPECT_EQ(a.progress_reward, b.progress_reward);
   EXPECT_EQ(a.progress_windows, b.progress_windows);
+  EXPECT_EQ(a.per_stream_modules, b.per_stream_modules);
   EXPECT_EQ(a.eta, b.eta);
   EXPECT_EQ(a.epsilon, b.epsilon);
   EXPECT_EQ(a.epsilon_decay, b.epsilon_decay);

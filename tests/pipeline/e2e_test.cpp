@@ -252,12 +252,11 @@ TEST(EndToEnd, ReloadedAbstractionIsEvaluatedWithoutExploring) {
 // module frozen is the topple abstraction, on the random walk, and the noise stream is never
 // frozen. Not checked yet: the noise stream's share after the first module (under 10 % on 2 of 4
 // grid seeds; core/src/pipeline/README.md, "Known problems") and the grasp module.
-// Without its fourth option (the shuffled frames): with it, the first stage fails on half the grid
-// seeds (core/src/pipeline/README.md, "Curious run").
+// With both unlearnable streams (the noise and the robot's own frames in random order).
 TEST(EndToEnd, CuriousLearnsToppleFirstAndNeverFreezesTheNoise) {
   const fs::path out = dirs().root / "curious";
   const Result r = run("run " + experiment("curious") + " " + kGrid +
-                       " '~options.3' output.figures=false --out " + out.string());
+                       " output.figures=false --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const skillab::json s = summary(out);
   const auto& abs = s.at("abstractions");
@@ -266,7 +265,10 @@ TEST(EndToEnd, CuriousLearnsToppleFirstAndNeverFreezesTheNoise) {
   EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
   EXPECT_GE(num(abs[0], "agreement"), 0.9);
   EXPECT_GE(num(abs[0], "agreement"), num(abs[0], "pose_only") + 0.1);
-  for (const auto& a : abs) EXPECT_NE(str(a, "option"), "static");
+  for (const auto& a : abs) {
+    EXPECT_NE(str(a, "option"), "static");
+    EXPECT_NE(str(a, "option"), "replay");
+  }
 }
 
 // Each component swaps by one override and the run still completes with one abstraction.

@@ -28,7 +28,6 @@ Module new_adaptive(const PipelineSettings& settings, ExperimentState& st) {
   m.clusterer = st.comps.make<Clusterer>("module" + std::to_string(m.id));
   m.encoder->initialize(st.spec.size());
   m.clusterer->initialize(m.encoder->output_dim());
-  m.trained_per_option.assign(settings.options.size(), 0);
   st.recent_option.clear();
   st.window_errors.assign(settings.options.size(), {});
   return m;
@@ -99,7 +98,9 @@ double train_on_window(const PipelineSettings& settings, ExperimentState& st, st
   // The time difference is taken across a switch of option (a switch is a fast change, so
   // "which stream" cannot become the slowest feature), but not across a gap (gated windows, an
   // approach).
-  const bool continues = st.window_continuous && st.last_trained_step == first_step - 1;
+  // With a module per stream, the module's previous sample is its own stream's last trained one.
+  const bool continues = st.window_continuous && st.last_trained_step == first_step - 1 &&
+                         (!cs.per_stream_modules || st.last_trained_option == oi);
   const bool same_stream = continues && st.last_trained_option == oi;
   TrainResult tr =
       train_window(st.adaptive, st.window, continues, cs.error_smoothing, cs.structure_window);
@@ -122,8 +123,6 @@ double train_on_window(const PipelineSettings& settings, ExperimentState& st, st
     while (h.size() > 2 * static_cast<std::size_t>(cs.progress_windows)) h.pop_front();
     reward = absolute_progress(h, cs.progress_windows);
   }
-  st.adaptive.trained_per_option[static_cast<std::size_t>(oi)] +=
-      static_cast<std::int64_t>(st.window.size());
   auto& log = st.logs[static_cast<std::size_t>(oi)];
   for (std::size_t t = 0; t < st.window.size(); ++t) {
     const auto& r = st.records[t];
@@ -159,6 +158,7 @@ void freeze(const RunRequest& req, const PipelineSettings& settings, ExperimentS
   FrozenInfo f;
   f.option = main_option(st.recent_option, st.options.size()).option;
   f.module = std::move(st.adaptive);
+  f.module.id = st.next_module_id;  // per-stream candidates are numbered when they freeze
   Eigen::VectorXd low, high;
   const FreezeCheck fc = feature_levels(f.module, cs.levels, low, high);
   const auto centers = f.module.clusterer->centers();
@@ -287,7 +287,12 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
                       std::to_string(start.y) + ") is off the " + std::to_string(st.cols) + " x " +
                       std::to_string(st.rows) + " grid");
   st.world->reset(start);
-  st.adaptive = new_adaptive(settings, st);
+  // Per stream: no module is adaptive between iterations; each option's is made on its first
+  // window.
+  st.adaptive = cs.per_stream_modules ? Module{} : new_adaptive(settings, st);
+  st.stream_modules.clear();
+  st.stream_modules.resize(opts.size());
+  st.stream_recent.assign(opts.size(), {});
   st.epsilon = cs.epsilon;
 
   ex.state = static_cast<int>(st.agent_rng.below(ex.active.size()));
@@ -300,6 +305,12 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
   for (std::int64_t it = 0;; ++it) {
     const int oi = ex.active[static_cast<std::size_t>(ex.state)];
     const OptionSpec& opt = opts[static_cast<std::size_t>(oi)];
+    if (cs.per_stream_modules) {
+      // This option's candidate module becomes the adaptive one for its window.
+      std::swap(st.adaptive, st.stream_modules[static_cast<std::size_t>(oi)]);
+      std::swap(st.recent_option, st.stream_recent[static_cast<std::size_t>(oi)]);
+      if (!st.adaptive.encoder) st.adaptive = new_adaptive(settings, st);
+    }
     const std::int64_t first_step = st.samples;
     execute_window(opt, st);
     ++st.chosen[static_cast<std::size_t>(oi)];
@@ -338,7 +349,7 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
       }
     }
     if (!gated && stop_countdown < 0 && cs.restart_samples > 0 &&
-        st.adaptive.trained >= cs.restart_samples && st.adaptive.id == st.next_module_id) {
+        st.adaptive.trained >= cs.restart_samples) {
       spdlog::info(
           "module {} trained on {} samples without freezing (smoothed error {:.3f}): replaced by a "
           "new one",
@@ -358,6 +369,10 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
     if (stop_countdown == 0) break;
     if (stop_countdown > 0) --stop_countdown;
 
+    if (cs.per_stream_modules) {
+      std::swap(st.adaptive, st.stream_modules[static_cast<std::size_t>(oi)]);
+      std::swap(st.recent_option, st.stream_recent[static_cast<std::size_t>(oi)]);
+    }
     // The internal policy and the next option.
     ex.agent->solve(*st.learner);
     const int action = ex.agent->choose(ex.state, st.epsilon, st.agent_rng);

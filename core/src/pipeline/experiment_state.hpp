@@ -105,6 +105,10 @@ struct ExperimentState {
   int restarts = 0;
   std::vector<std::deque<Transition>> logs;  ///< per option: the latest trained transitions
   std::deque<int> recent_option;  ///< option of each of the adaptive module's recent outputs
+  /// curiosity.modules: per_stream: each option's candidate module and its recent options while
+  /// another option's is the adaptive one (swapped in for that option's windows).
+  std::vector<Module> stream_modules;
+  std::vector<std::deque<int>> stream_recent;
 
   // The window of the current iteration.
   std::vector<Eigen::VectorXf> window;

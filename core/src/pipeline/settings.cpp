@@ -146,6 +146,8 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.progress_reward = reward == "progress";
     c.progress_windows = static_cast<int>(
         r.integer("progress_windows", c.progress_windows, Bounds::range(1, 10000)));
+    c.per_stream_modules =
+        r.text("modules", "per_stream", {"per_stream", "shared"}) == "per_stream";
     c.eta = r.number("eta", c.eta, Bounds::open(0.0, 1.0));
     c.epsilon = r.number("epsilon", c.epsilon, Bounds::range(0.0, 1.0));
     c.epsilon_decay = r.number("epsilon_decay", c.epsilon_decay, Bounds::range(0.0, 1.0));

@@ -74,8 +74,6 @@ struct Module {
   double smoothed_error = 0.0;  ///< moving average of ξ(t)
   bool smoothed_started = false;
   std::deque<Eigen::VectorXd> recent;            ///< latest outputs (for the structure check)
-  std::vector<std::int64_t> trained_per_option;  ///< samples per option index
-  std::vector<std::int64_t> recent_per_option;   ///< samples per option in the latest iterations
 
   /// Mean of clusterer.distance(encoder.encode(x)) over `window`; fills `outputs` when non-null.
   double mean_error(const std::vector<Eigen::VectorXf>& window,

@@ -84,6 +84,11 @@ struct CuriositySettings {
   /// either direction; a learnable stream does until it is learned; forgetting is progress too.
   bool progress_reward = false;
   int progress_windows = 4;
+  /// One adaptive module for every stream (`modules: per_stream`, the default): each option's
+  /// windows train a candidate module of its own, which freezes on its own stream alone, so an
+  /// unlearnable stream cannot spoil a learnable one's module; false (`shared`, the paper): one
+  /// adaptive module trains on whatever option runs. With one option the two are the same.
+  bool per_stream_modules = true;
   double eta = 0.2;      ///< η of R^I ← (1 − η) R^I + η · reward
   double epsilon = 1.0;  ///< initial ε of the ε-greedy internal policy (reset on a freeze)
   double epsilon_decay = 0.995;   ///< ε ← ε · decay per iteration
@@ -139,8 +144,8 @@ struct SkillSettings {
   /// the policy goes there, and the visits that earn nothing correct it. 0: no practice.
   int practice_rounds = 0;
   int practice_episodes = 30;
-  double gamma = 0.9;        ///< discount of the skill MDP
-  int timeout = 30;  ///< the skill terminates after this many steps without a feature change
+  double gamma = 0.9;  ///< discount of the skill MDP
+  int timeout = 30;    ///< the skill terminates after this many steps without a feature change
 };
 
 /// Evaluation against ground truth (after learning; never fed back).
