@@ -198,7 +198,7 @@ def plot_options(metrics, summary, figdir):
     ax[0].set_title("Which exploratory option curiosity chose (dashed: a module froze)")
     ax[1].plot(np.arange(n), col(metrics, "reward"), lw=0.6, label="curiosity reward")
     ax[1].plot(np.arange(n), col(metrics, "epsilon"), lw=1, label="epsilon")
-    ax[1].plot(np.arange(n), col(metrics, "xi_smoothed"), lw=1, label="adaptive module's error (smoothed)")
+    ax[1].plot(np.arange(n), col(metrics, "xi_smoothed"), lw=1, label="the chosen stream's module: error (smoothed)")
     ax[1].axhline(summary.get("delta", 0.3), color="tab:red", lw=0.8, ls=":")
     ax[1].set_xlabel("iteration")
     ax[1].legend(loc="upper right", fontsize=8)
