@@ -104,8 +104,8 @@ TEST_F(UnreachableOption, RefusedAtTheSkillKey) {
 // With no target (target_modules: 0) only the run can tell: a run that ends without skill 7 says
 // in run.log and summary.json that the option never joined, and why.
 TEST_F(UnreachableOption, ReportedByTheRunWhenOnlyItCanTell) {
-  const fs::path f =
-      dir_.write("exp.yaml", experiment(7, "{target_modules: 0, max_samples: 2000}"));
+  const fs::path f = dir_.write(
+      "exp.yaml", experiment(7, "{target_modules: 0, max_samples: 2000, min_samples: 2000}"));
   const fs::path out = dir_.path / "run";
   const auto r = skillab("run " + f.string() + " --no-progress --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
