@@ -4,7 +4,7 @@
 plugin: incsfa
 output_dim: 1               # J, the number of slow features (paper: 1); 1..64
 max_whitening_dim: 10       # K_max, most principal components kept for whitening (paper: "about 10"); 1..1000.
-                            # More dims let one-off features win on rendered images (shared/FINDINGS.md)
+                            # More dims let one-off features win on rendered images (docs/stand-in-world.md)
 variance_share: 0.99        # keep the smallest K whose eigenvalues hold this share of the input variance
                             # (paper: 0.99), capped at max_whitening_dim; in (0, 1]
 eigen_floor: 1.0e-6         # components with an eigenvalue below this times the largest are not whitened

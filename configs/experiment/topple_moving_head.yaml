@@ -1,5 +1,5 @@
 # Experiment 1 in the paper's harder condition: the head (and so the view) moves with the arm pose, as on
-# the iCub. FINDINGS.md measured that this hides the cup from linear slow features of raw pixels (the
+# the iCub. docs/stand-in-world.md measured that this hides the cup from linear slow features of raw pixels (the
 # slowest feature becomes the hand's x position), so the encoder here is a chain: per-eye gray-level
 # histograms (which do not move with the view), IncSFA with three slow features, and the one of them with
 # the lowest excess kurtosis (configs/encoder/histogram_incsfa3_kurtosis.yaml; measured per seed in

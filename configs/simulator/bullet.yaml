@@ -5,7 +5,7 @@
 # at z = 0.70. One control step = one action = move_substeps physics steps of 1/physics_hz s.
 plugin: bullet
 gaze: fixed                    # fixed: torso and head hold a pose that looks at gaze_target, the view does not
-                               # move with the arm (FINDINGS.md); follow_pose: torso and head joints come from
+                               # move with the arm (docs/stand-in-world.md); follow_pose: torso and head joints come from
                                # the roadmap's postures, so the view moves with every pose
 gaze_target: null              # the point on the table the head looks at [x, y, z], metres; null: 3 cm east
                                # of the cup's home cell on the table ([0.07, 0.32, 0.70] for the home (2, 2)),

@@ -36,7 +36,7 @@ hand:
   arm_shade: 0.5             # gray level of the arm
 interactor:
   delay: [100, 300]          # steps after a topple before it acts, uniform integer in [min, max]: longer than
-                             # the random walk's time in x (~60 steps), about an upright interval (FINDINGS.md)
+                             # the random walk's time in x (~60 steps), about an upright interval (docs/stand-in-world.md)
   keep_out: [0, 4, 0, 4]     # [x_min, x_max, y_min, y_max] cells (inclusive): it waits while the hand is in
                              # here (default: the west half, so it acts only when the hand is east)
   arm_steps: 6               # control steps its arm is in the scene; the cup is upright again from step
@@ -51,7 +51,7 @@ table:
   shade: 0.45                # gray level of the table
 eyes:
   gaze: fixed                # fixed: both eyes verge on gaze_point; follow_hand: the head pans/tilts with the
-                             # hand's cell (a harder condition: FINDINGS.md, the view hides the cup)
+                             # hand's cell (a harder condition: docs/stand-in-world.md, the view hides the cup)
   head: [0.0, -0.10, 0.40]   # midpoint between the eyes, metres
   gaze_point: [0.0, 0.30, 0.0]  # the point on the table the eyes look at, metres
   baseline: 0.068            # distance between the eyes, metres

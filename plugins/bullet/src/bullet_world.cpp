@@ -538,7 +538,7 @@ class BulletWorld final : public Simulator {
 
   // In `fixed` gaze the torso and head joints are welded at their held angles: held by motors they
   // gave under the arm's reaction torques, and the view tilted with the arm pose (the cup's image
-  // row moved by up to 9 pixels, sd 2.1), which FINDINGS.md point 1 shows hides the cup.
+  // row moved by up to 9 pixels, sd 2.1), which hides the cup (docs/stand-in-world.md, point 1).
   bool rigid(int i) const {
     return !cfg_.geometry.follow_pose &&
            (i == kTorsoYaw || i == kTorsoPitch || i == kNeckPan || i == kNeckTilt);

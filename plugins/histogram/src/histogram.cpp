@@ -1,7 +1,7 @@
 // Encoder stage `histogram`: splits the input into `parts` equal consecutive parts (one per camera
 // image) and outputs each part's gray-level histogram as shares of its values (each part's bins sum
 // to 1). Nothing is learned: update() is encode(). The histogram of an image does not change when
-// the view shifts, only when what is seen changes (shared/FINDINGS.md, the moving-head lead).
+// the view shifts, only when what is seen changes (docs/stand-in-world.md, the moving-head lead).
 #include <algorithm>
 #include <cmath>
 #include <istream>

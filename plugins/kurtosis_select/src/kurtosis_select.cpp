@@ -1,7 +1,7 @@
 // Encoder stage `kurtosis_select`: keeps running estimates of each input's excess kurtosis and
 // outputs the input whose kurtosis is lowest (with hysteresis), unchanged. Meant after an IncSFA
 // stage with several outputs: a signal that switches between two levels has excess kurtosis near
-// -2, a uniformly spread pose feature about -1.2 and noise about 0 (shared/FINDINGS.md), so the
+// -2, a uniformly spread pose feature about -1.2 and noise about 0 (docs/stand-in-world.md), so the
 // choice finds a two-state cause among the slow features without a label.
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-// xNES and SNES: the update rules of /work/shared/ALGORITHMS.md (Glasmachers et al. 2010; Schaul et
+// xNES and SNES: the update rules of the papers (Glasmachers et al. 2010; Schaul et
 // al. 2011).
 #include "xnes.hpp"
 

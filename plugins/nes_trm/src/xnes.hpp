@@ -26,7 +26,7 @@ struct Options {
   Variant variant = Variant::Xnes;
   int population = 0;          ///< lambda; 0 = 4 + floor(3 ln d)
   double eta_mu = 1.0;         ///< learning rate of the mean
-  double eta_sigma = 0.0;      ///< 0 = the default of the variant (see ALGORITHMS.md)
+  double eta_sigma = 0.0;      ///< 0 = the default of the variant (Glasmachers et al. 2010; Schaul et al. 2011)
   double eta_B = 0.0;          ///< 0 = the default 0.6 (3 + ln d) / (d sqrt d) (xNES only)
   int max_generations = 1000;  ///< hard stop
   double x_tol = 1e-9;         ///< stop when every coordinate's standard deviation falls below it

@@ -12,7 +12,7 @@ namespace {
 using skillab::Rng;
 namespace nes = skillab::nes;
 
-// The utilities of ALGORITHMS.md for lambda = 8, computed by hand: sum to zero, non-increasing,
+// The rank-based utilities of xNES (Glasmachers et al. 2010) for lambda = 8, computed by hand: sum to zero, non-increasing,
 // best first.
 TEST(XnesUtilities, MatchTheFormula) {
   const Eigen::VectorXd u = nes::utilities(8);
