@@ -37,12 +37,7 @@ options:
     kind: random_walk    # the six actions uniformly
     timeout: 20          # tau: steps per execution = the curiosity reward's window
 
-# Where this experiment departs from the code's defaults (configs/curiosity/default.yaml), as it was
-# measured (plugins/kurtosis_select/README.md); not yet measured with the defaults.
 curiosity:
-  min_samples: 2000      # no module freezes before it trained on this many samples
-  min_share: 0.03        # each of the two main clusters holds at least 3 % of them
-  restart_samples: 0     # never replace the adaptive module
   max_samples: 40000     # give up after this many curiosity samples
   target_modules: 1      # stop once one new module is frozen
 
