@@ -70,6 +70,18 @@ BENCHMARK(BM_GridSketchControlStep)
     ->Args({64, 48, 20})
     ->Args({40, 30, 20});
 
+// The ground truth the pipeline logs after every step (the cup_occluded ray casts included).
+void BM_GridGroundTruth(benchmark::State& state) {
+  Fixture f(100, 75, 0.02);
+  for (auto _ : state) {
+    f.sim->step(f.next());
+    GroundTruth g = f.sim->ground_truth();
+    benchmark::DoNotOptimize(g);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_GridGroundTruth);
+
 // The world alone: one action (no scene, no render).
 void BM_GridStep(benchmark::State& state) {
   Fixture f(100, 75, 0.02);

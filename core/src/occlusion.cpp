@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -79,6 +80,18 @@ double hidden_share(const SceneView& scene, const Primitive& cup, const Camera& 
   side.normalize();
   const Eigen::Vector3d front =
       side.cross(axis).normalized() * (side.cross(axis).dot(to_cam) >= 0 ? 1 : -1);
+  // Only robot primitives near the line of sight can hide a sample point: every ray from the eye to
+  // the cup stays within the cup's bounding radius of the segment from the eye to its centre.
+  const double cup_bound = std::sqrt(r * r + hz * hz);
+  const Eigen::Vector3d seg = cup.position - cam.position;
+  const double seg2 = std::max(seg.squaredNorm(), 1e-18);
+  std::vector<const Primitive*> near;
+  for (const Primitive& p : scene.primitives) {
+    if (!is_robot_primitive(p.name)) continue;
+    const double s = std::clamp((p.position - cam.position).dot(seg) / seg2, 0.0, 1.0);
+    const double dist = (cam.position + s * seg - p.position).norm();
+    if (dist <= p.size.norm() + cup_bound) near.push_back(&p);
+  }
   int hidden = 0, total = 0;
   for (int i = 0; i < 5; ++i) {
     const double u = -0.8 + 0.4 * i;  // across, in radii
@@ -88,9 +101,8 @@ double hidden_share(const SceneView& scene, const Primitive& cup, const Camera& 
                                     front * (r * std::sqrt(std::max(0.0, 1.0 - u * u)));
       const Eigen::Vector3d d = point - cam.position;  // t = 1 at the point
       ++total;
-      for (const Primitive& p : scene.primitives) {
-        if (!is_robot_primitive(p.name)) continue;
-        const double t = ray_hit(p, cam.position, d);
+      for (const Primitive* p : near) {
+        const double t = ray_hit(*p, cam.position, d);
         if (t >= 0.0 && t < 1.0 - 1e-9) {
           ++hidden;
           break;
