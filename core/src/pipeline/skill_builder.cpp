@@ -3,6 +3,7 @@
 // skill (target option), which is saved (README, "Skills").
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
@@ -26,31 +27,28 @@ int practice_episode(const PipelineSettings& settings, ExperimentState& st, cons
   World& w = *st.world;
   w.reset({c % st.cols, c / st.cols}, st.option_rng.below(2) == 1);
   Eigen::VectorXd y = f.module.encoder->encode(w.observe());
-  FeatureTracker tracker(skill.quantizer, skill.persistence);
-  const int fs0 = tracker.reset(y);
-  int fs = fs0, t = 0;
-  while (!skill.terminates(fs0, fs, t)) {
+  SkillChunk chunk(skill);  // the skill's policy until it terminates, as a chunk option runs it
+  chunk.start(y);
+  while (const std::optional<Action> a = chunk.next(w.cell(), w.hand().closed, w.hand().moved)) {
     StepRecord r;
     r.from = w.cell();
     r.hand_from = w.hand().closed;
     r.moved_from = w.hand().moved;
-    const Action a = skill.act(r.from, r.hand_from, fs, r.moved_from);
-    r.action = static_cast<int>(a);
-    w.step(a);
+    r.action = static_cast<int>(*a);
+    w.step(*a);
     Eigen::VectorXd y_next = f.module.encoder->encode(w.observe());
     r.to = w.cell();
     r.hand_to = w.hand().closed;
     r.moved_to = w.hand().moved;
     r.gt = w.truth();
-    model.add(transition_of(r, y, y_next, t > 0));
+    model.add(transition_of(r, y, y_next, chunk.steps() > 0));
     log_sample(settings, st, "skill", iteration, f.option, r.to, r.action, f.module.id, false,
                f.module.id, &y_next, NAN, NAN, r.gt);
     ++st.skill_samples;
+    chunk.observe(y_next);
     y = std::move(y_next);
-    fs = tracker.update(y);
-    ++t;
   }
-  return t;
+  return chunk.steps();
 }
 
 }  // namespace
