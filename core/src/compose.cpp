@@ -104,6 +104,11 @@ Override parse_override(const std::string& text) {
   return o;
 }
 
+const std::vector<std::string>& setting_groups() {
+  static const std::vector<std::string> s = {"curiosity", "skills", "evaluation", "output"};
+  return s;
+}
+
 const std::vector<std::string>& plugin_sections() {
   static const std::vector<std::string> s = {"simulator", "renderer",  "roadmap",
                                              "encoder",   "clusterer", "learner"};
@@ -363,7 +368,7 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
   // The groups a scalar or a command-line `group=name` picks: the plugin kinds and the pipeline's
   // own settings sections.
   std::vector<std::string> groups = plugin_sections();
-  for (const char* g : {"curiosity", "skills", "evaluation", "output"}) groups.push_back(g);
+  groups.insert(groups.end(), setting_groups().begin(), setting_groups().end());
   for (const auto& e : root.entries())
     if (std::find(groups.begin(), groups.end(), e.key) != groups.end() && e.value.is_scalar())
       set_choice(e.key, e.value.text(), e.value.loc());
@@ -391,7 +396,7 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
     // A plugin group names its plugin; a group of the pipeline's own settings (curiosity, skills,
     // ...) has no plugin.
     const auto& kinds = plugin_sections();
-    if (!section.find("plugin") && std::find(kinds.begin(), kinds.end(), c.group) != kinds.end())
+    if (!section.find("plugin") && std::count(kinds.begin(), kinds.end(), c.group) > 0)
       section.set("plugin", ConfigNode::scalar(c.name, SourceLoc{gf.string(), 1, 1, ""}));
     const ConfigNode* local = root.find(c.group);
     if (local && local->is_map()) section.merge(*local);

@@ -3,7 +3,8 @@
 // same settings as one that names nothing, and every key is there for an override to change.
 #include <gtest/gtest.h>
 
-#include <fstream>
+#include <filesystem>
+#include <initializer_list>
 
 #include "skillab/compose.hpp"
 #include "skillab/pipeline/settings.hpp"
@@ -12,17 +13,23 @@
 namespace skillab::pipeline {
 namespace {
 
+// Writes configs/experiment/e.yaml with `yaml` into `dir`, beside copies of the source tree's
+// `default.yaml` of every group in `groups`; returns the experiment file.
+std::filesystem::path experiment_with_groups(const test::TempDir& dir, const std::string& yaml,
+                                             std::initializer_list<const char*> groups) {
+  for (const char* g : groups) {
+    const auto to = dir.path / "configs" / g / "default.yaml";
+    std::filesystem::create_directories(to.parent_path());
+    std::filesystem::copy_file(
+        std::filesystem::path(SKILLAB_SOURCE_DIR) / "configs" / g / "default.yaml", to);
+  }
+  return dir.write("configs/experiment/e.yaml", yaml);
+}
+
 PipelineSettings settings_of(const std::string& yaml) {
   test::TempDir dir("skillab-default-groups");
-  const auto file = dir.path / "configs" / "experiment" / "e.yaml";
-  std::filesystem::create_directories(file.parent_path());
-  for (const char* g : {"curiosity", "skills", "evaluation", "output"}) {
-    std::filesystem::create_directories(dir.path / "configs" / g);
-    std::filesystem::copy_file(
-        std::filesystem::path(SKILLAB_SOURCE_DIR) / "configs" / g / "default.yaml",
-        dir.path / "configs" / g / "default.yaml");
-  }
-  std::ofstream(file) << yaml;
+  const auto file =
+      experiment_with_groups(dir, yaml, {"curiosity", "skills", "evaluation", "output"});
   return read_settings(resolve_config(file, {}).root);
 }
 
@@ -88,13 +95,7 @@ TEST(DefaultGroups, HoldTheCodesDefaults) {
 // can be overridden from an experiment that names nothing of it.
 TEST(DefaultGroups, AreSettingsNotPlugins) {
   test::TempDir dir("skillab-default-groups");
-  const auto file = dir.path / "configs" / "experiment" / "e.yaml";
-  std::filesystem::create_directories(file.parent_path());
-  std::filesystem::create_directories(dir.path / "configs" / "curiosity");
-  std::filesystem::copy_file(
-      std::filesystem::path(SKILLAB_SOURCE_DIR) / "configs" / "curiosity" / "default.yaml",
-      dir.path / "configs" / "curiosity" / "default.yaml");
-  std::ofstream(file) << "defaults: {curiosity: default}\n";
+  const auto file = experiment_with_groups(dir, "defaults: {curiosity: default}\n", {"curiosity"});
   const ResolvedConfig r = resolve_config(file, {"curiosity.delta=0.2"});
   ASSERT_NE(r.root.find("curiosity"), nullptr);
   EXPECT_EQ(r.root.find("curiosity")->find("plugin"), nullptr);
@@ -104,11 +105,7 @@ TEST(DefaultGroups, AreSettingsNotPlugins) {
 // `curiosity=mine` on the command line swaps the group, as `simulator=grid` swaps a plugin's.
 TEST(DefaultGroups, SwapByOverride) {
   test::TempDir dir("skillab-default-groups");
-  const auto file = dir.write("configs/experiment/e.yaml", "defaults: {curiosity: default}\n");
-  std::filesystem::copy_file(
-      std::filesystem::path(SKILLAB_SOURCE_DIR) / "configs" / "curiosity" / "default.yaml",
-      dir.write("configs/curiosity/default.yaml", "").parent_path() / "default.yaml",
-      std::filesystem::copy_options::overwrite_existing);
+  const auto file = experiment_with_groups(dir, "defaults: {curiosity: default}\n", {"curiosity"});
   dir.write("configs/curiosity/mine.yaml", "delta: 0.25\n");
   const PipelineSettings s = read_settings(resolve_config(file, {"curiosity=mine"}).root);
   EXPECT_EQ(s.curiosity.delta, 0.25);

@@ -111,28 +111,26 @@ StressResult stress(long frames, std::chrono::microseconds spin, std::uint64_t s
   return r;
 }
 
-void report(const char* what, const StressResult& r) {
+// 10^6 hand-overs under the watchdog, every frame back and in order; prints the rate.
+void expect_a_million_hand_overs(std::chrono::microseconds spin, std::uint64_t seed,
+                                 const char* what) {
+  Watchdog dog(std::chrono::seconds(240));
+  const StressResult r = stress(1000000, spin, seed);
   std::printf("%s: %ld hand-overs in %.2f s (%.0f per second)\n", what, r.frames, r.seconds,
               static_cast<double>(r.frames) / r.seconds);
+  EXPECT_EQ(r.frames, 1000000);
+  EXPECT_EQ(r.wrong, 0);
 }
 
 // Every hand-over may end in a sleep (no spinning): the path where a wake-up can be lost.
 TEST(RenderThreadStress, AMillionFramesWithoutSpinning) {
-  Watchdog dog(std::chrono::seconds(240));
-  const StressResult r = stress(1000000, std::chrono::microseconds(0), 1);
-  report("no spin", r);
-  EXPECT_EQ(r.frames, 1000000);
-  EXPECT_EQ(r.wrong, 0);
+  expect_a_million_hand_overs(std::chrono::microseconds(0), 1, "no spin");
 }
 
 // A spin of 5 µs and delays of 0-10 µs on both sides: the world's timing (a 200 µs spin, frames
 // and physics steps of 300-500 µs) scaled down, so that a million hand-overs take seconds.
 TEST(RenderThreadStress, AMillionFramesAroundTheSpin) {
-  Watchdog dog(std::chrono::seconds(240));
-  const StressResult r = stress(1000000, std::chrono::microseconds(5), 2);
-  report("5 µs spin", r);
-  EXPECT_EQ(r.frames, 1000000);
-  EXPECT_EQ(r.wrong, 0);
+  expect_a_million_hand_overs(std::chrono::microseconds(5), 2, "5 µs spin");
 }
 
 // What the renderer throws reaches the caller's wait(), and the thread goes on drawing afterwards.

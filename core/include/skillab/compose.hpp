@@ -30,6 +30,9 @@ Override parse_override(const std::string& text);
 
 /// The plugin kinds' section names, which are also config groups.
 const std::vector<std::string>& plugin_sections();
+/// The groups of the pipeline's own settings (configs/curiosity/, skills/, evaluation/, output/):
+/// picked like a plugin's group, but with no `plugin:` key.
+const std::vector<std::string>& setting_groups();
 
 /// Where group files are looked up for a config file: each ancestor directory of the file, the
 /// directories in SKILLAB_CONFIG_PATH, the source tree's configs/, the configs installed beside the
