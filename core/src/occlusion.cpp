@@ -116,7 +116,7 @@ double hidden_share(const SceneView& scene, const Primitive& cup, const Camera& 
 }  // namespace
 
 bool is_robot_primitive(std::string_view name) {
-  return name != "cup" && name != "table" && name.substr(0, 10) != "interactor";
+  return name != "cup" && name != "table" && name != "tray" && name.substr(0, 10) != "interactor";
 }
 
 double ray_hit(const Primitive& p, const Eigen::Vector3d& origin,

@@ -49,6 +49,8 @@ bool label_value(const GroundTruth& gt, std::size_t i) {
       return gt.interactor_active;
     case 4:
       return gt.cup_occluded;
+    case 5:
+      return gt.cup_on_tray;
   }
   return false;
 }

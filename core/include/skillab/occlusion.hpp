@@ -12,7 +12,7 @@
 namespace skillab {
 
 /// Whether a primitive is part of the robot (an occluder for cup_occluded): everything but the cup,
-/// the table and the interactor (whose name starts with "interactor").
+/// the table, the tray and the interactor (whose name starts with "interactor").
 bool is_robot_primitive(std::string_view name);
 
 /// Distance along the ray `origin + t * direction` (t > 0) at which it first enters `p`, or a

@@ -39,13 +39,16 @@ struct GroundTruth {
   /// (occlusion.hpp); cup_occluded_share is that share, the larger of the two eyes'.
   bool cup_occluded = false;
   double cup_occluded_share = 0.0;
+  /// The cup stands upright on the tray (a world with a tray; false in a world without one).
+  bool cup_on_tray = false;
   Eigen::Vector3d cup_position = Eigen::Vector3d::Zero();  ///< world frame, metres
   double cup_tilt_deg = 0.0;  ///< angle between the cup axis and the vertical, degrees
 };
 
 /// The binary labels an abstraction can be matched against, by name, in a fixed order.
-inline constexpr std::array<std::string_view, 5> kLabelNames = {
-    "cup_toppled", "cup_grasped", "hand_closed", "interactor_active", "cup_occluded"};
+inline constexpr std::array<std::string_view, 6> kLabelNames = {
+    "cup_toppled", "cup_grasped",  "hand_closed",
+    "interactor_active", "cup_occluded", "cup_on_tray"};
 /// Value of label `i` (index into kLabelNames) in `gt`.
 bool label_value(const GroundTruth& gt, std::size_t i);
 
