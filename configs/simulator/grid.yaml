@@ -45,6 +45,12 @@ interactor:
                              # left away from home. It waits while a closed hand is in the home cell
   shoulder: [-0.05, 0.85, 0.30]  # where its arm comes from (across the table), metres
   shade: 0.8                 # gray level of its arm and hand
+tray:
+  cell: null                 # [x, y]: a flat tray lies on the table under this cell (not the cup's home);
+                             # a cup released there stands on it (cup_on_tray) and the interactor brings
+                             # it home after its delay, as it does a toppled one. null: no tray
+  size: [0.08, 0.08, 0.01]   # full extents [x, y, thickness], metres
+  shade: 0.7                 # gray level of the tray
 table:
   center: [0.0, 0.35]        # table centre [x, y], metres (the top is at z = 0)
   size: [1.40, 0.80, 0.04]   # full extents [x, y, thickness], metres

@@ -46,9 +46,9 @@ struct GroundTruth {
 };
 
 /// The binary labels an abstraction can be matched against, by name, in a fixed order.
-inline constexpr std::array<std::string_view, 6> kLabelNames = {
-    "cup_toppled", "cup_grasped",  "hand_closed",
-    "interactor_active", "cup_occluded", "cup_on_tray"};
+inline constexpr std::array<std::string_view, 6> kLabelNames = {"cup_toppled",  "cup_grasped",
+                                                                "hand_closed",  "interactor_active",
+                                                                "cup_occluded", "cup_on_tray"};
 /// Value of label `i` (index into kLabelNames) in `gt`.
 bool label_value(const GroundTruth& gt, std::size_t i);
 

@@ -73,6 +73,12 @@ struct GridConfig {
   Vector3d interactor_shoulder{-0.05, 0.85, 0.30};
   float interactor_shade = 0.8f;
 
+  // Tray (absent unless `tray.cell` is set): a flat box on the table the cup can stand on.
+  bool has_tray = false;
+  GridCell tray_cell{0, 0};
+  Vector3d tray_half{0.04, 0.04, 0.005};
+  float tray_shade = 0.7f;
+
   // Table.
   Vector3d table_center{0.0, 0.35, -0.02};
   Vector3d table_half{0.70, 0.40, 0.02};
@@ -196,6 +202,28 @@ GridConfig read_config(const PluginArgs& args) {
     c.table_half = 0.5 * to3(size);
     c.table_center = Vector3d(ctr[0], ctr[1], -c.table_half.z());  // top at z = 0
     c.table_shade = static_cast<float>(q.number("shade", c.table_shade, Bounds::range(0, 1)));
+    q.finish();
+  }
+  {
+    ConfigReader q(r.child("tray"), sec + ".tray");
+    const ConfigNode* cell = q.section() ? q.section()->find("cell") : nullptr;
+    if (cell && !cell->is_null()) {
+      const auto t = q.integers("cell", {}, 2, Bounds::at_least(0));
+      c.tray_cell = {static_cast<int>(t[0]), static_cast<int>(t[1])};
+      if (c.tray_cell.x >= c.cols || c.tray_cell.y >= c.rows)
+        q.fail("cell", "cell (" + std::to_string(c.tray_cell.x) + ", " +
+                           std::to_string(c.tray_cell.y) + ") is off the " +
+                           std::to_string(c.cols) + " x " + std::to_string(c.rows) + " grid");
+      if (c.tray_cell == c.cup_home)
+        q.fail("cell", "the tray cannot lie in the cup's home cell (" +
+                           std::to_string(c.cup_home.x) + ", " + std::to_string(c.cup_home.y) +
+                           ")");
+      c.has_tray = true;
+    } else {
+      q.allow("cell");
+    }
+    c.tray_half = 0.5 * to3(q.numbers("size", {0.08, 0.08, 0.01}, 3, Bounds::positive()));
+    c.tray_shade = static_cast<float>(q.number("shade", c.tray_shade, Bounds::range(0, 1)));
     q.finish();
   }
   {
@@ -465,6 +493,17 @@ class GridWorld final : public Simulator {
     table.name = "table";
     out.primitives.push_back(table);
 
+    if (started_ && c_.has_tray) {
+      const Vector3d t = cell_target(c_.tray_cell);
+      Primitive tray;
+      tray.shape = Primitive::Shape::Box;
+      tray.position = Vector3d(t.x(), t.y(), c_.tray_half.z());
+      tray.size = c_.tray_half;
+      tray.shade = c_.tray_shade;
+      tray.name = "tray";
+      out.primitives.push_back(tray);
+    }
+
     if (started_) {
       Primitive cup;
       cup.shape = Primitive::Shape::Cylinder;
@@ -520,6 +559,7 @@ class GridWorld final : public Simulator {
     g.cup_grasped = cup_ == Cup::Grasped;
     g.hand_closed = closed_;
     g.interactor_active = active_;
+    g.cup_on_tray = cup_ == Cup::Upright && on_tray();
     g.cup_position = started_ ? cup_position() : Vector3d::Zero();
     g.cup_tilt_deg = cup_ == Cup::Toppled ? 90.0 : 0.0;
     if (started_) {
@@ -544,12 +584,12 @@ class GridWorld final : public Simulator {
     switch (cup_) {
       case Cup::Upright: {
         const Vector3d t = cell_target(cup_cell_);
-        return {t.x(), t.y(), hh};
+        return {t.x(), t.y(), base_height() + hh};
       }
       case Cup::Toppled: {
         // Lying on its side, pivoted over the rim in the fall direction.
         const Vector3d t = cell_target(cup_cell_);
-        return {t.x() + fall_.x() * hh, t.y() + fall_.y() * hh, c_.cup_radius};
+        return {t.x() + fall_.x() * hh, t.y() + fall_.y() * hh, base_height() + c_.cup_radius};
       }
       case Cup::Grasped: {
         const Vector3d t = hand_position();
@@ -558,6 +598,11 @@ class GridWorld final : public Simulator {
     }
     return Vector3d::Zero();
   }
+
+  // The cup's cell is the tray's.
+  bool on_tray() const { return c_.has_tray && cup_cell_ == c_.tray_cell; }
+  // What the cup stands or lies on: the tray's top in its cell, else the table (z = 0).
+  double base_height() const { return on_tray() ? 2.0 * c_.tray_half.z() : 0.0; }
 
   void topple(const Vector2d& dir) {
     cup_ = Cup::Toppled;
@@ -570,9 +615,10 @@ class GridWorld final : public Simulator {
     delay_ = rng_.integer(c_.delay_min, c_.delay_max);
   }
 
-  // The cup lies toppled, or (returns: displaced) stands upright away from home.
+  // The cup lies toppled, stands on the tray, or (returns: displaced) stands upright away from
+  // home.
   bool needs_return() const {
-    return cup_ == Cup::Toppled ||
+    return cup_ == Cup::Toppled || (cup_ == Cup::Upright && on_tray()) ||
            (c_.returns_displaced && cup_ == Cup::Upright && !(cup_cell_ == c_.cup_home));
   }
 

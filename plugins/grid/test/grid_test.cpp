@@ -164,6 +164,71 @@ TEST(GridWorld, GraspCarryRelease) {
   EXPECT_NEAR(g.cup_position.x(), w.roadmap.node({2, 2}).target.x(), 1e-12);  // back home
 }
 
+// A cup carried to the tray and released there stands on it (cup_on_tray, raised by the tray's
+// thickness), is not brought home before the interactor's delay, and is brought home after it
+// wherever the hand is; released off the tray it is not on the tray.
+TEST(GridWorld, TrayTakesAReleasedCupAndTheInteractorBringsItHome) {
+  World w = make_world(
+      "cup: {grasp_probability: 1}\ntray: {cell: [4, 2], size: [0.08, 0.08, 0.01]}\n"
+      "interactor: {delay: [5, 5], arm_steps: 2, keep_out: []}",
+      6, {2, 2});
+  Simulator& s = *w.sim;
+  SceneView view;
+  s.scene(view);
+  const Primitive* tray = nullptr;
+  for (const auto& p : view.primitives)
+    if (p.name == "tray") tray = &p;
+  ASSERT_NE(tray, nullptr);
+  const Eigen::Vector3d t = w.roadmap.node({4, 2}).target;
+  EXPECT_NEAR(tray->position.x(), t.x(), 1e-12);
+  EXPECT_NEAR(tray->position.y(), t.y(), 1e-12);
+  EXPECT_NEAR(tray->position.z(), 0.005, 1e-12);  // lies on the table top (z = 0)
+
+  s.step(Action::HandClose);
+  ASSERT_TRUE(s.ground_truth().cup_grasped);
+  EXPECT_FALSE(s.ground_truth().cup_on_tray);
+  steps(s, Action::East, 2);                   // carried to the tray's cell (4, 2)
+  EXPECT_FALSE(s.ground_truth().cup_on_tray);  // held over it, not on it
+  s.step(Action::HandOpen);
+  GroundTruth g = s.ground_truth();
+  EXPECT_TRUE(g.cup_on_tray);
+  EXPECT_FALSE(g.cup_toppled);
+  EXPECT_NEAR(g.cup_position.x(), t.x(), 1e-12);
+  EXPECT_NEAR(g.cup_position.z(), 0.01 + 0.05, 1e-12);  // tray top + half the cup's height
+  // The release was step 0 of the delay; the arm appears 5 steps later and sets the cup home half
+  // way through its 2 steps.
+  steps(s, Action::East, 4);
+  EXPECT_TRUE(s.ground_truth().cup_on_tray);
+  EXPECT_FALSE(s.ground_truth().interactor_active);
+  steps(s, Action::North, 2);
+  g = s.ground_truth();
+  EXPECT_FALSE(g.cup_on_tray);
+  EXPECT_NEAR(g.cup_position.x(), w.roadmap.node({2, 2}).target.x(), 1e-12);
+  EXPECT_NEAR(g.cup_position.z(), 0.05, 1e-12);
+
+  // Released one cell short of the tray, the cup stands on the table and stays (returns: toppled).
+  World v = make_world("cup: {grasp_probability: 1}\ntray: {cell: [4, 2]}", 6, {2, 2});
+  v.sim->step(Action::HandClose);
+  v.sim->step(Action::East);
+  v.sim->step(Action::HandOpen);
+  steps(*v.sim, Action::North, 40);
+  g = v.sim->ground_truth();
+  EXPECT_FALSE(g.cup_on_tray);
+  EXPECT_NEAR(g.cup_position.x(), w.roadmap.node({3, 2}).target.x(), 1e-12);
+}
+
+// Without a tray the scene has none and the cup is never on one.
+TEST(GridWorld, NoTrayByDefault) {
+  World w = make_world("cup: {grasp_probability: 1}", 6, {2, 2});
+  SceneView view;
+  w.sim->scene(view);
+  for (const auto& p : view.primitives) EXPECT_NE(p.name, "tray");
+  w.sim->step(Action::HandClose);
+  steps(*w.sim, Action::East, 2);
+  w.sim->step(Action::HandOpen);
+  EXPECT_FALSE(w.sim->ground_truth().cup_on_tray);
+}
+
 // safe_approach: any lets an open hand in from every side (a closed one still topples the cup);
 // interactor returns: displaced brings home a cup put down away from home (toppled: it stays), but
 // not while a closed hand is in the home cell.
@@ -387,6 +452,14 @@ TEST(GridWorld, ConfigErrors) {
   EXPECT_THROW(make("cup: {topple_probabilty: 0.5}"), ConfigError);
   EXPECT_THROW(make("interactor: {delay: [300, 100]}"), ConfigError);
   EXPECT_THROW(make("eyes: {gaze: wander}"), ConfigError);
+  for (const char* bad : {"tray: {cell: [10, 2]}", "tray: {cell: [2, 2]}", "tray: {cell: [1]}"}) {
+    try {
+      make(bad);
+      FAIL() << bad << ": no error";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("simulator.tray.cell"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // The scene holds the table, cup, hand, arm and two eyes 6.8 cm apart; the closed hand is taller;
