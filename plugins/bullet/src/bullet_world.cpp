@@ -1,5 +1,5 @@
 // Simulator `bullet`: a Bullet 3 humanoid upper body (btMultiBody with joint motors) at a table
-// with a light cup, and an interactor that puts a toppled cup back.
+// with a light cup, an interactor that puts a toppled cup back, and optionally a tray.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -54,6 +54,9 @@ struct Config {
   double table_friction = 1.2, finger_friction = 1.0;
   std::vector<int> cup_home_cell{2, 2};
   double cup_home_jitter = 0.002;
+  bool tray = false;                            ///< `tray_cell` given: a tray lies on the table
+  std::vector<int> tray_cell;                   ///< the cell the tray lies under (with `tray`)
+  Eigen::Vector3d tray_size{0.08, 0.08, 0.01};  ///< full sizes x, y, thickness, metres
   double topple_deg = 60.0;
   bool grasp = true;
   double grasp_contact_distance = 0.002;
@@ -70,6 +73,7 @@ struct Config {
   int interactor_reach_steps = 4, interactor_carry_steps = 4, interactor_retract_steps = 4;
   double eye_fov_deg = 30.0;
   float cup_shade = 0.95f, table_shade = 0.55f, interactor_shade = 0.75f, background = 0.55f;
+  float tray_shade = 0.7f;
 };
 
 Config read_config(const PluginArgs& args) {
@@ -131,6 +135,37 @@ Config read_config(const PluginArgs& args) {
                      g.grid_origin.y() + c.cup_home_cell[1] * g.cell, g.table_top};
   }
   c.cup_home_jitter = r.number("cup_home_jitter", c.cup_home_jitter, Bounds::range(0, 0.01));
+  // The tray: a thin box on the table under a cell's hand target (null: none, nothing changes).
+  const auto tray_size = r.numbers("tray_size", {0.08, 0.08, 0.01}, 3, Bounds::positive());
+  c.tray_size = {tray_size[0], tray_size[1], tray_size[2]};
+  if (c.tray_size.x() > 0.15 || c.tray_size.y() > 0.15)
+    r.fail("tray_size", "x and y must be at most 0.15 m (the tray must lie on the table)");
+  const double max_thickness = g.hand_height - 0.01 - c.cup_height;
+  if (c.tray_size.z() > max_thickness)
+    r.fail("tray_size",
+           "is too thick: a cup standing on the tray must stay 1 cm below the palm, so "
+           "the thickness must be at most hand_height - cup_height - 0.01 = " +
+               std::to_string(max_thickness) + " m");
+  c.tray_shade = static_cast<float>(r.number("tray_shade", c.tray_shade, Bounds::range(0, 1)));
+  const auto tray_cell = r.integers("tray_cell", {}, 2);
+  if (!tray_cell.empty()) {
+    if (tray_cell[0] < 0 || tray_cell[1] < 0 || tray_cell[0] >= g.cols || tray_cell[1] >= g.rows)
+      r.fail("tray_cell", "(" + std::to_string(tray_cell[0]) + ", " + std::to_string(tray_cell[1]) +
+                              ") is off the 10 x 5 grid");
+    c.tray = true;
+    c.tray_cell = {static_cast<int>(tray_cell[0]), static_cast<int>(tray_cell[1])};
+    if (c.tray_cell == c.cup_home_cell)
+      r.fail("tray_cell", "must differ from cup_home_cell (the cup's home is not on the tray)");
+    // The cup at its home (with its placement jitter) must stand clear of the tray's footprint.
+    const double dx = std::max(
+        0.0, std::abs(c.tray_cell[0] - c.cup_home_cell[0]) * g.cell - 0.5 * c.tray_size.x());
+    const double dy = std::max(
+        0.0, std::abs(c.tray_cell[1] - c.cup_home_cell[1]) * g.cell - 0.5 * c.tray_size.y());
+    if (std::hypot(dx, dy) < c.cup_radius + std::sqrt(2.0) * c.cup_home_jitter)
+      r.fail("tray_cell",
+             "the tray (tray_size) would reach under the cup at its home (cup_home_cell): pick a "
+             "cell farther from it or a smaller tray");
+  }
   c.topple_deg = r.number("topple_deg", c.topple_deg, Bounds::open(0, 90));
   c.grasp = r.flag("grasp", c.grasp);
   c.grasp_contact_distance =
@@ -265,6 +300,10 @@ class BulletWorld final : public Simulator {
     const RoadmapTask t = model_.task();
     home_ = t.target({cfg_.cup_home_cell[0], cfg_.cup_home_cell[1]});
     home_.z() = cfg_.geometry.table_top + 0.5 * cfg_.cup_height;
+    if (cfg_.tray) {
+      tray_center_ = t.target({cfg_.tray_cell[0], cfg_.tray_cell[1]});
+      tray_center_.z() = cfg_.geometry.table_top + 0.5 * cfg_.tray_size.z();
+    }
   }
 
   const KinematicModel& kinematics() const override { return model_; }
@@ -418,6 +457,15 @@ class BulletWorld final : public Simulator {
     table.shade = cfg_.table_shade;
     table.name = "table";
     out.primitives.push_back(table);
+    if (cfg_.tray) {
+      Primitive tray;
+      tray.shape = Primitive::Shape::Box;
+      tray.position = tray_center_;
+      tray.size = 0.5 * cfg_.tray_size;
+      tray.shade = cfg_.tray_shade;
+      tray.name = "tray";
+      out.primitives.push_back(tray);
+    }
     Primitive cup;
     cup.shape = Primitive::Shape::Cylinder;
     const Pose cp = cup_pose();
@@ -470,6 +518,7 @@ class BulletWorld final : public Simulator {
     g.cup_position = cp.p;
     g.cup_tilt_deg = std::acos(std::clamp(cp.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
     g.cup_toppled = toppled(cp);
+    g.cup_on_tray = on_tray(cp);
     SceneView view;  // how much of the cup the robot's own body hides (for evaluation only)
     scene(view);
     g.cup_occluded_share = cup_occluded_share(view);
@@ -523,6 +572,46 @@ class BulletWorld final : public Simulator {
   bool toppled(const Pose& cp) const {
     const double tilt = std::acos(std::clamp(cp.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
     return tilt > cfg_.topple_deg || cp.p.z() < cfg_.geometry.table_top - 0.02;
+  }
+
+  double tray_top() const { return cfg_.geometry.table_top + cfg_.tray_size.z(); }
+
+  /// The cup stands on the tray: not toppled, not held (by the hand or the interactor), its centre
+  /// within the tray's footprint and its lowest point within 5 mm of the tray's top.
+  bool on_tray(const Pose& cp) const {
+    if (!cfg_.tray || grasped_ || phase_ == Phase::Carry || toppled(cp)) return false;
+    if (std::abs(cp.p.x() - tray_center_.x()) > 0.5 * cfg_.tray_size.x() ||
+        std::abs(cp.p.y() - tray_center_.y()) > 0.5 * cfg_.tray_size.y())
+      return false;
+    const double c = std::min(1.0, std::abs(cp.R(2, 2)));
+    const double lowest =
+        cp.p.z() - 0.5 * cfg_.cup_height * c - cfg_.cup_radius * std::sqrt(1.0 - c * c);
+    return std::abs(lowest - tray_top()) < 0.005;
+  }
+
+  /// Where an upright cup set down at `p` (x, y) stands, at rest: on the tray's top when its
+  /// centre is over the tray; on the table otherwise, moved out just clear of the tray's edge if
+  /// it would stand partly on it (it would tip over the edge, or in Bullet balance on it).
+  Eigen::Vector3d set_down(Eigen::Vector3d p) const {
+    p.z() = cfg_.geometry.table_top + 0.5 * cfg_.cup_height;
+    if (!cfg_.tray) return p;
+    const Eigen::Vector2d half = 0.5 * cfg_.tray_size.head<2>();
+    const Eigen::Vector2d rel = p.head<2>() - tray_center_.head<2>();
+    if (std::abs(rel.x()) <= half.x() && std::abs(rel.y()) <= half.y()) {
+      p.z() = tray_top() + 0.5 * cfg_.cup_height;
+      return p;
+    }
+    // Nearest point of the tray's footprint; the cup's disc must clear it (with 1 mm to spare).
+    const Eigen::Vector2d nearest = rel.cwiseMax(-half).cwiseMin(half);
+    const Eigen::Vector2d out = rel - nearest;
+    const double clear = cfg_.cup_radius + 0.001;
+    if (out.norm() < clear)
+      p.head<2>() = tray_center_.head<2>() + nearest + clear * out.normalized();
+    return p;
+  }
+
+  bool in_tray_cell() const {
+    return cfg_.tray && cell_.x == cfg_.tray_cell[0] && cell_.y == cfg_.tray_cell[1];
   }
 
   /// Cup home pose with the placement jitter.
@@ -729,6 +818,9 @@ class BulletWorld final : public Simulator {
     add_static(keep(std::make_unique<btBoxShape>(btv(table_half()))), btv(table_center()));
     add_static(keep(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0)),
                btVector3(0, 0, 0));
+    // The tray (with `tray_cell`): a thin static box on the table, touched only by the cup.
+    if (cfg_.tray)
+      add_static(keep(std::make_unique<btBoxShape>(btv(0.5 * cfg_.tray_size))), btv(tray_center_));
 
     // Cup: a light cylinder standing upright.
     {
@@ -850,14 +942,19 @@ class BulletWorld final : public Simulator {
     // grasp_hold: upright sets it down upright on the table under where it was held, at rest
     // (dropped from the lift height it lands a few millimetres off and leaning, and repeated grasps
     // walk it away: 5 of 20 grasp-carry-release cycles at the home cell held, 20 of 20 upright).
+    // Released in the home cell with release_home, it goes on its home spot; released in the tray's
+    // cell, on the tray's centre; elsewhere next to the tray, clear of its edge (set_down).
     if (cfg_.grasp_upright) {
       const Pose held = cup_pose();
       Pose down{upright(held.R), held.p};
-      down.p.z() = cfg_.geometry.table_top + 0.5 * cfg_.cup_height;
       if (cfg_.release_home && in_home_cell()) {
         down.p.x() = home_.x();
         down.p.y() = home_.y();
+      } else if (in_tray_cell()) {
+        down.p.x() = tray_center_.x();
+        down.p.y() = tray_center_.y();
       }
+      down.p = set_down(down.p);
       place_cup(down);
     }
     grasped_ = false;
@@ -866,10 +963,10 @@ class BulletWorld final : public Simulator {
   }
 
   // ---- the interactor (one decision per control step) ----
-  /// The cup lies toppled, or (with `interactor_returns: displaced`) stands more than
-  /// `interactor_return_radii` cup radii from its home, where a release left it.
+  /// The cup lies toppled, stands on the tray, or (with `interactor_returns: displaced`) stands
+  /// more than `interactor_return_radii` cup radii from its home, where a release left it.
   bool needs_return(const Pose& cp) const {
-    if (toppled(cp)) return true;
+    if (toppled(cp) || on_tray(cp)) return true;
     if (!cfg_.interactor_returns_displaced) return false;
     return (cp.p.head<2>() - home_.head<2>()).norm() >
            cfg_.interactor_return_radii * cfg_.cup_radius;
@@ -974,6 +1071,7 @@ class BulletWorld final : public Simulator {
   Rng rng_;
   double dt_ = 1.0 / 240.0;
   Eigen::Vector3d home_;
+  Eigen::Vector3d tray_center_ = Eigen::Vector3d::Zero();  ///< centre of the tray box (with one)
 
   Roadmap roadmap_;
   std::vector<Eigen::VectorXd> node_full_;

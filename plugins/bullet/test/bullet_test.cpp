@@ -628,3 +628,253 @@ TEST(BulletGroundTruth, CupOccludedByTheArmInFrontOfIt) {
 
 }  // namespace
 }  // namespace skillab
+
+namespace skillab {
+namespace {
+
+// The tray's cell (4, 2): two cells east of the cup's home, clear of the cup standing there.
+const std::string kTray = "tray_cell: [4, 2]\n";
+
+// Without tray_cell (or with tray_cell: null) there is no tray: no "tray" primitive, cup_on_tray
+// never set, and the same trajectory bit for bit.
+TEST(BulletTray, NoTrayCellNoTray) {
+  World plain = make_world("interactor_delay: [5, 20]", 4);
+  World null_tray = make_world("interactor_delay: [5, 20]\ntray_cell: null", 4);
+  Rng pick(3);
+  SceneView v;
+  bool on_tray = false;
+  for (World* w : {&plain, &null_tray}) w->sim->reset({2, 0});
+  for (Action a : {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
+                   Action::HandOpen}) {
+    plain.sim->step(a);
+    null_tray.sim->step(a);
+  }
+  for (int i = 0; i < 150; ++i) {
+    const auto act = static_cast<Action>(pick.below(kNumActions));
+    plain.sim->step(act);
+    null_tray.sim->step(act);
+    on_tray = on_tray || plain.sim->ground_truth().cup_on_tray ||
+              null_tray.sim->ground_truth().cup_on_tray;
+    if (i % 10 == 0) {
+      const auto a = state_bits(*plain.sim), b = state_bits(*null_tray.sim);
+      ASSERT_EQ(a.size(), b.size());
+      EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << "step " << i;
+    }
+  }
+  EXPECT_FALSE(on_tray);
+  plain.sim->scene(v);
+  EXPECT_EQ(find(v, "tray"), nullptr);
+  null_tray.sim->scene(v);
+  EXPECT_EQ(find(v, "tray"), nullptr);
+}
+
+// With tray_cell the scene has a "tray" box lying on the table under that cell's hand target,
+// with the configured size and shade (defaults: 8 x 8 x 1 cm, gray 0.7).
+TEST(BulletTray, TrayPrimitiveLiesOnTheTableUnderItsCell) {
+  struct Case {
+    std::string yaml;
+    GridCell cell;
+    Eigen::Vector3d size;
+    float shade;
+  };
+  for (const Case& c : {Case{kTray, {4, 2}, {0.08, 0.08, 0.01}, 0.7f},
+                        Case{"{tray_cell: [7, 0], tray_size: [0.1, 0.06, 0.012], tray_shade: 0.4}",
+                             {7, 0},
+                             {0.1, 0.06, 0.012},
+                             0.4f}}) {
+    World w = make_world(c.yaml);
+    w.sim->reset({0, 0});
+    SceneView v;
+    w.sim->scene(v);
+    const Primitive* tray = find(v, "tray");
+    ASSERT_NE(tray, nullptr) << c.yaml;
+    const Eigen::Vector3d target = w.roadmap.node(c.cell).target;
+    EXPECT_EQ(tray->shape, Primitive::Shape::Box);
+    EXPECT_NEAR(tray->position.x(), target.x(), 1e-9);
+    EXPECT_NEAR(tray->position.y(), target.y(), 1e-9);
+    EXPECT_NEAR(tray->position.z() - tray->size.z(), 0.70, 1e-9);  // its bottom on the table top
+    EXPECT_NEAR((2 * tray->size - c.size).norm(), 0.0, 1e-9);
+    EXPECT_FLOAT_EQ(tray->shade, c.shade);
+    EXPECT_FALSE(w.sim->ground_truth().cup_on_tray);  // the cup stands at home
+  }
+}
+
+// A scripted episode with grasp_hold: upright: grasp the cup at home, carry it to the tray's cell,
+// open the hand: the cup is set down upright on the tray's centre and stays there, standing on the
+// tray's collision box (1 cm above the table), while the open hand moves away over it. With
+// as_touched it drops from the lift height and lands on the tray by itself.
+TEST(BulletTray, ReleaseOverTheTraySetsTheCupOnIt) {
+  World w = make_world("interactor: false\ngrasp_hold: upright\n" + kTray);
+  Simulator& s = *w.sim;
+  s.reset({2, 0});
+  run(s, {Action::North, Action::North, Action::HandClose});
+  ASSERT_TRUE(s.ground_truth().cup_grasped);
+  run(s, {Action::East, Action::East});
+  ASSERT_TRUE(s.ground_truth().cup_grasped);
+  EXPECT_FALSE(s.ground_truth().cup_on_tray);  // held above it
+  s.step(Action::HandOpen);
+  const Eigen::Vector3d tray = w.roadmap.node({4, 2}).target;
+  GroundTruth g = s.ground_truth();
+  EXPECT_FALSE(g.cup_grasped);
+  EXPECT_TRUE(g.cup_on_tray);
+  EXPECT_FALSE(g.cup_toppled);
+  EXPECT_LT(g.cup_tilt_deg, 1.0);
+  EXPECT_LT(std::hypot(g.cup_position.x() - tray.x(), g.cup_position.y() - tray.y()), 0.001);
+  EXPECT_NEAR(g.cup_position.z(), 0.70 + 0.01 + 0.05, 0.001);
+  const Eigen::Vector3d released = g.cup_position;
+  int on_tray_steps = 0;
+  for (Action a : {Action::North, Action::North, Action::West, Action::South, Action::South,
+                   Action::East, Action::North, Action::North}) {  // away, back over it, away
+    s.step(a);
+    on_tray_steps += s.ground_truth().cup_on_tray ? 1 : 0;
+  }
+  idle(s, 20);
+  g = s.ground_truth();
+  EXPECT_EQ(on_tray_steps, 8);
+  EXPECT_TRUE(g.cup_on_tray);
+  EXPECT_LT(g.cup_tilt_deg, 1.0);
+  EXPECT_LT((g.cup_position - released).norm(), 0.001);
+
+  // as_touched: the release drops the cup from where it was held; it lands on the tray.
+  World t = make_world("interactor: false\n" + kTray);
+  t.sim->reset({2, 0});
+  run(*t.sim, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
+               Action::HandOpen, Action::North, Action::North});
+  idle(*t.sim, 20);
+  g = t.sim->ground_truth();
+  std::printf(
+      "as_touched release over the tray: on tray %d, tilt %.1f deg, %.1f mm from its "
+      "centre, bottom %.1f mm above the table\n",
+      g.cup_on_tray, g.cup_tilt_deg,
+      1e3 * std::hypot(g.cup_position.x() - tray.x(), g.cup_position.y() - tray.y()),
+      1e3 * (g.cup_position.z() - 0.05 - 0.70));
+  EXPECT_TRUE(g.cup_on_tray);
+  EXPECT_NEAR(g.cup_position.z(), 0.76, 0.003);
+}
+
+// An upright release next to the tray, where the cup would stand partly on its edge (tray at
+// (6, 2), the hand one cell west or north of it), sets the cup down on the table just clear of the
+// tray instead; it stands there, not on the tray.
+TEST(BulletTray, UprightReleaseBesideTheTrayClearsItsEdge) {
+  for (const bool north : {false, true}) {
+    World w = make_world("interactor: false\ngrasp_hold: upright\ntray_cell: [6, 2]\n");
+    Simulator& s = *w.sim;
+    s.reset({2, 0});
+    run(s, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
+            Action::East});
+    if (north) run(s, {Action::North, Action::East});
+    ASSERT_TRUE(s.ground_truth().cup_grasped);
+    run(s, {Action::HandOpen, Action::North, Action::North});
+    idle(s, 20);
+    const GroundTruth g = s.ground_truth();
+    const Eigen::Vector3d tray = w.roadmap.node({6, 2}).target;
+    EXPECT_FALSE(g.cup_on_tray);
+    EXPECT_FALSE(g.cup_toppled);
+    EXPECT_LT(g.cup_tilt_deg, 1.0);
+    EXPECT_NEAR(g.cup_position.z(), 0.75, 0.001);  // on the table
+    // Its disc just clears the tray's edge (4 cm from the tray's centre): 7.1 cm.
+    const double gap = north ? g.cup_position.y() - tray.y() : tray.x() - g.cup_position.x();
+    EXPECT_NEAR(gap, 0.04 + 0.03 + 0.001, 0.002);
+  }
+}
+
+// The interactor brings a cup on the tray home after its delay, with interactor_returns: toppled
+// too (a cup on the tray always counts), by the same reach, carry and withdraw; under the default
+// region rule it waits while the hand is in the western half and acts once the hand is east.
+TEST(BulletTray, InteractorBringsTheCupHomeFromTheTray) {
+  auto to_tray = [](Simulator& s) {
+    s.reset({2, 0});
+    run(s, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
+            Action::HandOpen});
+  };
+  const std::string base = "grasp_hold: upright\ninteractor_delay: [5, 5]\n" + kTray;
+  for (const char* returns : {"toppled", "displaced"}) {
+    SCOPED_TRACE(returns);
+    World w = make_world(
+        base + "interactor_hand_cells: [0, 0, 9, 4]\ninteractor_returns: " + returns + "\n");
+    Simulator& s = *w.sim;
+    to_tray(s);
+    ASSERT_TRUE(s.ground_truth().cup_on_tray);
+    // Control steps after the release: the open hand moves out of the way, then waits.
+    int step = 0, active_from = -1, active_until = -1, off_tray_from = -1;
+    while (step < 40 && active_until < 0) {
+      s.step(step < 2 ? Action::North : Action::HandOpen);
+      ++step;
+      const GroundTruth g = s.ground_truth();
+      if (!g.cup_on_tray && off_tray_from < 0) off_tray_from = step;
+      if (g.interactor_active && active_from < 0) active_from = step;
+      if (!g.interactor_active && active_from >= 0) active_until = step;
+    }
+    std::printf(
+        "%s: control steps after the release: interactor in the scene from %d, the cup off "
+        "the tray from %d, the interactor gone at %d\n",
+        returns, active_from, off_tray_from, active_until);
+    // Active once the 5-step delay has passed, the cup picked up after the 4-step reach, the
+    // interactor gone after 4 steps of carry and 4 of withdraw, as for a toppled cup.
+    EXPECT_EQ(active_from, 5);
+    EXPECT_EQ(off_tray_from, active_from + 4);
+    EXPECT_EQ(active_until, active_from + 12);
+    idle(s, 10);
+    const GroundTruth g = s.ground_truth();
+    const Eigen::Vector3d home = w.roadmap.node({2, 2}).target;
+    EXPECT_FALSE(g.cup_on_tray);
+    EXPECT_FALSE(g.cup_toppled);
+    EXPECT_FALSE(g.interactor_active);
+    EXPECT_LT(g.cup_tilt_deg, 1.0);
+    EXPECT_LT(std::hypot(g.cup_position.x() - home.x(), g.cup_position.y() - home.y()), 0.004);
+    EXPECT_NEAR(g.cup_position.z(), 0.75, 0.001);
+  }
+  // Default region (the eastern half, cells x >= 5): nothing while the hand is over the tray at
+  // (4, 2), long past the delay; one move east and it acts.
+  World w = make_world(base + "interactor_returns: toppled\n");
+  Simulator& s = *w.sim;
+  to_tray(s);
+  bool active = false;
+  for (int i = 0; i < 30; ++i) {
+    s.step(Action::HandOpen);
+    active = active || s.ground_truth().interactor_active;
+  }
+  EXPECT_FALSE(active);
+  EXPECT_TRUE(s.ground_truth().cup_on_tray);
+  s.step(Action::East);
+  EXPECT_TRUE(s.ground_truth().interactor_active);
+  idle(s, 20);
+  EXPECT_FALSE(s.ground_truth().cup_on_tray);
+  const Eigen::Vector3d home = w.roadmap.node({2, 2}).target;
+  const GroundTruth g = s.ground_truth();
+  EXPECT_LT(std::hypot(g.cup_position.x() - home.x(), g.cup_position.y() - home.y()), 0.004);
+}
+
+// A tray cell off the grid, on the cup's home, or so close to it that the tray would reach under
+// the cup standing at home, and a tray too thick for the open hand to pass over a cup on it, are
+// config errors that name the key.
+TEST(BulletTray, BadTrayCellIsAClearError) {
+  auto error_of = [](const std::string& yaml) -> std::string {
+    try {
+      make_world(yaml);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  for (const char* yaml :
+       {"tray_cell: [10, 0]", "tray_cell: [0, 5]", "tray_cell: [-1, 2]", "tray_cell: [2, 2]",
+        "{cup_home_cell: [6, 3], tray_cell: [6, 3]}", "tray_cell: [3, 2]", "tray_cell: [3, 3]",
+        "tray_cell: [4]", "tray_cell: 4"}) {
+    const std::string e = error_of(yaml);
+    EXPECT_NE(e.find("tray_cell"), std::string::npos) << yaml << ": '" << e << "'";
+    std::printf("%-45s -> %s\n", yaml, e.c_str());
+  }
+  EXPECT_NE(error_of("{tray_cell: [2, 2]}").find("cup_home_cell"), std::string::npos);
+  EXPECT_NE(error_of("{tray_cell: [10, 0]}").find("off the"), std::string::npos);
+  EXPECT_NE(error_of("{tray_cell: [4, 2], tray_size: [0.08, 0.08, 0.02]}").find("tray_size"),
+            std::string::npos);
+  EXPECT_NE(error_of("{tray_cell: [4, 2], tray_size: [0.2, 0.08, 0.01]}").find("tray_size"),
+            std::string::npos);
+  EXPECT_NE(error_of("tray_shade: 2").find("tray_shade"), std::string::npos);
+  EXPECT_EQ(error_of("tray_cell: [4, 2]"), "");
+  EXPECT_EQ(error_of("tray_cell: [2, 4]"), "");
+}
+
+}  // namespace
+}  // namespace skillab
