@@ -57,6 +57,11 @@ grasp_lift: 0.015              # a grasped cup is lifted this far above where it
 grasp_hold: as_touched         # as_touched: the cup is held at the pose the fingers found it in and dropped
                                # from grasp_lift on release; upright: held upright and set down upright
                                # (repeated grasps then do not walk the cup away; Experiment 2 uses it)
+tray_cell: null                # [x, y]: a thin tray lies on the table under this cell (not the home cell or
+                               # a neighbour of it); a cup released there with grasp_hold: upright stands on
+                               # it (cup_on_tray) and the interactor brings it home after its delay. null: none
+tray_size: [0.08, 0.08, 0.01]  # the tray's full extents [x, y, thickness], metres
+tray_shade: 0.7                # gray level of the tray
 interactor: true               # the interactor puts a toppled cup back at home
 interactor_delay: [100, 300]   # uniform random delay [min, max] after a topple before it may act, control steps
 interactor_hand_cells: null    # it acts only while the hand is in these cells [x_min, y_min, x_max, y_max];

@@ -166,6 +166,32 @@ TEST(SkillOptions, ChunkEndsAtTheTimeout) {
   EXPECT_FALSE(chunk.running());
 }
 
+// A chunk whose action leaves the skill's state as it was (a move off the grid's edge) ends at once:
+// its policy would repeat that action; an action that changes the cell keeps it running.
+TEST(SkillOptions, ChunkEndsWhenItsActionChangesNothing) {
+  Skill k = empty_skill();
+  k.timeout = 10;
+  SkillChunk chunk(k);
+  chunk.start(Eigen::VectorXd::Constant(1, -1.0));
+  StepRecord moved;
+  moved.from = {0, 0};
+  moved.to = {1, 0};
+  chunk.observe(Eigen::VectorXd::Constant(1, -1.0), moved);
+  EXPECT_TRUE(chunk.running());
+  StepRecord bumped;  // pushed into the edge: the same cell, the same hand
+  bumped.from = bumped.to = {1, 0};
+  chunk.observe(Eigen::VectorXd::Constant(1, -1.0), bumped);
+  EXPECT_FALSE(chunk.running());
+  EXPECT_EQ(chunk.steps(), 2);
+  // The same bump with the hand closing is a change of state: the chunk goes on.
+  SkillChunk closing(k);
+  closing.start(Eigen::VectorXd::Constant(1, -1.0));
+  StepRecord close = bumped;
+  close.hand_to = true;
+  closing.observe(Eigen::VectorXd::Constant(1, -1.0), close);
+  EXPECT_TRUE(closing.running());
+}
+
 // The two kinds read from YAML: the skill's ordinal, no configured centre, and an option list made
 // only of skill options is refused (nothing could be explored before the first skill).
 TEST(SkillOptions, ReadFromConfig) {
@@ -217,10 +243,13 @@ TEST(SkillOptions, ChunkExecutionRunsTheSkillThenExplores) {
   Rng rng(1);
   std::vector<Action> taken;
   for (int t = 0; t < 4; ++t) {
+    StepRecord r;
+    r.from = world.cell();
     const Action a = exec.next(world, rng);
     taken.push_back(a);
     world.step(a);
-    exec.after_step(world.observe());
+    r.to = world.cell();
+    exec.after_step(world.observe(), r);
   }
   EXPECT_EQ(taken, (std::vector<Action>{Action::East, Action::East, Action::West, Action::West}));
   EXPECT_FALSE(exec.in_chunk());

@@ -45,7 +45,7 @@ int practice_episode(const PipelineSettings& settings, ExperimentState& st, cons
     log_sample(settings, st, "skill", iteration, f.option, r.to, r.action, f.module.id, false,
                f.module.id, &y_next, NAN, NAN, r.gt);
     ++st.skill_samples;
-    chunk.observe(y_next);
+    chunk.observe(y_next, r);
     y = std::move(y_next);
   }
   return chunk.steps();

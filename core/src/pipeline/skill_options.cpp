@@ -67,8 +67,8 @@ Action OptionExecution::next(const World& world, Rng& rng) const {
   return option_action(*option_, world.cell(), world.cols(), world.rows(), rng, &world.hand());
 }
 
-void OptionExecution::after_step(const Eigen::VectorXf& frame) {
-  if (chunk_ && chunk_->running()) chunk_->observe(abstraction_->encode(frame));
+void OptionExecution::after_step(const Eigen::VectorXf& frame, const StepRecord& r) {
+  if (chunk_ && chunk_->running()) chunk_->observe(abstraction_->encode(frame), r);
 }
 
 void run_option_steps(World& world, OptionExecution& exec, Rng& rng, int steps,
@@ -82,13 +82,13 @@ void run_option_steps(World& world, OptionExecution& exec, Rng& rng, int steps,
     world.step(a);
     r.action = static_cast<int>(a);
     world.observe_into(frames[t]);
-    if (exec.in_chunk()) {
-      world.sync();
-      exec.after_step(frames[t]);
-    }
     r.to = world.cell();
     r.hand_to = world.hand().closed;
     r.moved_to = world.hand().moved;
+    if (exec.in_chunk()) {
+      world.sync();
+      exec.after_step(frames[t], r);
+    }
     r.gt = world.truth();
   }
   world.sync();

@@ -61,6 +61,19 @@ class SkillChunk {
     ++steps_;
     if (skill_->terminates(start_state_, state_, steps_)) running_ = false;
   }
+  /// The same, with the step `r` the action made. The chunk also ends when the action left the
+  /// skill's state as it was (the same cell, hand command, motion and feature state): the policy is
+  /// a function of that state, so it would repeat the action, which changes nothing, until the
+  /// time-out (a move off the grid's edge, a hand-close of a closed hand). Found on the grid world:
+  /// a grasp skill's chunk pushed north at the top edge for 160,000 steps, a whole run.
+  void observe(const Eigen::VectorXd& y, const StepRecord& r) {
+    if (!running_) return;
+    const int before = state_;
+    observe(y);
+    if (running_ && state_ == before && r.from == r.to && r.hand_from == r.hand_to &&
+        r.moved_from == r.moved_to)
+      running_ = false;
+  }
   bool running() const { return running_; }
   int steps() const { return steps_; }
 
@@ -92,8 +105,9 @@ class OptionExecution {
   void begin(World& world);
   /// The next action in `world`.
   Action next(const World& world, Rng& rng) const;
-  /// Feeds `frame`, the frame after the action, to the chunk while it runs.
-  void after_step(const Eigen::VectorXf& frame);
+  /// Feeds `frame`, the frame after the action, and the step `r` the action made to the chunk
+  /// while it runs.
+  void after_step(const Eigen::VectorXf& frame, const StepRecord& r);
   /// Whether the skill's chunk is still running.
   bool in_chunk() const { return chunk_ && chunk_->running(); }
 
