@@ -1,6 +1,8 @@
 // Unit tests of skill reuse: the options made from a learned skill, against hand-computed cases.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <memory>
 #include <stdexcept>
 
@@ -166,30 +168,76 @@ TEST(SkillOptions, ChunkEndsAtTheTimeout) {
   EXPECT_FALSE(chunk.running());
 }
 
-// A chunk whose action leaves the skill's state as it was (a move off the grid's edge) ends at once:
-// its policy would repeat that action; an action that changes the cell keeps it running.
-TEST(SkillOptions, ChunkEndsWhenItsActionChangesNothing) {
+// A chunk ends when a step brings it back to a state it was in (its policy would loop): at once
+// for a move into the grid's edge, after two steps for an east-west shuttle; a closing hand is a
+// new state and the chunk goes on.
+TEST(SkillOptions, ChunkEndsWhenItComesBackToAState) {
   Skill k = empty_skill();
   k.timeout = 10;
-  SkillChunk chunk(k);
-  chunk.start(Eigen::VectorXd::Constant(1, -1.0));
-  StepRecord moved;
-  moved.from = {0, 0};
-  moved.to = {1, 0};
-  chunk.observe(Eigen::VectorXd::Constant(1, -1.0), moved);
-  EXPECT_TRUE(chunk.running());
-  StepRecord bumped;  // pushed into the edge: the same cell, the same hand
-  bumped.from = bumped.to = {1, 0};
-  chunk.observe(Eigen::VectorXd::Constant(1, -1.0), bumped);
-  EXPECT_FALSE(chunk.running());
-  EXPECT_EQ(chunk.steps(), 2);
-  // The same bump with the hand closing is a change of state: the chunk goes on.
+  const Eigen::VectorXd y = Eigen::VectorXd::Constant(1, -1.0);
+  auto step = [](GridCell from, GridCell to, bool closed_to = false) {
+    StepRecord r;
+    r.from = from;
+    r.to = to;
+    r.hand_to = closed_to;
+    return r;
+  };
+  SkillChunk edge(k);
+  edge.start(y);
+  edge.observe(y, step({0, 0}, {1, 0}));
+  EXPECT_TRUE(edge.running());
+  edge.observe(y, step({1, 0}, {1, 0}));  // pushed into the edge: the same state
+  EXPECT_FALSE(edge.running());
+  EXPECT_EQ(edge.steps(), 2);
+
+  SkillChunk shuttle(k);
+  shuttle.start(y);
+  shuttle.observe(y, step({1, 1}, {2, 1}));
+  shuttle.observe(y, step({2, 1}, {3, 1}));
+  EXPECT_TRUE(shuttle.running());
+  shuttle.observe(y, step({3, 1}, {2, 1}));  // back to (2, 1): the loop
+  EXPECT_FALSE(shuttle.running());
+  EXPECT_EQ(shuttle.steps(), 3);
+
   SkillChunk closing(k);
-  closing.start(Eigen::VectorXd::Constant(1, -1.0));
-  StepRecord close = bumped;
-  close.hand_to = true;
-  closing.observe(Eigen::VectorXd::Constant(1, -1.0), close);
+  closing.start(y);
+  closing.observe(y, step({1, 0}, {1, 0}, true));  // the same cell, the hand now closed
   EXPECT_TRUE(closing.running());
+  // The plain observe() (no step given) keeps only the skill's own termination.
+  SkillChunk plain(k);
+  plain.start(y);
+  for (int i = 0; i < 9; ++i) plain.observe(y);
+  EXPECT_TRUE(plain.running());
+}
+
+// A chunk option starts its skill inside the skill's initiation set: from a cell outside it the
+// execution first opens the hand and walks into one of its cells; from inside, or for a skill whose
+// initiation set is every cell, there is no approach.
+TEST(SkillOptions, ChunkOptionWalksIntoItsSkillsInitiationSet) {
+  Skill k = empty_skill();  // 4 x 3 cells
+  k.initiation.assign(static_cast<std::size_t>(k.space.states()), 0);
+  for (int fs = 0; fs < 2; ++fs)
+    k.initiation[static_cast<std::size_t>(k.space.index({3, 2}, true, fs))] = 1;
+  const std::vector<char> cells = skill_start_cells(k);
+  ASSERT_EQ(cells.size(), 12u);
+  EXPECT_EQ(std::count(cells.begin(), cells.end(), 1), 1);
+  EXPECT_EQ(cells[2 * 4 + 3], 1);
+  OptionSpec o;
+  o.name = "chunk";
+  o.chunk = true;
+  o.skill = 1;
+  o.start_cells = cells;
+  Rng rng(2);
+  const std::vector<Action> p = approach_actions(o, {0, 0}, 4, 3, rng);
+  const std::vector<Action> want{Action::HandOpen, Action::East,  Action::East,
+                                 Action::East,     Action::North, Action::North};
+  EXPECT_EQ(p, want);
+  EXPECT_TRUE(approach_actions(o, {3, 2}, 4, 3, rng).empty());
+  k.initiation.assign(k.initiation.size(), 1);
+  o.start_cells = skill_start_cells(k);
+  EXPECT_TRUE(approach_actions(o, {0, 0}, 4, 3, rng).empty());
+  k.initiation.assign(k.initiation.size(), 0);  // an empty set: start anywhere
+  EXPECT_TRUE(skill_start_cells(k).empty());
 }
 
 // The two kinds read from YAML: the skill's ordinal, no configured centre, and an option list made

@@ -60,6 +60,7 @@ OptionExecution ExperimentState::execution(const OptionSpec& o) const {
 void ExperimentState::bind_skill_options() {
   for (auto& o : options) {
     const SkillInfo* k = option_skill(o);
+    if (k && o.chunk && o.start_cells.empty()) o.start_cells = skill_start_cells(k->skill);
     if (o.bound || o.unbindable || !k) continue;
     const std::vector<double> earned = earned_reward_by_cell(k->skill);
     if (std::none_of(earned.begin(), earned.end(), [](double r) { return r > 0.0; })) {

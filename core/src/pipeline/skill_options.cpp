@@ -1,6 +1,7 @@
 // Options made from learned skills: where a skill found its reward.
 #include "skillab/pipeline/skill_options.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -37,6 +38,18 @@ GridCell skill_reward_cell(const Skill& skill) {
                              " earned no reward in its model: no cell to start near");
   const int cols = skill.space.cols;
   return {static_cast<int>(best) % cols, static_cast<int>(best) / cols};
+}
+
+std::vector<char> skill_start_cells(const Skill& skill) {
+  const AugmentedSpace& sp = skill.space;
+  std::vector<char> cells(static_cast<std::size_t>(sp.cells()), 0);
+  for (std::size_t s = 0; s < skill.initiation.size(); ++s)
+    if (skill.initiation[s]) {
+      const GridCell c = sp.cell(static_cast<int>(s));
+      cells[static_cast<std::size_t>(c.y * sp.cols + c.x)] = 1;
+    }
+  if (std::none_of(cells.begin(), cells.end(), [](char c) { return c != 0; })) return {};
+  return cells;
 }
 
 OptionSpec bind_option_to_skill(OptionSpec option, const Skill& skill) {

@@ -195,9 +195,18 @@ std::vector<Action> path_between(GridCell from, GridCell to) {
   return p;
 }
 
+// Where an execution of `option` must start: a biased option's region, a chunk option's skill's
+// initiation cells; empty: anywhere.
+static std::vector<char> start_region(const OptionSpec& option, int cols, int rows) {
+  if (option.kind == OptionKind::BiasedExplore) return option_cells(option, cols, rows);
+  if (option.chunk && option.start_cells.size() == static_cast<std::size_t>(cols * rows))
+    return option.start_cells;
+  return {};
+}
+
 GridCell option_start(const OptionSpec& option, GridCell cell, int cols, int rows, Rng& rng) {
-  if (option.kind != OptionKind::BiasedExplore || option.in_region(cell)) return cell;
-  const std::vector<char> m = option_cells(option, cols, rows);
+  const std::vector<char> m = start_region(option, cols, rows);
+  if (m.empty() || m[static_cast<std::size_t>(cell.y * cols + cell.x)]) return cell;
   std::vector<int> idx;
   for (std::size_t i = 0; i < m.size(); ++i)
     if (m[i]) idx.push_back(static_cast<int>(i));
@@ -210,7 +219,8 @@ GridCell option_start(const OptionSpec& option, GridCell cell, int cols, int row
 
 std::vector<Action> approach_actions(const OptionSpec& option, GridCell cell, int cols, int rows,
                                      Rng& rng) {
-  if (option.kind != OptionKind::BiasedExplore || option.in_region(cell)) return {};
+  const std::vector<char> m = start_region(option, cols, rows);
+  if (m.empty() || m[static_cast<std::size_t>(cell.y * cols + cell.x)]) return {};
   std::vector<Action> p;
   if (option.approach_hand_open) p.push_back(Action::HandOpen);
   for (Action a : path_between(cell, option_start(option, cell, cols, rows, rng))) p.push_back(a);

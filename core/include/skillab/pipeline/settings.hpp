@@ -55,6 +55,10 @@ struct OptionSpec {
   /// skill_chunk_explore (kind RandomWalk): each execution first runs the skill's policy until it
   /// terminates, then random-walks for the rest of the τ steps.
   bool chunk = false;
+  /// skill_chunk_explore: the cells of its skill's initiation set (row-major), filled once the
+  /// skill exists; an execution that starts outside them first walks (unobserved) into one, as a
+  /// biased option walks into its region. Empty: it starts wherever the robot is.
+  std::vector<char> start_cells;
   /// skill_biased_explore (kind BiasedExplore): `center` is not configured but taken from the
   /// skill's reward model when the skill exists (bind_option_to_skill); false until then.
   bool bound = true;

@@ -3,6 +3,7 @@
 // reward; skill_chunk_explore runs the skill's policy, then explores from where it ended.
 #pragma once
 
+#include <algorithm>
 #include <optional>
 #include <vector>
 
@@ -30,6 +31,10 @@ std::vector<double> earned_reward_by_cell(const Skill& skill);
 /// The cell whose transitions earned the most reward (ties: the lowest index). Throws
 /// std::runtime_error when the skill's model earned no reward at all.
 GridCell skill_reward_cell(const Skill& skill);
+
+/// The cells (row-major over the skill's cols x rows) with a state of the skill's initiation set:
+/// where a chunk option made from the skill may start it. Empty when the set is empty.
+std::vector<char> skill_start_cells(const Skill& skill);
 
 /// `option` made from `skill`: a skill_biased_explore option gets the skill's reward cell as its
 /// centre and is bound; any other option is returned as it is.
@@ -61,18 +66,26 @@ class SkillChunk {
     ++steps_;
     if (skill_->terminates(start_state_, state_, steps_)) running_ = false;
   }
-  /// The same, with the step `r` the action made. The chunk also ends when the action left the
-  /// skill's state as it was (the same cell, hand command, motion and feature state): the policy is
-  /// a function of that state, so it would repeat the action, which changes nothing, until the
-  /// time-out (a move off the grid's edge, a hand-close of a closed hand). Found on the grid world:
-  /// a grasp skill's chunk pushed north at the top edge for 160,000 steps, a whole run.
+  /// The same, with the step `r` the action made. The chunk also ends when the step brings the
+  /// robot back to a state of the skill's it was in during this chunk (the same cell, hand command,
+  /// motion and feature state): the policy is a function of that state, so from there it would go
+  /// round the same loop until the time-out (a move into the grid's edge, east-west between two
+  /// cells beside a lying cup, close-open on a cup the grasp does not move). Found on the grid
+  /// world: a grasp skill's chunk pushed north at the top edge for 160,000 steps, a whole run.
   void observe(const Eigen::VectorXd& y, const StepRecord& r) {
     if (!running_) return;
-    const int before = state_;
+    const AugmentedSpace& sp = skill_->space;
+    if (steps_ == 0) {
+      visited_.clear();
+      visited_.push_back(sp.index(r.from, r.hand_from, state_, r.moved_from));
+    }
     observe(y);
-    if (running_ && state_ == before && r.from == r.to && r.hand_from == r.hand_to &&
-        r.moved_from == r.moved_to)
+    if (!running_) return;
+    const int s = sp.index(r.to, r.hand_to, state_, r.moved_to);
+    if (std::find(visited_.begin(), visited_.end(), s) != visited_.end())
       running_ = false;
+    else
+      visited_.push_back(s);
   }
   bool running() const { return running_; }
   int steps() const { return steps_; }
@@ -84,6 +97,7 @@ class SkillChunk {
   int state_ = 0;
   int steps_ = 0;
   bool running_ = false;
+  std::vector<int> visited_;  ///< the skill's states this chunk has been in
 };
 
 /// Whether `option` is a plain random walk (not a skill's chunk option, which is one after its
