@@ -23,7 +23,8 @@ cup:
                              # the cup's cell without toppling it (a way in for grasping); any: every side,
                              # so only a closed hand topples it (the bullet world's rule)
   grasp_probability: 0.8     # chance that Hand-close (open hand, in the upright cup's cell) grasps the cup
-  failed_grasp_topples: true # a failed grasp topples the cup (the paper's Fig. 8(a), bottom)
+  failed_grasp_topples: false # true: a failed grasp topples the cup (the paper's Fig. 8(a), bottom); false:
+                             # it leaves the cup standing, as the bullet world does (plugins/grid/README.md)
   release: upright           # Hand-open with the cup in hand: upright (put down in the hand's cell) | topple
   lift: 0.02                 # a grasped cup is lifted this far above the table, metres
 hand:

@@ -52,7 +52,7 @@ struct GridConfig {
   Fall topple_direction = Fall::West;
   Side safe_approach = Side::None;
   double grasp_probability = 0.8;
-  bool failed_grasp_topples = true;
+  bool failed_grasp_topples = false;  // as in the bullet world (README)
   bool release_topples = false;
   double lift = 0.02;
 

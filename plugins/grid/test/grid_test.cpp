@@ -105,9 +105,9 @@ TEST(GridWorld, ToppleProbability) {
 }
 
 // Hand-close in the upright cup's cell grasps with the configured probability; a failed grasp
-// topples.
+// topples the cup with failed_grasp_topples: true, and leaves it standing by default.
 TEST(GridWorld, GraspProbability) {
-  World w = make_world("cup: {grasp_probability: 0.6}", 5, {2, 2});
+  World w = make_world("cup: {grasp_probability: 0.6, failed_grasp_topples: true}", 5, {2, 2});
   int grasped = 0, toppled = 0;
   const int n = 2000;
   for (int i = 0; i < n; ++i) {
@@ -123,7 +123,7 @@ TEST(GridWorld, GraspProbability) {
   EXPECT_NEAR(grasped, 1200, 110);  // Binomial(2000, 0.6): sd ≈ 21.9
   EXPECT_EQ(grasped + toppled, n);
 
-  World v = make_world("cup: {grasp_probability: 0, failed_grasp_topples: false}", 5, {2, 2});
+  World v = make_world("cup: {grasp_probability: 0}", 5, {2, 2});  // the default: false
   v.sim->step(Action::HandClose);
   EXPECT_FALSE(v.sim->ground_truth().cup_grasped);
   EXPECT_FALSE(v.sim->ground_truth().cup_toppled);
