@@ -31,6 +31,21 @@ elseif(NOT SKILLAB_SANITIZE STREQUAL "")
   message(FATAL_ERROR "SKILLAB_SANITIZE is '${SKILLAB_SANITIZE}': use address, thread or leave it empty")
 endif()
 
+# SKILLAB_FUZZ: the libFuzzer targets of fuzz/ (clang only); everything is built with ASan + UBSan
+# and coverage instrumentation for them. The `fuzz` preset turns it on.
+option(SKILLAB_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(SKILLAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SKILLAB_FUZZ needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  if(NOT SKILLAB_SANITIZE STREQUAL "")
+    message(FATAL_ERROR "SKILLAB_FUZZ brings its own sanitizers: leave SKILLAB_SANITIZE empty")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(GNUInstallDirs)
 # The plugins are installed relative to the prefix (so `cmake --install build --prefix P` puts them into
 # P/lib/skillab/plugins, where P/bin/skillab and the core library look first); the full path is the
@@ -95,6 +110,8 @@ add_subdirectory(python)
 if(SKILLAB_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+# Fuzz targets (SKILLAB_FUZZ) and the corpus regression test (fuzz_corpus_test, with the tests).
+add_subdirectory(fuzz)
 if(SKILLAB_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
   add_subdirectory(benchmarks)
 endif()

@@ -251,7 +251,7 @@ NpyArray parse_npy(std::string_view bytes, const std::string& name, const std::v
   a.data.resize(n);
   const char* src = bytes.data() + data_pos;
   if (item == 8) {
-    std::memcpy(a.data.data(), src, n * 8);
+    if (n > 0) std::memcpy(a.data.data(), src, n * 8);  // an empty vector's data() may be null
   } else {
     for (std::size_t i = 0; i < n; ++i) {
       float f;
@@ -295,7 +295,7 @@ std::string format_npy(const std::vector<std::size_t>& shape, const double* data
   const std::size_t start = out.size();
   out.resize(start + n * item);
   if (item == 8) {
-    std::memcpy(out.data() + start, data, n * 8);
+    if (n > 0) std::memcpy(out.data() + start, data, n * 8);  // `data` may be null when empty
   } else {
     for (std::size_t i = 0; i < n; ++i) {
       const float f = static_cast<float>(data[i]);

@@ -919,6 +919,45 @@ TEST(Store, RoundTripAndCorruption) {
   }
 }
 
+// A skill.json whose grid size overflows int or whose visit counts are null or beyond int64 (found
+// by fuzz_store: undefined behaviour) is a ConfigError naming the fault.
+TEST(Store, OutOfRangeSkillFieldsAreErrors) {
+  TempDir tmp;
+  const AbstractionMeta m = sample_meta(-0.6, 1.7);
+  Skill k;
+  k.id = 1;
+  k.abstraction = 1;
+  k.option = "random_walk";
+  k.space = {2, 1, 1};
+  k.quantizer = m.quantizer;
+  k.policy.assign(4, 0);
+  k.initiation.assign(4, 1);
+  k.rewards.assign(24, 0.0);
+  k.visits.assign(24, 1);
+  const fs::path dir = tmp.path / "skill";
+  save_skill(dir, k, m, "e", "c");
+  const json saved = load_json(dir / "skill.json");
+  auto error_with = [&](const json& patch) {
+    json j = saved;
+    j.merge_patch(patch);
+    write_file_atomic(dir / "skill.json", dump_json(j));
+    try {
+      read_skill(dir, {});
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_with({{"cols", 65536}, {"rows", 65536}}).find("bad grid size"),
+            std::string::npos);
+  json visits = saved["visits"];
+  visits[0] = nullptr;
+  EXPECT_NE(error_with({{"visits", visits}}).find("visit count out of range"), std::string::npos);
+  visits[0] = 1e300;
+  EXPECT_NE(error_with({{"visits", visits}}).find("visit count out of range"), std::string::npos);
+  EXPECT_EQ(error_with({{"visits", saved["visits"]}}), "");
+}
+
 // abstraction.json writes 0.3 as 0.3 and a NaN as null (JSON has no NaN), which reads back as NaN;
 // a file from before, with 0.29999999999999999, reads back as the same double.
 TEST(Store, NumbersRoundTripAndNaNIsNull) {

@@ -265,3 +265,38 @@ TEST(SweepSpec, ShippedSpecsExpand) {
                                       "encoder=batch_sfa", "clusterer=online_kmeans",
                                       "learner=value_iteration", "seed=2"}));
 }
+
+// A range whose span is too large for an integer (found by fuzz_sweep) is a clear error.
+TEST(SweepValues, HugeRangesAreErrors) {
+  for (const char* v : {"range(0, 1e30)", "range(-1e308, 1e308, 1)"}) {
+    try {
+      values_of(v);
+      ADD_FAILURE() << v << " did not throw";
+    } catch (const skillab::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("more than 100000 values"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// A grid of more than kMaxJobs jobs (found by fuzz_sweep: it allocated them all, or its count
+// wrapped around) is a clear error naming the axes' sizes.
+TEST(SweepSpec, TooManyJobsIsAnError) {
+  sw::SweepSpec s;
+  for (int k = 0; k < 4; ++k) {
+    sw::Axis a;
+    a.keys = {"k" + std::to_string(k)};
+    a.prefixes = {""};
+    a.values.assign(100000, {"0"});
+    s.axes.push_back(a);
+    if (k < 1) EXPECT_EQ(sw::job_count(s), 100000u);
+  }
+  try {
+    sw::expand(s);
+    ADD_FAILURE() << "expand() did not throw";
+  } catch (const skillab::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 1000000 jobs"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("100000 x 100000 x 100000 x 100000"), std::string::npos)
+        << e.what();
+  }
+}

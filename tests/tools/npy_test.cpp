@@ -154,3 +154,11 @@ TEST(Npy, NonFiniteValues) {
   EXPECT_THROW(skillab::format_npy({1, 2}, v.data(), skillab::NpyDtype::Float32),
                skillab::NpyError);
 }
+
+// An array with no rows reads and writes back (found by fuzz_npy: memcpy from a null pointer).
+TEST(Npy, EmptyArrays) {
+  const std::string bytes = skillab::format_npy({0, 4}, nullptr);
+  const auto a = skillab::parse_npy(bytes, "empty.npy");
+  EXPECT_EQ(a.shape, (std::vector<std::size_t>{0, 4}));
+  EXPECT_TRUE(a.data.empty());
+}

@@ -263,7 +263,8 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   k.option = f.text("option");
   k.space.cols = static_cast<int>(f.integer("cols"));
   k.space.rows = static_cast<int>(f.integer("rows"));
-  if (k.space.cols < 1 || k.space.rows < 1 || k.space.cols * k.space.rows > 1000000)
+  // cols * rows > 1000000 without computing the product (it could overflow int).
+  if (k.space.cols < 1 || k.space.rows < 1 || k.space.cols > 1000000 / k.space.rows)
     bad(where, mf, "corrupted: bad grid size");
   // Skills saved before the hand command was part of the state plan on the cell alone.
   k.space.hands = f.has("hand_states") ? static_cast<int>(f.integer("hand_states")) : 1;
@@ -289,7 +290,12 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   }
   for (double v : init) k.initiation.push_back(v != 0.0 ? 1 : 0);
   k.rewards = rew;
-  for (double v : vis) k.visits.push_back(static_cast<std::int64_t>(v));
+  for (double v : vis) {
+    // A count: NaN (null) or beyond int64 would make the conversion undefined.
+    if (!(v >= 0 && v < 9223372036854775808.0))
+      bad(where, mf, "corrupted: a visit count out of range in visits");
+    k.visits.push_back(static_cast<std::int64_t>(v));
+  }
   if (q.size() == n * kNumActions) {
     k.q.resize(static_cast<Eigen::Index>(n), kNumActions);
     for (std::size_t s = 0; s < n; ++s)

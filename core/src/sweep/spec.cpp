@@ -312,7 +312,16 @@ std::string default_name(const SweepSpec& spec) {
 
 std::size_t job_count(const SweepSpec& spec) {
   std::size_t n = 1;
-  for (const auto& a : spec.axes) n *= a.size();
+  std::string sizes;
+  for (const auto& a : spec.axes) sizes += (sizes.empty() ? "" : " x ") + std::to_string(a.size());
+  // Checked as it multiplies, so that a product beyond the limit (or beyond size_t) is an error
+  // rather than a huge allocation in expand() or a count that wrapped around.
+  for (const auto& a : spec.axes) {
+    if (a.size() != 0 && n > kMaxJobs / a.size())
+      throw ConfigError("the sweep has more than " + std::to_string(kMaxJobs) +
+                        " jobs (its axes have " + sizes + " values)");
+    n *= a.size();
+  }
   return n;
 }
 

@@ -98,6 +98,8 @@ std::vector<std::string> expand_range(const std::string& args, const std::string
   const double start = n[0], stop = n[1], step = n[2];
   if (step == 0) throw ConfigError(at_override(where), "range(): the step must not be 0");
   const double span = (stop - start) / step;
+  // Checked before the conversion to an integer, which a huge or infinite span makes undefined.
+  if (span > 1e15) throw ConfigError(at_override(where), "range() has more than 100000 values");
   const long long count = span <= 0 ? 0 : static_cast<long long>(std::ceil(span - 1e-9));
   if (count <= 0)
     throw ConfigError(at_override(where),

@@ -127,7 +127,11 @@ SweepSpec spec_from_args(const std::filesystem::path& target, const std::vector<
 /// the same name, so --resume finds it).
 std::string default_name(const SweepSpec& spec);
 
-/// Number of jobs (product of the axis sizes; 1 without axes).
+/// The most jobs a sweep may have.
+inline constexpr std::size_t kMaxJobs = 1'000'000;
+
+/// Number of jobs (product of the axis sizes; 1 without axes). Throws ConfigError when it is more
+/// than kMaxJobs.
 std::size_t job_count(const SweepSpec& spec);
 
 /// The jobs in their stable order.

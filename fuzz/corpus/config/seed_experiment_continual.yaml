@@ -1,0 +1,66 @@
+# Beyond the paper, after CCSA (Kompella et al. 2017): three skills in one continual run, each made
+# from the streams of the options the skill before it made. From nothing:
+#   1. toppling, learned on the random walk;
+#   2. grasping, learned on explore_cup, the "biased-init & explore" option made from skill 1 (it
+#      explores the 3 x 3 cells around where the topple skill found its reward);
+#   3. placing the cup on the tray, learned on carry_cup, the "chunk & explore" option made from
+#      skill 2: it runs the grasp skill until it terminates, then random-walks with what the hand
+#      holds; a Hand-open over the tray sets the cup there, and the interactor brings it home later.
+#
+#   skillab run configs/experiment/continual.yaml                       # the Bullet humanoid
+#   skillab run configs/experiment/continual.yaml simulator=grid renderer=sketch roadmap=grid_trm
+#
+# The curiosity settings are grasp.yaml's (the one-world measurements in core/src/pipeline/README.md,
+# "Known problems", say why they are not yet the code's defaults); the world is grasp.yaml's with a
+# tray. What this run reaches today is in the pipeline README, "Continual run".
+defaults:
+  simulator: bullet
+  renderer: osmesa
+  roadmap: nes_trm
+  encoder: incsfa
+  clusterer: roc
+  learner: lspi
+  curiosity: default
+  skills: default
+  evaluation: default
+  output: default
+seed: 0
+name: continual
+simulator:
+  when:
+    # grasp.yaml's world (see there why each rule), and a tray two cells east of the cup's home.
+    bullet: {interactor_hand_cells: [0, 0, 9, 4], interactor_delay: [20, 60], interactor_returns: displaced,
+             grasp_hold: upright, release_home: true, interactor_return_radii: 0.15, cup_home_jitter: 0,
+             tray_cell: [4, 2]}
+    grid: {cup: {safe_approach: any}, interactor: {keep_out: [], delay: [20, 60], returns: displaced},
+           tray: {cell: [4, 2]}}
+
+options:
+  - name: random_walk
+    kind: random_walk
+    timeout: 20
+  - name: explore_cup
+    kind: skill_biased_explore # made from skill 1 (toppling): explore around its reward cell
+    skill: 1
+    radius: 1
+    timeout: 20
+    hand_rule: carry     # as in grasp.yaml: a grasped cup is carried around and put back at the centre
+  - name: carry_cup
+    kind: skill_chunk_explore  # made from skill 2 (grasping): the grasp skill's policy until it
+    skill: 2             # terminates, then a random walk with whatever the hand holds
+    timeout: 20
+
+# Where this experiment departs from the code's defaults: grasp.yaml's curiosity settings (see there).
+curiosity:
+  gate_delta: 0.1
+  min_samples: 20000
+  min_share: 0.03
+  restart_samples: 0
+  max_samples: 200000
+  target_modules: 3      # toppling, grasping, placing
+
+skills:
+  quantizer: means
+
+abstractions:
+  load: null

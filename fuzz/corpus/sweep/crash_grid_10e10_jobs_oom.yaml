@@ -1,0 +1,4 @@
+base: ../experiment/topple.yaml
+grid:
+  a: range(0, 100000)
+  b: range(0, 100000)

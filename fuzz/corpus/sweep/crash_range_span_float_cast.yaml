@@ -1,0 +1,2 @@
+base: ../experiment/topple.yaml
+seeds: range(0, 1e30)

@@ -1,0 +1,2 @@
+base: ../experiment/topple.yaml
+seeds: range(-1e308, 1e308, 1)
