@@ -289,7 +289,9 @@ TEST(SweepSpec, TooManyJobsIsAnError) {
     a.prefixes = {""};
     a.values.assign(100000, {"0"});
     s.axes.push_back(a);
-    if (k < 1) EXPECT_EQ(sw::job_count(s), 100000u);
+    if (k < 1) {
+      EXPECT_EQ(sw::job_count(s), 100000u);
+    }
   }
   try {
     sw::expand(s);
