@@ -920,7 +920,8 @@ TEST(Store, RoundTripAndCorruption) {
 }
 
 // A skill.json whose grid size overflows int or whose visit counts are null or beyond int64 (found
-// by fuzz_store: undefined behaviour) is a ConfigError naming the fault.
+// by fuzz_store: undefined behaviour), or whose size does not fit an int, is a ConfigError naming
+// the fault.
 TEST(Store, OutOfRangeSkillFieldsAreErrors) {
   TempDir tmp;
   const AbstractionMeta m = sample_meta(-0.6, 1.7);
@@ -956,6 +957,9 @@ TEST(Store, OutOfRangeSkillFieldsAreErrors) {
   visits[0] = 1e300;
   EXPECT_NE(error_with({{"visits", visits}}).find("visit count out of range"), std::string::npos);
   EXPECT_EQ(error_with({{"visits", saved["visits"]}}), "");
+  // A size beyond an int is an error, not a value truncated to 2 (2^32 + 2).
+  const std::string e = error_with({{"cols", 4294967298LL}});
+  EXPECT_NE(e.find("corrupted field 'cols': 4294967298 is out of range"), std::string::npos) << e;
 }
 
 // abstraction.json writes 0.3 as 0.3 and a NaN as null (JSON has no NaN), which reads back as NaN;

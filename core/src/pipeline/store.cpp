@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "skillab/io.hpp"
@@ -72,6 +73,14 @@ struct Fields {
     const json& n = get(key);
     if (!n.is_number_integer()) wrong(key, "not an integer");
     return n.get<std::int64_t>();
+  }
+  /// An integer that fits an int (sizes, ids, counts of steps): a larger one is corruption, not a
+  /// value to truncate.
+  int small_integer(std::string_view key) const {
+    const std::int64_t v = integer(key);
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+      wrong(key, std::to_string(v) + " is out of range");
+    return static_cast<int>(v);
   }
   double number(std::string_view key) const {
     const json& n = get(key);
@@ -176,17 +185,17 @@ StoredAbstraction read_abstraction(const fs::path& dir, const SourceLoc& where) 
         "format version " + std::to_string(f.integer("version")) + ", expected " +
             std::to_string(kFormatVersion));
   AbstractionMeta& m = s.meta;
-  m.id = static_cast<int>(f.integer("id"));
+  m.id = f.small_integer("id");
   m.option = f.text("option");
   m.encoder_plugin = f.text("encoder_plugin");
   m.clusterer_plugin = f.text("clusterer_plugin");
-  m.input_dim = static_cast<int>(f.integer("input_dim"));
-  m.output_dim = static_cast<int>(f.integer("output_dim"));
+  m.input_dim = f.small_integer("input_dim");
+  m.output_dim = f.small_integer("output_dim");
   {
     Fields im{f.get("image"), mf, where};
-    m.image.width = static_cast<int>(im.integer("width"));
-    m.image.height = static_cast<int>(im.integer("height"));
-    m.image.cameras = static_cast<int>(im.integer("cameras"));
+    m.image.width = im.small_integer("width");
+    m.image.height = im.small_integer("height");
+    m.image.cameras = im.small_integer("cameras");
   }
   m.quantizer = read_quantizer(f);
   const json& cs = f.get("centers");
@@ -258,21 +267,21 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   if (f.text("format") != kSkillFormat) bad(where, mf, "not a skill file");
   if (f.integer("version") != kFormatVersion) bad(where, mf, "unsupported format version");
   Skill& k = out.skill;
-  k.id = static_cast<int>(f.integer("id"));
-  k.abstraction = static_cast<int>(f.integer("abstraction"));
+  k.id = f.small_integer("id");
+  k.abstraction = f.small_integer("abstraction");
   k.option = f.text("option");
-  k.space.cols = static_cast<int>(f.integer("cols"));
-  k.space.rows = static_cast<int>(f.integer("rows"));
+  k.space.cols = f.small_integer("cols");
+  k.space.rows = f.small_integer("rows");
   // cols * rows > 1000000 without computing the product (it could overflow int).
   if (k.space.cols < 1 || k.space.rows < 1 || k.space.cols > 1000000 / k.space.rows)
     bad(where, mf, "corrupted: bad grid size");
   // Skills saved before the hand command was part of the state plan on the cell alone.
-  k.space.hands = f.has("hand_states") ? static_cast<int>(f.integer("hand_states")) : 1;
+  k.space.hands = f.has("hand_states") ? f.small_integer("hand_states") : 1;
   if (k.space.hands < 1 || k.space.hands > 3)
     bad(where, mf, "corrupted: hand_states must be 1, 2 or 3");
-  k.timeout = static_cast<int>(f.integer("timeout"));
+  k.timeout = f.small_integer("timeout");
   // Skills saved before persistence existed count every change at once.
-  k.persistence = f.has("persistence") ? static_cast<int>(f.integer("persistence")) : 1;
+  k.persistence = f.has("persistence") ? f.small_integer("persistence") : 1;
   if (k.persistence < 1 || k.persistence > 1000000) bad(where, mf, "corrupted: bad persistence");
   k.model_samples = f.integer("model_samples");
   k.quantizer = read_quantizer(f);
