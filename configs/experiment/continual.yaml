@@ -12,7 +12,8 @@
 #
 # The curiosity settings are grasp.yaml's (the one-world measurements in core/src/pipeline/README.md,
 # "Known problems", say why they are not yet the code's defaults); the world is grasp.yaml's with a
-# tray. What this run reaches today is in the pipeline README, "Continual run".
+# tray. What this run reaches today (toppling, then grasping on most seeds; no place skill yet) is
+# measured in core/src/pipeline/README.md, "Known problems", first item.
 defaults:
   simulator: bullet
   renderer: osmesa
