@@ -259,7 +259,13 @@ TEST(SkillOptions, ReadFromConfig) {
   EXPECT_EQ(s.options[2].skill, 1);
   EXPECT_TRUE(s.options[2].chunk);
   EXPECT_EQ(option_kind_label(s.options[2]), "skill_chunk_explore");
+  EXPECT_TRUE(s.options[2].approach_hand_open);  // its walk into the skill's set opens the hand
   EXPECT_EQ(option_kind_label(s.options[0]), "random_walk");
+  const PipelineSettings keep =
+      read_settings(ConfigNode::parse("options:\n  - {kind: random_walk}\n"
+                                      "  - {kind: skill_chunk_explore, approach_hand: keep}\n",
+                                      "t.yaml"));
+  EXPECT_FALSE(keep.options[1].approach_hand_open);
   EXPECT_THROW(read_settings(ConfigNode::parse(
                    "options:\n  - {kind: skill_biased_explore, skill: 1, center: [2, 2]}\n"
                    "  - {kind: random_walk}\n",

@@ -98,6 +98,8 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
       o.approach_hand_open = r.text("approach_hand", "open", {"open", "keep"}) == "open";
       o.carry = r.text("hand_rule", "free", {"free", "carry"}) == "carry";
     }
+    if (o.chunk)  // its walk into the skill's initiation set
+      o.approach_hand_open = r.text("approach_hand", "open", {"open", "keep"}) == "open";
     r.finish();
     for (const auto& prev : out)
       if (prev.name == o.name)
