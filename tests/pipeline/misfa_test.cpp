@@ -849,6 +849,25 @@ AbstractionMeta sample_meta(double low, double high) {
 }  // namespace
 
 // An abstraction and a skill saved whole load back identically; a corrupted or missing file is a
+
+// Skill 1 of abstraction 1 on the random walk over `space`: every state in the initiation set with
+// policy `action`, every (s, a) with reward `reward` and `visits` visits.
+Skill uniform_skill(const AbstractionMeta& m, AugmentedSpace space, int action, double reward,
+                    std::int64_t visits) {
+  Skill k;
+  k.id = 1;
+  k.abstraction = 1;
+  k.option = "random_walk";
+  k.space = space;
+  k.quantizer = m.quantizer;
+  const auto states = static_cast<std::size_t>(space.states());
+  k.policy.assign(states, action);
+  k.initiation.assign(states, 1);
+  k.rewards.assign(states * kNumActions, reward);
+  k.visits.assign(states * kNumActions, visits);
+  return k;
+}
+
 // ConfigError, never a crash.
 TEST(Store, RoundTripAndCorruption) {
   TempDir tmp;
@@ -862,16 +881,7 @@ TEST(Store, RoundTripAndCorruption) {
   EXPECT_EQ(r.meta.samples_until_frozen, 1234);
   EXPECT_EQ(r.encoder_state, enc);
 
-  Skill k;
-  k.id = 1;
-  k.abstraction = 1;
-  k.option = "random_walk";
-  k.space = {10, 5, 1};
-  k.quantizer = m.quantizer;
-  k.policy.assign(100, 3);
-  k.initiation.assign(100, 1);
-  k.rewards.assign(600, 0.25);
-  k.visits.assign(600, 2);
+  Skill k = uniform_skill(m, {10, 5, 1}, 3, 0.25, 2);
   k.q = Eigen::MatrixXd::Constant(100, 6, 1.5);
   save_skill(tmp.path / "run" / "skills" / "skill_1", k, m, enc, clu);
   save_abstraction(tmp.path / "run" / "abstractions" / "abstraction_1", m, enc, clu);
@@ -925,16 +935,7 @@ TEST(Store, RoundTripAndCorruption) {
 TEST(Store, OutOfRangeSkillFieldsAreErrors) {
   TempDir tmp;
   const AbstractionMeta m = sample_meta(-0.6, 1.7);
-  Skill k;
-  k.id = 1;
-  k.abstraction = 1;
-  k.option = "random_walk";
-  k.space = {2, 1, 1};
-  k.quantizer = m.quantizer;
-  k.policy.assign(4, 0);
-  k.initiation.assign(4, 1);
-  k.rewards.assign(24, 0.0);
-  k.visits.assign(24, 1);
+  const Skill k = uniform_skill(m, {2, 1, 1}, 0, 0.0, 1);
   const fs::path dir = tmp.path / "skill";
   save_skill(dir, k, m, "e", "c");
   const json saved = load_json(dir / "skill.json");

@@ -95,10 +95,10 @@ std::vector<OptionSpec> read_options(const ConfigNode& root) {
       // A skill's option takes its centre from the skill (there is no `center` key to set).
       if (o.skill == 0) o.center = read_cell(r, "center", {2, 2});
       o.radius = static_cast<int>(r.integer("radius", 1, Bounds::range(0, 1000)));
-      o.approach_hand_open = r.text("approach_hand", "open", {"open", "keep"}) == "open";
       o.carry = r.text("hand_rule", "free", {"free", "carry"}) == "carry";
     }
-    if (o.chunk)  // its walk into the skill's initiation set
+    // The unobserved walk into the region (a chunk option's: into its skill's initiation set).
+    if (o.kind == OptionKind::BiasedExplore || o.chunk)
       o.approach_hand_open = r.text("approach_hand", "open", {"open", "keep"}) == "open";
     r.finish();
     for (const auto& prev : out)
