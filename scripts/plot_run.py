@@ -45,9 +45,18 @@ def col(rows, name, cast=float):
     return np.array(out)
 
 
+def state_words(a, s):
+    """What feature state s means by the evaluation: the label's words, or 'not' them."""
+    words = a.get("encodes") or a.get("matched_label")
+    if not words or words == "none":
+        return "no label matched"
+    true_state = 0 if a.get("inverted") else 1
+    return words if s == true_state else f"not {words}"
+
+
 def plot_abstraction(run, a, samples, delta, figdir):
     aid = a["id"]
-    label = a.get("matched_label", "none")
+    label = a.get("encodes") or a.get("matched_label", "none")
     fig, ax = plt.subplots(2, 2, figsize=(13, 8))
     fig.suptitle(f"Abstraction {aid} (option '{a['option']}'): encodes {label}, agreement "
                  f"{a.get('agreement') or float('nan'):.3f} (chance {a.get('chance') or float('nan'):.3f}, "
@@ -239,8 +248,8 @@ def plot_examples(run, a, summary, figdir):
             ax.axis("off")
             if frames is not None and j < len(frames):
                 ax.imshow(eyes(frames[j]), cmap="gray", vmin=0, vmax=1, origin="upper")
-        axes[s][0].set_title(f"feature state {s}", loc="left", fontsize=9)
-    label = a.get("matched_label") or "no label"
+        axes[s][0].set_title(f"feature state {s}: {state_words(a, s)}", loc="left", fontsize=9)
+    label = a.get("encodes") or a.get("matched_label") or "no label"
     fig.suptitle(f"Abstraction {a['id']} ({label}): what the robot's eyes saw in each feature state "
                  f"(its option's evaluation run)", fontsize=10)
     fig.tight_layout()

@@ -4,13 +4,15 @@
 delta: 0.3             # freeze threshold on the smoothed estimation error (paper: 0.3)
 gate_delta: 0.6        # a frozen module takes a window whose mean error is below this
 assign_options: true   # the option a module was frozen on is assigned to it and not explored again
-reward: total          # the window-summed decrease of the module's error ξ (or: stream, progress)
+reward: total          # the window-summed decrease of the module's error ξ (or: stream, progress, order)
 progress_windows: 4    # reward: progress: windows per half of the learning-progress comparison
 modules: per_stream    # a candidate module per option, trained on its own stream only (or: shared,
                        # the paper's one adaptive module for every stream; the same with one option)
 eta: 0.2               # R^I <- (1 - eta) R^I + eta * reward (the paper gives no value)
 epsilon: 1.0           # initial epsilon of the epsilon-greedy internal policy (paper)
 epsilon_decay: 0.995   # epsilon <- epsilon * decay per iteration (paper)
+epsilon_min: 0.0       # epsilon never decays below this
+epsilon_reset: true    # on a freeze epsilon starts again at `epsilon` (false: keeps decaying)
 gamma: 0.9             # discount of the internal stay/switch MDP
 error_smoothing: 0.01  # rate of the moving average of ξ compared with delta (time constant 100 samples)
 min_samples: 5000      # no module freezes before it trained on this many samples
@@ -18,6 +20,9 @@ structure_window: 1000 # recent outputs the two-cluster check looks at
 min_share: 0.1         # each of the two main clusters holds at least 10 % of them
 min_separation: 1.0    # and their centres lie at least 1.0 apart (unit-variance feature)
 min_contrast: 5.0      # and 5 times as far apart as the outputs' mean distance to their centre
+min_information: 0.1   # and the feature's own past tells at least this much (of its entropy) beyond
+                       # the robot's cell and hand: a copy of the robot's own state is refused
+information_window: 2000 # the latest trained steps that test looks at
 levels: split          # the two levels come from the best two-group split of the recent outputs (or: clusters)
 min_option_share: 0.8  # and 80 % of them came from one option (the module encodes one stream)
 max_flip_rate: 0.05    # and consecutive outputs switch between the two clusters at most 5 % of the time

@@ -21,6 +21,9 @@ namespace skillab {
 
 namespace {
 
+// The group of world files (configs/world/): rules for the plugins, shared by experiments.
+constexpr const char* kWorldGroup = "world";
+
 SourceLoc override_loc(const std::string& text) {
   SourceLoc l;
   l.override = text;
@@ -169,6 +172,40 @@ fs::path find_group_file(const std::vector<fs::path>& dirs, const std::string& g
     for (const auto& a : available) msg += " " + a;
   }
   throw ConfigError(where, msg);
+}
+
+// A world file (configs/world/<name>.yaml) holds plugin sections (the simulator's rules, the
+// renderer's eyes) that several experiments share: each is merged under the experiment's own
+// section of that name, so an experiment's values win, and over the plugin's group file.
+void apply_world(ConfigNode& root, const fs::path& file) {
+  ConfigNode world = ConfigNode::load_file(file.string());
+  if (world.is_null()) return;
+  if (!world.is_map())
+    throw ConfigError(world.loc(),
+                      "a world config must be a map of plugin sections, got " + world.type_name());
+  const auto& kinds = plugin_sections();
+  for (const auto& e : world.entries()) {
+    if (std::find(kinds.begin(), kinds.end(), e.key) == kinds.end()) {
+      std::string msg = "a world config holds plugin sections only, not '" + e.key + "'";
+      const std::string near = nearest_word(e.key, kinds);
+      if (!near.empty()) msg += " (did you mean '" + near + "'?)";
+      throw ConfigError(world.key_loc(e.key), msg);
+    }
+    if (!e.value.is_map())
+      throw ConfigError(e.value.loc(),
+                        "world section '" + e.key + "' must be a map, got " + e.value.type_name());
+    if (e.value.find("plugin"))
+      throw ConfigError(e.value.find("plugin")->loc(),
+                        "a world config does not choose plugins ('" + e.key +
+                            ".plugin'): it sets rules for whichever is chosen (use 'when:')");
+    // A scalar there is the group's choice, already taken: the world's section replaces it.
+    const ConfigNode* local = root.find(e.key);
+    if (local && local->is_sequence()) continue;  // reported where the section is read
+    ConfigNode section = e.value;
+    if (local && local->is_map()) section.merge(*local);
+    const SourceLoc kl = root.find(e.key) ? root.key_loc(e.key) : world.key_loc(e.key);
+    root.set(e.key, std::move(section), kl);
+  }
 }
 
 // "'options' is a list of 3 items (indices 0 to 2)": a list at `path`, for messages.
@@ -369,6 +406,7 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
   // own settings sections.
   std::vector<std::string> groups = plugin_sections();
   groups.insert(groups.end(), setting_groups().begin(), setting_groups().end());
+  groups.push_back(kWorldGroup);
   for (const auto& e : root.entries())
     if (std::find(groups.begin(), groups.end(), e.key) != groups.end() && e.value.is_scalar())
       set_choice(e.key, e.value.text(), e.value.loc());
@@ -387,7 +425,12 @@ ResolvedConfig resolve_config(const fs::path& file, const std::vector<std::strin
   }
 
   const std::vector<fs::path> dirs = config_search_dirs(file);
+  // The world group first: its sections lie under the experiment's own, above the plugin groups.
+  for (const auto& c : choices)
+    if (c.group == kWorldGroup) apply_world(root, find_group_file(dirs, c.group, c.name, c.where));
+  if (root.find(kWorldGroup)) root.erase(kWorldGroup);
   for (const auto& c : choices) {
+    if (c.group == kWorldGroup) continue;
     const fs::path gf = find_group_file(dirs, c.group, c.name, c.where);
     ConfigNode section = ConfigNode::load_file(gf.string());
     if (section.is_null()) section = ConfigNode::map(SourceLoc{gf.string(), 1, 1, ""});

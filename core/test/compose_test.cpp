@@ -162,3 +162,24 @@ TEST(Compose, RelativePluginPathsBecomeAbsolute) {
             std::string(TEST_DATA_DIR) + "/configs/experiment/my_plugins");
   EXPECT_EQ(r2.root.find("plugin_paths")->items()[1].text(), "/abs/plugins");
 }
+
+// A world file's sections lie over the plugin's group file and under the experiment's own values;
+// its `when:` entries apply to whichever plugin is chosen, and it may name plugin sections only.
+TEST(Compose, WorldGroupLiesBetweenGroupFileAndExperiment) {
+  const auto r = resolve_config(kDir + "world_form.yaml", {});
+  EXPECT_EQ(r.root.at_path("encoder.plugin")->text(), "test_good");
+  EXPECT_DOUBLE_EQ(r.root.at_path("encoder.gain")->as_double(), 2.0);     // world over group file
+  EXPECT_DOUBLE_EQ(r.root.at_path("encoder.offset")->as_double(), 0.25);  // experiment over world
+  EXPECT_EQ(r.root.find("world"), nullptr);
+  const auto swapped = resolve_config(kDir + "world_form.yaml", {"encoder=test_throws"});
+  EXPECT_DOUBLE_EQ(swapped.root.at_path("encoder.gain")->as_double(), 8.0);
+  const auto over = resolve_config(kDir + "world_form.yaml", {"encoder.gain=3.0"});
+  EXPECT_DOUBLE_EQ(over.root.at_path("encoder.gain")->as_double(), 3.0);
+  const std::string bad =
+      error_of([] { resolve_config(kDir + "world_form.yaml", {"world=test_bad_world"}); });
+  EXPECT_NE(bad.find("test_bad_world.yaml:3"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("plugin sections only, not 'curiosty'"), std::string::npos) << bad;
+  const std::string missing =
+      error_of([] { resolve_config(kDir + "world_form.yaml", {"world=nowhere"}); });
+  EXPECT_NE(missing.find("no world config named 'nowhere'"), std::string::npos) << missing;
+}

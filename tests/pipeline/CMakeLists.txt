@@ -1,6 +1,6 @@
 # The pipeline's tests: unit tests of Curious Dr. MISFA's internals with fakes, and end-to-end runs of the
 # experiments on the grid world through the skillab program.
-skillab_add_test(pipeline_unit_test SOURCES misfa_test.cpp curiosity_rules_test.cpp)
+skillab_add_test(pipeline_unit_test SOURCES misfa_test.cpp curiosity_rules_test.cpp information_test.cpp)
 skillab_add_test(skill_options_test SOURCES skill_options_test.cpp)
 skillab_add_test(world_test SOURCES world_test.cpp)
 skillab_add_test(default_groups_test SOURCES default_groups_test.cpp)

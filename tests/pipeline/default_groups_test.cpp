@@ -44,11 +44,16 @@ TEST(DefaultGroups, HoldTheCodesDefaults) {
   EXPECT_EQ(a.assign_options, b.assign_options);
   EXPECT_EQ(a.stream_reward, b.stream_reward);
   EXPECT_EQ(a.progress_reward, b.progress_reward);
+  EXPECT_EQ(a.order_reward, b.order_reward);
   EXPECT_EQ(a.progress_windows, b.progress_windows);
   EXPECT_EQ(a.per_stream_modules, b.per_stream_modules);
   EXPECT_EQ(a.eta, b.eta);
   EXPECT_EQ(a.epsilon, b.epsilon);
   EXPECT_EQ(a.epsilon_decay, b.epsilon_decay);
+  EXPECT_EQ(a.epsilon_min, b.epsilon_min);
+  EXPECT_EQ(a.epsilon_reset, b.epsilon_reset);
+  EXPECT_EQ(a.min_information, b.min_information);
+  EXPECT_EQ(a.information_window, b.information_window);
   EXPECT_EQ(a.gamma, b.gamma);
   EXPECT_EQ(a.error_smoothing, b.error_smoothing);
   EXPECT_EQ(a.min_samples, b.min_samples);

@@ -91,8 +91,29 @@ void record_gated_window(const PipelineSettings& settings, ExperimentState& st, 
 
 // Trains the adaptive module on the window of option `oi` that started at sample `first_step`,
 // logs the window's transitions for the option's skill model, and returns the curiosity reward.
+// What the robot knows at each step of the window, for the information test: its own cell and
+// hand command and the feature state of every frozen abstraction on the step's frame (from the
+// gate's outputs), as one index. A candidate must add information to all of it.
+std::vector<int> known_states(const ExperimentState& st,
+                              const std::vector<std::vector<Eigen::VectorXd>>& frozen_outputs) {
+  std::vector<int> known;
+  known.reserve(st.records.size());
+  const std::size_t phi = std::min<std::size_t>(frozen_outputs.size(), 12);
+  for (std::size_t t = 0; t < st.records.size(); ++t) {
+    const auto& r = st.records[t];
+    int k = self_state_index(r.to, st.cols, r.hand_to);
+    for (std::size_t m = 0; m < phi; ++m) {
+      const auto& ys = frozen_outputs[m];
+      k = 2 * k + (t < ys.size() ? st.frozen[m].meta.quantizer.state(ys[t]) : 0);
+    }
+    known.push_back(k);
+  }
+  return known;
+}
+
 double train_on_window(const PipelineSettings& settings, ExperimentState& st, std::int64_t it,
-                       int oi, std::int64_t first_step) {
+                       int oi, std::int64_t first_step,
+                       const std::vector<std::vector<Eigen::VectorXd>>& frozen_outputs) {
   const auto& cs = settings.curiosity;
   const OptionSpec& opt = st.options[static_cast<std::size_t>(oi)];
   // The time difference is taken across a switch of option (a switch is a fast change, so
@@ -102,8 +123,18 @@ double train_on_window(const PipelineSettings& settings, ExperimentState& st, st
   const bool continues = st.window_continuous && st.last_trained_step == first_step - 1 &&
                          (!cs.per_stream_modules || st.last_trained_option == oi);
   const bool same_stream = continues && st.last_trained_option == oi;
-  TrainResult tr =
-      train_window(st.adaptive, st.window, continues, cs.error_smoothing, cs.structure_window);
+  // The order in the window as the candidate sees it before training on it: out of sample, under
+  // one fixed encoder (after training on the window, even noise looks ordered along the direction
+  // the module just fitted to it; while it learns, its output drifts within the window).
+  double order = 0.0;
+  if (cs.order_reward) {
+    std::deque<Eigen::VectorXd> fixed;
+    for (const auto& x : st.window) fixed.push_back(st.adaptive.encoder->encode(x));
+    order = stream_order(fixed, fixed.size());
+  }
+  TrainResult tr = train_window(st.adaptive, st.window, continues, cs.error_smoothing,
+                                cs.structure_window, known_states(st, frozen_outputs),
+                                cs.min_information > 0.0 ? cs.information_window : 0);
   double reward = tr.reward;
   // The window's mean estimation error, for the rewards measured on the option's own stream.
   double error_sum = 0.0;
@@ -117,6 +148,7 @@ double train_on_window(const PipelineSettings& settings, ExperimentState& st, st
     reward = std::isfinite(prev) ? prev - window_error : 0.0;
     prev = window_error;
   }
+  if (cs.order_reward) reward = order;
   if (cs.progress_reward) {
     auto& h = st.window_errors[static_cast<std::size_t>(oi)];
     h.push_back(window_error);
@@ -327,7 +359,7 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
       // R^I is still updated, with 0, so a stream that is already encoded loses its appeal.
       ex.agent->update_reward(ex.prev_state, ex.last_action, ex.state, 0.0);
     } else {
-      reward = train_on_window(settings, st, it, oi, first_step);
+      reward = train_on_window(settings, st, it, oi, first_step, gate_outputs);
       ex.agent->update_reward(ex.prev_state, ex.last_action, ex.state, reward);
     }
     ++st.iterations;
@@ -336,10 +368,24 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
                   gated ? st.frozen[static_cast<std::size_t>(g.module)].module.id : 0,
                   g.lowest_error, reward);
 
-    if (freeze_decision(st.adaptive, st.recent_option, opts.size(), cs, gated, stop_countdown >= 0)
-            .ok) {
+    const FreezeCheck decision =
+        freeze_decision(st.adaptive, st.recent_option, opts.size(), cs, gated, stop_countdown >= 0);
+    if (decision.refuse) {
+      spdlog::info(
+          "module candidate on '{}' refused after {} samples: its feature adds {:.3f} of its "
+          "entropy to what the robot knows (its cell, its hand command and its {} abstractions; "
+          "min_information {}): replaced by a new one",
+          opt.name, st.adaptive.trained, decision.information, st.frozen.size(),
+          cs.min_information);
+      ++st.refusals;
+      st.adaptive = new_adaptive(settings, st);
+      st.last_trained_option = -1;
+      st.last_trained_step = -2;
+    }
+    if (decision.ok) {
       freeze(req, settings, st, static_cast<int>(it));
-      st.epsilon = cs.epsilon;
+      st.frozen.back().information = decision.information;
+      if (cs.epsilon_reset) st.epsilon = cs.epsilon;
       const bool left = update_active(settings, st, ex);
       if (cs.target_modules > 0 && st.new_modules >= cs.target_modules)
         stop_countdown = cs.extra_iterations;
@@ -377,7 +423,7 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
     ex.agent->solve(*st.learner);
     const int action = ex.agent->choose(ex.state, st.epsilon, st.agent_rng);
     const int next = ex.agent->next_state(ex.state, action, st.agent_rng);
-    st.epsilon *= cs.epsilon_decay;
+    st.epsilon = std::max(cs.epsilon_min, st.epsilon * cs.epsilon_decay);
     ex.prev_state = ex.state;
     ex.last_action = action;
     ex.state = next;

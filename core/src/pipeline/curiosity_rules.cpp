@@ -22,6 +22,30 @@ MainOption main_option(const std::deque<int>& recent_option, std::size_t options
   return m;
 }
 
+namespace {
+
+// The last guard, once every other test passed: the feature must add information to what the
+// robot knows, its own cell and hand command and the states of its frozen abstractions (paper: an
+// abstraction augments the state space with new information). A feature of the robot's own cell
+// or hand, or a copy of a known abstraction, passes every structural test (two slow levels), yet
+// gives a skill nothing new to reach; the candidate is refused and replaced. Without enough
+// history (NaN) the test cannot judge and does not refuse.
+FreezeCheck information_test(const Module& adaptive, const CuriositySettings& cs, FreezeCheck fc) {
+  if (!fc.ok || cs.min_information <= 0.0) return fc;
+  Eigen::VectorXd low, high;
+  if (!feature_levels(adaptive, cs.levels, low, high).ok) return fc;
+  fc.information = self_information(adaptive.history, low, high);
+  if (fc.information < cs.min_information) {
+    fc.ok = false;
+    fc.refuse = true;
+    fc.reason =
+        "the feature adds no information to the robot's own cell and hand and its abstractions";
+  }
+  return fc;
+}
+
+}  // namespace
+
 FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recent_option,
                             std::size_t options, const CuriositySettings& cs, bool gated,
                             bool stopping) {
@@ -39,7 +63,7 @@ FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recen
     fc.reason = "no option gave min_option_share of the recent outputs: a mix of streams";
     return fc;
   }
-  if (recent_option.size() != adaptive.recent.size()) return fc;
+  if (recent_option.size() != adaptive.recent.size()) return information_test(adaptive, cs, fc);
   // The same two main levels must also be the two main levels of that option's own outputs, each
   // holding min_share of them: on a mix of a featureless stream (noise) and another, the slowest
   // feature is "which stream", whose two levels are the two streams (each visit lasts a whole
@@ -61,8 +85,9 @@ FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recen
     fc.reason =
         "the main option's own outputs do not show the same two levels: one level per "
         "stream, a stream-identity feature";
+    return fc;
   }
-  return fc;
+  return information_test(adaptive, cs, fc);
 }
 
 bool option_assigned(int option, const std::vector<int>& frozen_options, bool assign_options) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <spdlog/spdlog.h>
 
@@ -42,6 +43,8 @@ int first_moving_option(const PipelineSettings& settings) {
 // as evaluation.csv.
 struct ScoredRun {
   LabelMatch match;
+  std::vector<EvalStep> steps;
+  double information = std::numeric_limits<double>::quiet_NaN();
   std::string csv;
   // A few frames the robot saw in each feature state (for the report): the frame
   // kExampleSettle steps into a run of that state, up to kExamplesPerState runs.
@@ -68,6 +71,7 @@ ScoredRun score_run(const EvaluationSettings& ev, ExperimentState& st, World& ev
   ScoredRun out;
   std::vector<EvalStep> steps;
   steps.reserve(static_cast<std::size_t>(ev.samples));
+  std::vector<char> follows;
   std::string& csv = out.csv;
   csv = "step,cell_x,cell_y,hand_command,action,y0,feature_state";
   for (auto n : kLabelNames) {
@@ -83,7 +87,8 @@ ScoredRun score_run(const EvaluationSettings& ev, ExperimentState& st, World& ev
   std::vector<Eigen::VectorXf> frames(static_cast<std::size_t>(opt.timeout));
   std::vector<StepRecord> records(static_cast<std::size_t>(opt.timeout));
   for (int t0 = 0; t0 < ev.samples; t0 += opt.timeout) {
-    if (approach(eval, opt, st.eval_rng) > 0) eval_fs = -1;
+    const bool walked = approach(eval, opt, st.eval_rng) > 0;
+    if (walked) eval_fs = -1;
     exec.begin(eval);
     const int len = std::min(opt.timeout, ev.samples - t0);
     run_option_steps(eval, exec, st.eval_rng, len, frames.data(), records.data());
@@ -103,6 +108,7 @@ ScoredRun score_run(const EvaluationSettings& ev, ExperimentState& st, World& ev
       s.hand_closed = r.hand_to;
       for (std::size_t l = 0; l < kLabelNames.size(); ++l) s.labels[l] = label_value(gt, l);
       steps.push_back(s);
+      follows.push_back(t > 0 && !(k == 0 && walked));
       append_int(csv, t);
       csv += ',';
       append_int(csv, gt.hand.x);
@@ -120,6 +126,17 @@ ScoredRun score_run(const EvaluationSettings& ev, ExperimentState& st, World& ev
     }
   }
   out.match = match_label(steps, cells, ev.min_minority);
+  {
+    // What the feature state adds to the robot's own state on this run (label-free); a step
+    // after an approach does not follow the one before.
+    std::vector<int> q, self;
+    for (const auto& s : steps) {
+      q.push_back(s.feature_state);
+      self.push_back(2 * s.cell + (s.hand_closed ? 1 : 0));
+    }
+    out.information = self_information(q, self, follows);
+  }
+  out.steps = std::move(steps);
   return out;
 }
 
@@ -140,6 +157,8 @@ void evaluate_abstraction(const RunRequest& req, const PipelineSettings& setting
       req.out_dir / "abstractions" / ("abstraction_" + std::to_string(f.module.id));
   ScoredRun run = score_run(ev, st, eval, f, opt);
   e.match = std::move(run.match);
+  e.walk_score = e.match.score;
+  e.information = run.information;
   e.samples = ev.samples;
   e.evaluated = true;
   write_file_atomic(dir / "evaluation.csv", run.csv);
@@ -147,17 +166,19 @@ void evaluate_abstraction(const RunRequest& req, const PipelineSettings& setting
     for (int fs = 0; fs < 2; ++fs)
       write_frames(dir / ("examples_state" + std::to_string(fs) + ".npy"), run.examples[fs]);
   spdlog::info(
-      "abstraction {}: encodes '{}' with agreement {:.3f} (chance {:.3f}, pose-only {:.3f}, "
+      "abstraction {}: encodes '{}' ({}) with agreement {:.3f} (chance {:.3f}, pose-only {:.3f}, "
       "pose and hand {:.3f}) on {} samples of '{}'",
-      f.module.id, e.match.name(), e.match.score.agreement, e.match.score.chance,
-      e.match.score.pose_only, e.match.score.pose_hand, ev.samples, opt.name);
+      f.module.id, e.match.expr.words(), e.match.name(), e.match.score.agreement,
+      e.match.score.chance, e.match.score.pose_only, e.match.score.pose_hand, ev.samples, opt.name);
   if (ev.random_walk && !is_random_walk(opt)) {
     ScoredRun w = score_run(ev, st, eval, f, walk);
     e.walk = std::move(w.match);
     e.walk_evaluated = true;
     write_file_atomic(dir / "evaluation_random_walk.csv", w.csv);
-    if (e.match.label >= 0) {
-      const LabelScore& ws = e.walk.all[static_cast<std::size_t>(e.match.label)];
+    if (e.match.expr.valid()) {
+      const int cells = st.cols * st.rows;
+      e.walk_score = score_expr(w.steps, cells, e.match.expr);
+      const LabelScore& ws = e.walk_score;
       spdlog::info(
           "abstraction {} on the random walk: '{}' agreement {:.3f} (chance {:.3f}, pose-only "
           "{:.3f}, pose and hand {:.3f})",
@@ -176,7 +197,8 @@ struct Start {
 struct EpisodeSetup {
   const SkillInfo& k;
   const FrozenInfo& f;
-  int label;  // the abstraction's matched label; -1: none (the feature state's change counts)
+  LabelExpr
+      label;  // what the abstraction encodes; invalid: none (the feature state's change counts)
   int horizon;
 };
 
@@ -189,19 +211,19 @@ bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const
                  std::vector<Eigen::VectorXf>* frames = nullptr) {
   feature_changed = false;
   const Skill& skill = es.k.skill;
-  const int label = es.label;
+  const LabelExpr& label = es.label;
   eval.reset(start.cell, start.hand_closed);
   Eigen::VectorXd y = es.f.module.encoder->encode(eval.observe());
   if (frames) frames->assign(1, eval.x());
   FeatureTracker tracker(skill.quantizer, skill.persistence);
   const int fs0 = tracker.reset(y);
-  const bool l0 = label >= 0 && label_value(eval.truth(), static_cast<std::size_t>(label));
+  const bool l0 = label.valid() && label.value(eval.truth());
   int fs = fs0;
   const bool debug = use_skill && spdlog::should_log(spdlog::level::debug);
   // The random walk's actions and, with a matched label, its event do not depend on what it sees:
   // its frames are drawn (beside the next step's physics when the world has a render thread) but
   // not encoded.
-  const bool blind = !use_skill && label >= 0 && !frames;
+  const bool blind = !use_skill && label.valid() && !frames;
   std::string trace = debug ? fmt::format(" y(0)={:.3f}", y.size() ? y(0) : NAN) : "";
   for (int t = 1; t <= es.horizon; ++t) {
     const Action a = use_skill ? skill.act(eval.cell(), eval.hand().closed, fs, eval.hand().moved)
@@ -218,8 +240,7 @@ bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const
       if (frames) frames->push_back(eval.x());
       fs = tracker.update(y);
     }
-    const bool event =
-        label >= 0 ? label_value(eval.truth(), static_cast<std::size_t>(label)) != l0 : fs != fs0;
+    const bool event = label.valid() ? label.value(eval.truth()) != l0 : fs != fs0;
     if (event) {
       steps_to_event = t;
       return true;
@@ -287,7 +308,7 @@ void evaluate_skill(const RunRequest& req, const PipelineSettings& settings, Exp
     const GridCell c = random_cell(init_cells, st.cols, st.eval_rng);
     starts.push_back({c, st.eval_rng.below(2) == 1});
   }
-  const EpisodeSetup es{k, f, e.match.label, horizon};
+  const EpisodeSetup es{k, f, e.match.expr, horizon};
   std::vector<Eigen::VectorXf> filmstrip;
   k.stats =
       run_episodes(st, eval, es, starts, true, settings.output.figures ? &filmstrip : nullptr);

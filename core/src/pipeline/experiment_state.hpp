@@ -8,6 +8,8 @@
 // logs on the way.
 #pragma once
 
+#include <limits>
+
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -44,6 +46,8 @@ struct FrozenInfo {
   bool loaded = false;
   int option = -1;  ///< option index in this run, -1 if its option is not part of the run
   std::int64_t gated_windows = 0;
+  /// self_information of its training history when it froze (NaN: loaded, or not computed).
+  double information = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// A built (or loaded) skill and its evaluation.
@@ -63,7 +67,11 @@ struct AbstractionEval {
   std::int64_t samples = 0;
   bool evaluated = false;
   LabelMatch walk;  ///< on a fresh random walk (when the option is not one)
+  /// The scores of `match.expr` on that random walk (on the option's own run when it is one).
+  LabelScore walk_score;
   bool walk_evaluated = false;
+  /// self_information of its feature state on the evaluation run of its option (label-free).
+  double information = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ExperimentState {
@@ -103,6 +111,8 @@ struct ExperimentState {
   int next_module_id = 1;
   int new_modules = 0;
   int restarts = 0;
+  int refusals =
+      0;  ///< candidates replaced because their feature added nothing to the robot's state
   std::vector<std::deque<Transition>> logs;  ///< per option: the latest trained transitions
   std::deque<int> recent_option;  ///< option of each of the adaptive module's recent outputs
   /// curiosity.modules: per_stream: each option's candidate module and its recent options while

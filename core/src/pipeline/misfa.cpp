@@ -3,9 +3,11 @@
 #include "skillab/pipeline/skill.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <stdexcept>
 
 namespace skillab::pipeline {
@@ -128,8 +130,90 @@ double absolute_progress(const std::deque<double>& window_errors, int k) {
   return std::abs(older - newer) / static_cast<double>(k);
 }
 
+double stream_order(const std::deque<Eigen::VectorXd>& recent, std::size_t last) {
+  const std::size_t n = std::min(last, recent.size());
+  if (n < 3) return 0.0;
+  const std::size_t first = recent.size() - n;
+  const Eigen::Index d = recent[first].size();
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(d);
+  for (std::size_t i = first; i < recent.size(); ++i) {
+    if (recent[i].size() != d) return 0.0;
+    mean += recent[i];
+  }
+  mean /= static_cast<double>(n);
+  double v = 0.0, step = 0.0;
+  for (std::size_t i = first; i < recent.size(); ++i) {
+    v += (recent[i] - mean).squaredNorm();
+    if (i > first) step += (recent[i] - recent[i - 1]).squaredNorm();
+  }
+  v /= static_cast<double>(n);
+  step /= static_cast<double>(n - 1);
+  if (!(v > 0.0) || !std::isfinite(v) || !std::isfinite(step)) return 0.0;
+  // Not clipped at 0: for independent draws E[Δ] = 2 v (up to a factor n / (n - 1)), so a stream
+  // in random order scores about 0 on average however its values are distributed.
+  return 1.0 - step / (2.0 * v);
+}
+
+double self_information(const std::vector<int>& q, const std::vector<int>& state,
+                        const std::vector<char>& follows, std::size_t min_pairs) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (q.size() != state.size() || q.size() != follows.size()) return nan;
+  // Counts of (S_t, q_t−1, q_t) over the pairs of consecutive steps.
+  std::map<int, std::array<std::int64_t, 4>> by_state;
+  std::int64_t pairs = 0, ones = 0;
+  for (std::size_t i = 1; i < q.size(); ++i) {
+    if (!follows[i]) continue;
+    const int a = q[i - 1] ? 1 : 0, b = q[i] ? 1 : 0;
+    ++by_state[state[i]][static_cast<std::size_t>(2 * a + b)];
+    ++pairs;
+    ones += b;
+  }
+  if (pairs < static_cast<std::int64_t>(min_pairs) || ones == 0 || ones == pairs) return nan;
+  auto h2 = [](double p) {
+    return p <= 0.0 || p >= 1.0 ? 0.0 : -(p * std::log2(p) + (1.0 - p) * std::log2(1.0 - p));
+  };
+  const double n = static_cast<double>(pairs);
+  double cmi = 0.0;
+  // First-order bias of the plug-in estimate (Miller-Madow): each state in which both q_t−1 and
+  // q_t vary adds about 1 / (2 n ln 2) bits of spurious information; it is taken off.
+  int varying = 0;
+  for (const auto& [s, c] : by_state) {
+    const bool prev_varies = (c[0] + c[1]) > 0 && (c[2] + c[3]) > 0;
+    const bool cur_varies = (c[0] + c[2]) > 0 && (c[1] + c[3]) > 0;
+    varying += prev_varies && cur_varies;
+  }
+  cmi -= static_cast<double>(varying) / (2.0 * n * std::log(2.0));
+  for (const auto& [s, c] : by_state) {
+    const double ns = static_cast<double>(c[0] + c[1] + c[2] + c[3]);
+    const double prev0 = static_cast<double>(c[0] + c[1]), prev1 = static_cast<double>(c[2] + c[3]);
+    // I(q_t ; q_t−1 | S = s) = H(q_t | s) − H(q_t | q_t−1, s).
+    double cond = 0.0;
+    if (prev0 > 0) cond += prev0 / ns * h2(static_cast<double>(c[1]) / prev0);
+    if (prev1 > 0) cond += prev1 / ns * h2(static_cast<double>(c[3]) / prev1);
+    cmi += ns / n * (h2(static_cast<double>(c[1] + c[3]) / ns) - cond);
+  }
+  return cmi / h2(static_cast<double>(ones) / n);
+}
+
+double self_information(const std::deque<SelfStep>& history, const Eigen::VectorXd& low,
+                        const Eigen::VectorXd& high) {
+  std::vector<int> q, state;
+  std::vector<char> follows;
+  q.reserve(history.size());
+  state.reserve(history.size());
+  follows.reserve(history.size());
+  for (const auto& h : history) {
+    q.push_back(h.y.size() == low.size() &&
+                squared_distance(h.y, high) < squared_distance(h.y, low));
+    state.push_back(h.state);
+    follows.push_back(h.follows);
+  }
+  return self_information(q, state, follows);
+}
+
 TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, bool continues,
-                         double smoothing, int recent_capacity) {
+                         double smoothing, int recent_capacity, const std::vector<int>& states,
+                         int history_capacity) {
   TrainResult t;
   t.error_before = m.clusterer->total_error();
   t.error_after = t.error_before;
@@ -146,6 +230,10 @@ TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, 
     ++m.trained;
     m.recent.push_back(y);
     while (static_cast<int>(m.recent.size()) > recent_capacity) m.recent.pop_front();
+    if (history_capacity > 0 && i < states.size()) {
+      m.history.push_back(SelfStep{y, states[i], i > 0 || continues});
+      while (static_cast<int>(m.history.size()) > history_capacity) m.history.pop_front();
+    }
     t.smoothed.push_back(m.smoothed_error);
     t.steps.push_back(step);
     t.outputs.push_back(std::move(y));

@@ -110,26 +110,33 @@ void write_report(const fs::path& run_dir) {
       h << "<p><b>" << html_escape(text_of(o)) << "</b></p>\n";
     h << "<h2>Abstractions</h2>\n<table><tr><th>id</th><th>option</th><th>samples until frozen</th>"
          "<th>encodes</th><th>agreement</th><th>chance</th><th>pose "
-         "only</th><th>pose and hand</th><th>on the random walk</th><th>loaded</th></tr>\n";
+         "only</th><th>pose and hand</th><th>on the random walk</th><th>adds to own "
+         "state</th><th>loaded</th></tr>\n";
     const json* abs = at(s, "abstractions");
     if (abs && abs->is_array())
       for (const json& a : *abs)
         h << "<tr><td>" << text_of(at(&a, "id")) << "</td><td class=l>"
           << html_escape(text_of(at(&a, "option"))) << "</td><td>"
           << text_of(at(&a, "samples_until_frozen")) << "</td><td class=l><b>"
-          << html_escape(text_of(at(&a, "matched_label"))) << "</b></td><td><b>"
+          << html_escape(text_of(at(&a, "encodes"))) << "</b> ("
+          << html_escape(text_of(at(&a, "matched_label"))) << ")</td><td><b>"
           << fixed(at(&a, "agreement"), 3) << "</b></td><td>" << fixed(at(&a, "chance"), 3)
           << "</td><td>" << fixed(at(&a, "pose_only"), 3) << "</td><td>"
           << fixed(at(&a, "pose_hand"), 3) << "</td><td>"
           << fixed(at(at(&a, "random_walk"), "agreement"), 3) << "</td><td>"
-          << text_of(at(&a, "loaded")) << "</td></tr>\n";
+          << fixed(at(&a, "information"), 2) << "</td><td>" << text_of(at(&a, "loaded"))
+          << "</td></tr>\n";
     h << "</table>\n<p class=\"note\">agreement: the share of a fresh exploration run in which the "
          "quantized "
          "feature equals the label (best sign). chance: always guessing the majority value. pose "
          "only: the "
          "best any function of the hand's grid cell can do; pose and hand: the best any function "
          "of the cell and the robot's hand command can do. on the random walk: the agreement with "
-         "the same label on a fresh random walk.</p>\n";
+         "the same label on a fresh random walk. encodes: the best single label, or the OR / AND "
+         "of two labels where that agrees at least 0.05 better. adds to own state: how much of "
+         "the feature's state its own past tells beyond the robot's cell and hand command, on "
+         "the same run, without labels (I(q<sub>t</sub>; q<sub>t-1</sub> | cell, hand) / "
+         "H(q<sub>t</sub>); about 0 for a copy of the robot's own state).</p>\n";
     h << "<h2>Skills</h2>\n<table><tr><th>id</th><th>abstraction</th><th>event</th><th>success</th>"
          "<th>mean steps</th><th>random walk success</th><th>random walk "
          "steps</th><th>episodes</th>"

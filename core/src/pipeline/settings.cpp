@@ -143,9 +143,10 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.delta = r.number("delta", c.delta, Bounds::positive());
     c.gate_delta = r.number("gate_delta", c.gate_delta, Bounds::positive());
     c.assign_options = r.flag("assign_options", c.assign_options);
-    const std::string reward = r.text("reward", "total", {"total", "stream", "progress"});
+    const std::string reward = r.text("reward", "total", {"total", "stream", "progress", "order"});
     c.stream_reward = reward == "stream";
     c.progress_reward = reward == "progress";
+    c.order_reward = reward == "order";
     c.progress_windows = static_cast<int>(
         r.integer("progress_windows", c.progress_windows, Bounds::range(1, 10000)));
     c.per_stream_modules =
@@ -153,6 +154,8 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.eta = r.number("eta", c.eta, Bounds::open(0.0, 1.0));
     c.epsilon = r.number("epsilon", c.epsilon, Bounds::range(0.0, 1.0));
     c.epsilon_decay = r.number("epsilon_decay", c.epsilon_decay, Bounds::range(0.0, 1.0));
+    c.epsilon_min = r.number("epsilon_min", c.epsilon_min, Bounds::range(0.0, 1.0));
+    c.epsilon_reset = r.flag("epsilon_reset", c.epsilon_reset);
     c.gamma = r.number("gamma", c.gamma, {0.0, 1.0, false, true});
     c.error_smoothing = r.number("error_smoothing", c.error_smoothing, {0.0, 1.0, true, false});
     c.min_samples = r.integer("min_samples", c.min_samples, Bounds::at_least(0));
@@ -163,6 +166,9 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.min_option_share = r.number("min_option_share", c.min_option_share, Bounds::range(0.0, 1.0));
     c.max_flip_rate = r.number("max_flip_rate", c.max_flip_rate, Bounds::range(0.0, 1.0));
     c.min_contrast = r.number("min_contrast", c.min_contrast, Bounds::at_least(0.0));
+    c.min_information = r.number("min_information", c.min_information, Bounds::range(0.0, 1.0));
+    c.information_window = static_cast<int>(
+        r.integer("information_window", c.information_window, Bounds::range(100, 1e7)));
     c.levels = r.text("levels", "split", {"clusters", "split"}) == "split" ? LevelSource::Split
                                                                            : LevelSource::Clusters;
     c.restart_samples = r.integer("restart_samples", c.restart_samples, Bounds::at_least(0));

@@ -21,7 +21,7 @@ namespace {
 constexpr double kMeaningfulMargin = 0.05;
 double best_baseline(const LabelScore& s) { return std::max({s.chance, s.pose_only, s.pose_hand}); }
 bool meaningful(const LabelMatch& m) {
-  return m.label >= 0 && m.score.agreement >= best_baseline(m.score) + kMeaningfulMargin;
+  return m.expr.valid() && m.score.agreement >= best_baseline(m.score) + kMeaningfulMargin;
 }
 
 double peak_rss_mb() {
@@ -72,10 +72,8 @@ void write_outputs(const RunRequest& req, const PipelineSettings& settings, Expe
       return labels;
     };
     // The matched label's scores on the random walk (the option's own run when it is one).
-    const LabelMatch& wm = e.walk_evaluated ? e.walk : e.match;
-    const bool have_walk = e.evaluated && e.match.label >= 0;
-    const LabelScore ws =
-        have_walk ? wm.all[static_cast<std::size_t>(e.match.label)] : LabelScore{};
+    const bool have_walk = e.evaluated && e.match.expr.valid();
+    const LabelScore ws = have_walk ? e.walk_score : LabelScore{};
     std::vector<json> centers;
     for (const auto& c : f.meta.centers) centers.push_back(json_vector(c));
     abstractions.push_back(json::object({
@@ -88,7 +86,13 @@ void write_outputs(const RunRequest& req, const PipelineSettings& settings, Expe
         {"iteration_frozen", json(f.meta.iteration_frozen)},
         {"smoothed_error", json(f.meta.smoothed_error)},
         {"gated_windows", json(f.gated_windows)},
+        {"information", json(e.information)},
+        {"information_training", json(f.information)},
         {"matched_label", json(e.match.name())},
+        {"encodes", json(e.match.expr.words())},
+        {"best_single_label",
+         json(e.match.label >= 0 ? std::string(kLabelNames[static_cast<std::size_t>(e.match.label)])
+                                 : std::string("none"))},
         {"inverted", json(e.match.score.inverted)},
         {"agreement", json(e.evaluated ? e.match.score.agreement : NAN)},
         {"chance", json(e.evaluated ? e.match.score.chance : NAN)},
@@ -194,6 +198,7 @@ void write_outputs(const RunRequest& req, const PipelineSettings& settings, Expe
                      {"iterations", json(st.iterations)},
                      {"new_modules", json(st.new_modules)},
                      {"module_restarts", json(st.restarts)},
+                     {"refused_candidates", json(st.refusals)},
                      {"wall_seconds", json(wall)},
                      {"curiosity_seconds", json(st.curiosity_seconds)},
                      {"skill_seconds", json(st.skill_seconds)},

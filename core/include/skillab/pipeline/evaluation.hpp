@@ -30,18 +30,44 @@ struct LabelScore {
   double minority = 0.0;   ///< the share of the label's minority value
 };
 
-struct LabelMatch {
-  int label = -1;  ///< index into kLabelNames; -1 if no label varies in the run
-  LabelScore score;
-  std::vector<LabelScore> all;  ///< per label, in kLabelNames order
-  std::string name() const {
-    return label < 0 ? "none" : std::string(kLabelNames[static_cast<std::size_t>(label)]);
-  }
+/// What a feature state is compared with: one label, or the OR / AND of two.
+struct LabelExpr {
+  enum class Op { One, Or, And };
+  int a = -1;  ///< index into kLabelNames; -1: no label
+  int b = -1;  ///< the second label of an OR / AND
+  Op op = Op::One;
+  bool valid() const { return a >= 0; }
+  bool compound() const { return op != Op::One; }
+  bool value(const std::array<bool, kLabelNames.size()>& labels) const;
+  bool value(const GroundTruth& gt) const;
+  /// The expression as summary.json writes it: "cup_toppled", "cup_grasped|cup_toppled" (or),
+  /// "cup_grasped&hand_closed" (and); "none" without a label.
+  std::string key() const;
+  /// In words a person reads: "cup toppled", "cup away from home" (grasped or toppled).
+  std::string words() const;
 };
 
-/// Scores every label. The match is the label with the largest lift (agreement − chance) / (1 −
-/// chance) among labels whose minority value holds at least `min_minority` of the steps; ties go to
-/// the lower index.
+struct LabelMatch {
+  int label = -1;    ///< index into kLabelNames of the best single label; -1 if no label varies
+  LabelScore score;  ///< the scores of `expr`
+  std::vector<LabelScore> all;  ///< per label, in kLabelNames order
+  /// What the feature state encodes: the best single label, or the best OR / AND of two labels
+  /// where that agrees at least kCompoundMargin better.
+  LabelExpr expr;
+  std::string name() const { return expr.key(); }
+};
+
+/// How much better an OR / AND of two labels must agree than the best single label to be named
+/// instead: a compound always agrees at least as well on some stream, so it must earn its name.
+inline constexpr double kCompoundMargin = 0.05;
+
+/// The scores of one label expression over `steps` (agreement, chance, the pose baselines).
+LabelScore score_expr(const std::vector<EvalStep>& steps, int cells, const LabelExpr& expr);
+
+/// Scores every label. The best single label is the one with the largest lift (agreement − chance)
+/// / (1 − chance) among labels whose minority value holds at least `min_minority` of the steps;
+/// ties go to the lower index. Then every OR and AND of two labels is scored the same way, and the
+/// best of them is the match if its agreement is at least kCompoundMargin above the single label's.
 LabelMatch match_label(const std::vector<EvalStep>& steps, int cells, double min_minority);
 
 /// Success statistics of a set of episodes.

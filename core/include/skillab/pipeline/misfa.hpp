@@ -17,6 +17,7 @@
 #include "skillab/encoder.hpp"
 #include "skillab/learner.hpp"
 #include "skillab/rng.hpp"
+#include "skillab/types.hpp"
 
 namespace skillab::pipeline {
 
@@ -64,6 +65,33 @@ class InternalAgent {
   std::vector<int> policy_;
 };
 
+/// One trained step as the information test sees it: the module's output, the robot's own state
+/// (its cell and hand command as one index, self_state_index) and whether the step directly follows
+/// the previous one of the same stream.
+struct SelfStep {
+  Eigen::VectorXd y;
+  int state = 0;
+  bool follows = false;
+};
+
+/// The robot's own state as one index: cell (row-major) and the hand command it last gave.
+inline int self_state_index(GridCell cell, int cols, bool hand_closed) {
+  return 2 * (cell.y * cols + cell.x) + (hand_closed ? 1 : 0);
+}
+
+/// What a two-state feature q adds to the robot's own state S: I(q_t ; q_t−1 | S_t) / H(q_t), from
+/// the pairs of consecutive steps (`follows`) with counts (plug-in). A feature that is a function
+/// of the robot's state, or of it plus noise, scores about 0: knowing the robot's present state,
+/// its own past says nothing more; a feature of the world (a cup that stays toppled) remembers.
+/// `q[i]` is the state of step i (0 / 1), `state[i]` its S, `follows[i]` whether step i directly
+/// follows step i − 1. NaN when fewer than `min_pairs` pairs exist or q is constant on them.
+double self_information(const std::vector<int>& q, const std::vector<int>& state,
+                        const std::vector<char>& follows, std::size_t min_pairs = 100);
+
+/// The same for a module's history, each output quantized to the nearer of `low` and `high`.
+double self_information(const std::deque<SelfStep>& history, const Eigen::VectorXd& low,
+                        const Eigen::VectorXd& high);
+
 /// An abstraction module φ: encoder + clusterer (IncSFA + ROC in the paper).
 struct Module {
   int id = 0;  ///< 1-based, in freezing order (loaded modules first)
@@ -73,7 +101,10 @@ struct Module {
   std::int64_t trained = 0;     ///< samples it trained on
   double smoothed_error = 0.0;  ///< moving average of ξ(t)
   bool smoothed_started = false;
-  std::deque<Eigen::VectorXd> recent;            ///< latest outputs (for the structure check)
+  std::deque<Eigen::VectorXd> recent;  ///< latest outputs (for the structure check)
+  /// The latest trained steps with the robot's own state at each (for the information test):
+  /// up to the capacity train_window is given.
+  std::deque<SelfStep> history;
 
   /// Mean of clusterer.distance(encoder.encode(x)) over `window`; fills `outputs` when non-null.
   double mean_error(const std::vector<Eigen::VectorXf>& window,
@@ -99,6 +130,13 @@ GateResult gate_window(const std::vector<const Module*>& frozen,
 /// |mean of the older k − mean of the newer k|; 0 while fewer than 2k are known.
 double absolute_progress(const std::deque<double>& window_errors, int k);
 
+/// The order in a module's latest `last` outputs (`recent`, oldest first): 1 − Δ / (2 v), where Δ
+/// is the mean squared step between consecutive outputs and v their variance; both over the same
+/// outputs, so a drift of the output's scale cancels. For a signal in random order E[Δ] = 2 v,
+/// whatever its distribution (about 0, negative on some stretches); a slow feature steps rarely
+/// (near 1). 0 with fewer than three outputs or no variance.
+double stream_order(const std::deque<Eigen::VectorXd>& recent, std::size_t last);
+
 /// What one trained window did to the adaptive module.
 struct TrainResult {
   double error_before = 0.0;  ///< ξ before the window
@@ -112,8 +150,11 @@ struct TrainResult {
 /// Trains `m` on a window. `continues` says whether the window's first sample follows the previous
 /// trained sample in time; later samples always do. Updates m's bookkeeping (trained count, moving
 /// average with rate `smoothing`, recent outputs kept up to `recent_capacity`).
+/// `states` (one per window step, or empty) are the robot's own states for m.history, which keeps
+/// the latest `history_capacity` steps (0: none).
 TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, bool continues,
-                         double smoothing, int recent_capacity);
+                         double smoothing, int recent_capacity, const std::vector<int>& states = {},
+                         int history_capacity = 0);
 
 /// Where the freezing rule and the quantizer take the two feature levels from.
 enum class LevelSource {
@@ -145,6 +186,11 @@ struct FreezeCheck {
   double contrast = 0.0;  ///< separation / spread
   double flip_rate =
       0.0;  ///< share of consecutive recent outputs (both in the main clusters) that switch
+  /// self_information of the module's history (NaN when not computed).
+  double information = std::numeric_limits<double>::quiet_NaN();
+  /// The module passed every other test but adds no information to the robot's own state: it is
+  /// to be replaced, not trained on.
+  bool refuse = false;
 };
 
 /// The two most occupied clusters of `recent` under `clusterer`'s assignment, their shares and the

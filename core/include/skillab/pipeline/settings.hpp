@@ -88,6 +88,10 @@ struct CuriositySettings {
   /// either direction; a learnable stream does until it is learned; forgetting is progress too.
   bool progress_reward = false;
   int progress_windows = 4;
+  /// The order in the stream (`reward: order`): how much slower the option's candidate's output
+  /// is on the window than a signal in random order, stream_order(); 0 for noise or frames in
+  /// random order, near 1 for a stream whose slow feature the candidate has found.
+  bool order_reward = false;
   /// One adaptive module for every stream (`modules: per_stream`, the default): each option's
   /// windows train a candidate module of its own, which freezes on its own stream alone, so an
   /// unlearnable stream cannot spoil a learnable one's module; false (`shared`, the paper): one
@@ -95,7 +99,12 @@ struct CuriositySettings {
   bool per_stream_modules = true;
   double eta = 0.2;      ///< η of R^I ← (1 − η) R^I + η · reward
   double epsilon = 1.0;  ///< initial ε of the ε-greedy internal policy (reset on a freeze)
-  double epsilon_decay = 0.995;   ///< ε ← ε · decay per iteration
+  double epsilon_decay = 0.995;  ///< ε ← ε · decay per iteration
+  /// ε never decays below this: the internal agent keeps trying every stream now and then, so a
+  /// stream whose progress changes (a new module starts learning, or one stops) is noticed.
+  double epsilon_min = 0.0;
+  /// On a freeze ε starts again at `epsilon` (true), or keeps decaying from where it is (false).
+  bool epsilon_reset = true;
   double gamma = 0.9;             ///< discount of the internal MDP
   double error_smoothing = 0.01;  ///< rate of the moving average of ξ compared with δ
   std::int64_t min_samples =
@@ -107,6 +116,12 @@ struct CuriositySettings {
   double max_flip_rate =
       0.05;                   ///< and consecutive outputs switch between the two at most this often
   double min_contrast = 5.0;  ///< and that far apart relative to the outputs' mean distance to them
+  /// And the feature adds at least this much to what the robot knows, its own cell and hand
+  /// command and the states of its frozen abstractions (self_information over the module's last
+  /// `information_window` trained steps): a copy of the robot's own state or of a known
+  /// abstraction is no new abstraction; a candidate that fails is replaced (0: no test).
+  double min_information = 0.1;
+  int information_window = 2000;
   /// Where the two feature levels (for the tests above and the skill's quantizer) come from: the
   /// clusterer's two main centres, or the best two-group split of the recent outputs.
   LevelSource levels = LevelSource::Split;
