@@ -105,6 +105,17 @@ foreach(_dir ${_plugin_dirs})
 endforeach()
 
 add_subdirectory(runner)
+# `skillab_main`: what the main job (README's first command, configs/experiment/topple.yaml) needs,
+# and all that scripts/setup.sh builds: the `skillab` program and the default plugins. Its figures are
+# drawn by scripts/plot_run.py (matplotlib), which does not use the Python module.
+add_custom_target(skillab_main)
+add_dependencies(skillab_main skillab)
+foreach(_p skillab_simulator_bullet skillab_renderer_osmesa skillab_roadmap_nes_trm
+        skillab_encoder_incsfa skillab_clusterer_roc skillab_learner_lspi)
+  if(TARGET ${_p})
+    add_dependencies(skillab_main ${_p})
+  endif()
+endforeach()
 # The Python module `skillab` (pybind11; skipped when pybind11-dev is missing).
 add_subdirectory(python)
 if(SKILLAB_BUILD_TESTS)
@@ -116,18 +127,44 @@ if(SKILLAB_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CM
   add_subdirectory(benchmarks)
 endif()
 
-# Installed package: headers, core library, plugins, configs, and a CMake package for out-of-tree plugins.
+# Installed package: one CMake package `skillab` with a component per library.
+#   kernel    libskillab, its headers (include/skillab/*.hpp), the package files, skillab_add_plugin()
+#             and the plugin conformance suites (share/skillab/conformance): all a plugin author needs,
+#             `find_package(skillab REQUIRED COMPONENTS kernel)`
+#   pipeline  libskillab_pipeline and include/skillab/pipeline/
+#   sweep     libskillab_sweep and include/skillab/sweep/
+#   runtime   the `skillab` program, the plugins, configs, scripts and the Python module
+# `cmake --install build` installs all of them; `--component kernel` only the kernel.
 include(CMakePackageConfigHelpers)
-install(DIRECTORY core/include/skillab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/skillab/configs)
-install(DIRECTORY scripts/ DESTINATION ${CMAKE_INSTALL_DATADIR}/skillab/scripts USE_SOURCE_PERMISSIONS)
-install(EXPORT skillabTargets NAMESPACE skillab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skillab)
+set(SKILLAB_INSTALL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/skillab)
+set(SKILLAB_INSTALL_CONFORMANCE_DIR ${CMAKE_INSTALL_DATADIR}/skillab/conformance)
+install(DIRECTORY core/include/skillab/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skillab COMPONENT kernel
+  PATTERN pipeline EXCLUDE PATTERN sweep EXCLUDE)
+install(DIRECTORY core/include/skillab/pipeline DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skillab
+  COMPONENT pipeline)
+install(DIRECTORY core/include/skillab/sweep DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skillab
+  COMPONENT sweep)
+install(FILES tests/support/support.hpp tests/support/support.cpp tests/conformance/conformance.hpp
+  tests/conformance/conformance.cpp
+  tests/conformance/clusterer_conformance.cpp tests/conformance/encoder_conformance.cpp
+  tests/conformance/learner_conformance.cpp tests/conformance/renderer_conformance.cpp
+  tests/conformance/roadmap_conformance.cpp tests/conformance/simulator_conformance.cpp
+  DESTINATION ${SKILLAB_INSTALL_CONFORMANCE_DIR} COMPONENT kernel)
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/skillab/configs COMPONENT runtime)
+install(DIRECTORY scripts/ DESTINATION ${CMAKE_INSTALL_DATADIR}/skillab/scripts USE_SOURCE_PERMISSIONS
+  COMPONENT runtime)
+install(EXPORT skillabKernelTargets NAMESPACE skillab:: FILE skillab-kernel-targets.cmake
+  DESTINATION ${SKILLAB_INSTALL_CMAKE_DIR} COMPONENT kernel)
+install(EXPORT skillabPipelineTargets NAMESPACE skillab:: FILE skillab-pipeline-targets.cmake
+  DESTINATION ${SKILLAB_INSTALL_CMAKE_DIR} COMPONENT pipeline)
+install(EXPORT skillabSweepTargets NAMESPACE skillab:: FILE skillab-sweep-targets.cmake
+  DESTINATION ${SKILLAB_INSTALL_CMAKE_DIR} COMPONENT sweep)
 configure_package_config_file(cmake/skillabConfig.cmake.in
   ${CMAKE_BINARY_DIR}/skillabConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skillab
-  PATH_VARS SKILLAB_INSTALL_PLUGIN_RELDIR)
+  INSTALL_DESTINATION ${SKILLAB_INSTALL_CMAKE_DIR}
+  PATH_VARS SKILLAB_INSTALL_PLUGIN_RELDIR SKILLAB_INSTALL_CONFORMANCE_DIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/skillabConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/skillabConfig.cmake ${CMAKE_BINARY_DIR}/skillabConfigVersion.cmake
   cmake/SkillabPlugin.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/skillab)
+  DESTINATION ${SKILLAB_INSTALL_CMAKE_DIR} COMPONENT kernel)

@@ -7,6 +7,8 @@ foreach(_src ${_benches})
   add_executable(${_name} ${_src})
   target_link_libraries(${_name} PRIVATE skillab_core benchmark::benchmark)
 endforeach()
+# The damped-least-squares roadmap the bullet world's benchmark shares with the plugin's tests.
+target_include_directories(bench_world_bullet PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 # Benchmarks load plugins at run time: building a benchmark builds every plugin first.
 get_property(_plugins GLOBAL PROPERTY SKILLAB_PLUGIN_TARGETS)
 foreach(_src ${_benches})

@@ -9,7 +9,7 @@
 #include <memory>
 #include <string>
 
-#include "../plugins/bullet/test/dls_ik.hpp"
+#include "dls_ik.hpp"
 #include "skillab/config.hpp"
 #include "skillab/loader.hpp"
 #include "skillab/renderer.hpp"

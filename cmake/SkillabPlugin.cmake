@@ -1,8 +1,9 @@
 # skillab_add_plugin(<target> KIND <kind> NAME <name> SOURCES <files...> [LIBRARIES <libs...>])
 #
 # Builds a plugin shared object named skillab_<kind>_<name>.so with hidden symbol visibility (only the
-# descriptor the SKILLAB_PLUGIN macro defines is exported). Inside the skillab source tree it lands in
-# build/lib/skillab/plugins and is installed with skillab; out of tree it links the installed package.
+# descriptor the SKILLAB_PLUGIN macro defines is exported). It links the kernel (libskillab) only.
+# Inside the skillab source tree it lands in build/lib/skillab/plugins and is installed with skillab;
+# out of tree it links the installed package's skillab::kernel.
 function(skillab_add_plugin target)
   cmake_parse_arguments(P "" "KIND;NAME" "SOURCES;LIBRARIES" ${ARGN})
   if(NOT P_KIND OR NOT P_NAME OR NOT P_SOURCES)
@@ -19,15 +20,15 @@ function(skillab_add_plugin target)
     CXX_VISIBILITY_PRESET hidden
     VISIBILITY_INLINES_HIDDEN ON)
   target_compile_features(${target} PRIVATE cxx_std_20)
-  if(TARGET skillab::core)
-    target_link_libraries(${target} PRIVATE skillab::core ${P_LIBRARIES})
+  if(TARGET skillab::kernel)
+    target_link_libraries(${target} PRIVATE skillab::kernel ${P_LIBRARIES})
   else()
     target_link_libraries(${target} PRIVATE skillab_core ${P_LIBRARIES})
   endif()
   set_property(GLOBAL APPEND PROPERTY SKILLAB_PLUGIN_TARGETS ${target})
   if(DEFINED SKILLAB_PLUGIN_OUTPUT_DIR)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${SKILLAB_PLUGIN_OUTPUT_DIR})
-    install(TARGETS ${target} LIBRARY DESTINATION ${SKILLAB_INSTALL_PLUGIN_RELDIR})
+    install(TARGETS ${target} LIBRARY DESTINATION ${SKILLAB_INSTALL_PLUGIN_RELDIR} COMPONENT runtime)
   endif()
 endfunction()
 
@@ -58,33 +59,72 @@ function(skillab_add_test target)
 endfunction()
 
 # skillab_add_conformance_test(<plugin-target> KIND <kind> NAME <name> [SEEDED]
-#                              [SIMULATOR <name>] [RENDERER <name>] [ROADMAP <name>])
+#                              [SIMULATOR <name>] [RENDERER <name>] [ROADMAP <name>]
+#                              [CONFIG_DIR <dir>])
 # The kind's contract tests (tests/conformance/<kind>_conformance.cpp) run on plugin <name>, as the
 # test executable <name>_conformance_test labelled `unit` (tests named <name>/<Kind>Conformance.*).
 # SEEDED: the plugin draws from its seed, so a different seed must change its output. A simulator
 # names the ROADMAP and RENDERER it works with; a roadmap names the SIMULATOR whose chain it covers.
-# Only inside the skillab tree (a no-op elsewhere).
+# CONFIG_DIR holds the group files, <kind>/<name>.yaml (default: the skillab tree's configs/, or out of
+# tree the calling project's configs/).
+# Inside the skillab tree the suites come from tests/conformance (nothing happens unless
+# SKILLAB_BUILD_TESTS is on); against the installed package from its share/skillab/conformance
+# (SKILLAB_CONFORMANCE_DIR), with GoogleTest found here and the plugin found through
+# SKILLAB_PLUGIN_PATH set to the plugin's output directory.
 function(skillab_add_conformance_test plugin_target)
-  cmake_parse_arguments(C "SEEDED" "KIND;NAME;SIMULATOR;RENDERER;ROADMAP" "" ${ARGN})
+  cmake_parse_arguments(C "SEEDED" "KIND;NAME;SIMULATOR;RENDERER;ROADMAP;CONFIG_DIR" "" ${ARGN})
   if(NOT C_KIND OR NOT C_NAME)
     message(FATAL_ERROR "skillab_add_conformance_test(${plugin_target}): KIND and NAME are required")
   endif()
-  set(_dir ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/../tests/conformance)
-  if(NOT SKILLAB_BUILD_TESTS OR NOT TARGET skillab_test_support OR NOT EXISTS ${_dir}/${C_KIND}_conformance.cpp)
-    return()
+  if(SKILLAB_CONFORMANCE_DIR)
+    set(_installed TRUE)
+    set(_dir ${SKILLAB_CONFORMANCE_DIR})
+    set(_configs ${CMAKE_CURRENT_SOURCE_DIR}/configs)
+  else()
+    set(_installed FALSE)
+    set(_dir ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/../tests/conformance)
+    get_filename_component(_configs ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/../configs ABSOLUTE)
+    if(NOT SKILLAB_BUILD_TESTS OR NOT TARGET skillab_test_support)
+      return()
+    endif()
+  endif()
+  if(NOT EXISTS ${_dir}/${C_KIND}_conformance.cpp)
+    message(FATAL_ERROR "skillab_add_conformance_test(${plugin_target}): no suite ${_dir}/${C_KIND}_conformance.cpp")
+  endif()
+  if(C_CONFIG_DIR)
+    get_filename_component(_configs ${C_CONFIG_DIR} ABSOLUTE)
   endif()
   set(_test ${C_NAME}_conformance_test)
-  get_filename_component(_configs ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/../configs ABSOLUTE)
+  if(_installed AND NOT TARGET skillab_test_support)
+    if(NOT TARGET GTest::gtest)
+      find_package(GTest REQUIRED)
+    endif()
+    include(GoogleTest)
+    add_library(skillab_test_support STATIC ${_dir}/support.cpp)
+    target_include_directories(skillab_test_support PUBLIC ${_dir})
+    target_link_libraries(skillab_test_support PUBLIC skillab::kernel)
+  endif()
   # The helpers every suite shares are compiled once; the kind's suite once per plugin (its name is
   # a compile definition).
   if(NOT TARGET skillab_conformance)
     add_library(skillab_conformance STATIC ${_dir}/conformance.cpp)
-    target_link_libraries(skillab_conformance PUBLIC skillab_core skillab_test_support GTest::gtest)
+    target_link_libraries(skillab_conformance PUBLIC skillab::kernel skillab_test_support GTest::gtest)
     target_include_directories(skillab_conformance PUBLIC ${_dir})
     target_compile_definitions(skillab_conformance PRIVATE SKILLAB_CONFORMANCE_CONFIG_DIR="${_configs}")
   endif()
-  skillab_add_test(${_test} SOURCES ${_dir}/${C_KIND}_conformance.cpp LIBRARIES skillab_conformance
-                   LABELS unit)
+  if(_installed)
+    add_executable(${_test} ${_dir}/${C_KIND}_conformance.cpp)
+    target_link_libraries(${_test} PRIVATE skillab_conformance GTest::gtest GTest::gtest_main)
+    get_target_property(_plugin_dir ${plugin_target} LIBRARY_OUTPUT_DIRECTORY)
+    if(NOT _plugin_dir)
+      set(_plugin_dir ${CMAKE_CURRENT_BINARY_DIR})
+    endif()
+    gtest_discover_tests(${_test} DISCOVERY_TIMEOUT 60
+      PROPERTIES TIMEOUT 600 ENVIRONMENT "SKILLAB_PLUGIN_PATH=${_plugin_dir}")
+  else()
+    skillab_add_test(${_test} SOURCES ${_dir}/${C_KIND}_conformance.cpp LIBRARIES skillab_conformance
+                     LABELS unit)
+  endif()
   set(_seeded 0)
   if(C_SEEDED)
     set(_seeded 1)

@@ -26,7 +26,7 @@ set(SKILLAB_PYTHON_BUILD_DIR ${CMAKE_BINARY_DIR}/python)
 file(GLOB _py_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # NO_EXTRAS: no link-time optimisation (it would double the build time on two cores).
 pybind11_add_module(skillab_python MODULE NO_EXTRAS ${_py_sources})
-target_link_libraries(skillab_python PRIVATE skillab_core)
+target_link_libraries(skillab_python PRIVATE skillab_core skillab_pipeline)
 target_compile_definitions(skillab_python PRIVATE SKILLAB_VERSION="${PROJECT_VERSION}")
 set_target_properties(skillab_python PROPERTIES
   OUTPUT_NAME _skillab
@@ -60,8 +60,8 @@ set(SKILLAB_PYTHON_INSTALL_DIR
 # The core library relative to the installed extension, so `cmake --install --prefix DIR` works anywhere.
 file(RELATIVE_PATH _py_to_lib /prefix/${SKILLAB_PYTHON_INSTALL_DIR}/skillab /prefix/${CMAKE_INSTALL_LIBDIR})
 set_target_properties(skillab_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_py_to_lib}")
-install(TARGETS skillab_python LIBRARY DESTINATION ${SKILLAB_PYTHON_INSTALL_DIR}/skillab)
-install(FILES ${_py_files} DESTINATION ${SKILLAB_PYTHON_INSTALL_DIR}/skillab)
+install(TARGETS skillab_python LIBRARY DESTINATION ${SKILLAB_PYTHON_INSTALL_DIR}/skillab COMPONENT runtime)
+install(FILES ${_py_files} DESTINATION ${SKILLAB_PYTHON_INSTALL_DIR}/skillab COMPONENT runtime)
 
 # Tests: pytest on Debian's Python against the build tree, and the notebook-style example.
 if(SKILLAB_BUILD_TESTS)

@@ -27,7 +27,7 @@
 #include "command.hpp"
 #include "config_args.hpp"
 #include "skillab/io.hpp"
-#include "skillab/run.hpp"
+#include "skillab/pipeline/experiment.hpp"
 #include "skillab/run_dir.hpp"
 #include "skillab/run_dir_lock.hpp"
 

@@ -3,7 +3,7 @@
 
 #include "command.hpp"
 #include "config_args.hpp"
-#include "skillab/run.hpp"
+#include "skillab/pipeline/experiment.hpp"
 
 namespace {
 skillab::cli::Command reg("validate", 20, [](CLI::App& app) -> skillab::cli::Handler {

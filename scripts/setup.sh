@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# Installs the Debian packages skillab needs (when missing) and builds it into build/.
-# Usage: scripts/setup.sh [--test-deps] [extra cmake -D options...]
+# Installs the Debian packages skillab needs (when missing) and builds into build/ what the main job
+# (configs/experiment/topple.yaml) needs: the `skillab` program and the default plugins (the CMake
+# target skillab_main). scripts/test.sh builds the rest (tests, benchmarks, every plugin, the Python
+# module) into the same build/.
+# Usage: scripts/setup.sh [--test-deps] [--all] [extra cmake -D options...]
 #   --test-deps  also installs what the full test suite uses (Slurm and munge for the cluster backend test,
 #                Chromium to look at report.html as a browser draws it)
+#   --all        builds every target, not only the main job's
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,9 +17,11 @@ packages=(
   python3 python3-dev python3-numpy python3-matplotlib pybind11-dev python3-pytest
 )
 cmake_args=()
+target=skillab_main
 for arg in "$@"; do
   case "$arg" in
     --test-deps) packages+=(slurm-wlm munge chromium) ;;
+    --all) target=all ;;
     *) cmake_args+=("$arg") ;;
   esac
 done
@@ -35,5 +41,9 @@ fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "${cmake_args[@]}" >/dev/null
-cmake --build build -j "$jobs"
-echo "setup: built build/bin/skillab"
+cmake --build build -j "$jobs" --target "$target"
+if [ "$target" = all ]; then
+  echo "setup: built everything into build/"
+else
+  echo "setup: built build/bin/skillab and the default plugins (scripts/test.sh builds the rest)"
+fi

@@ -78,16 +78,17 @@ std::string Components::plugin_name(PluginKind kind) const {
   return p->text();
 }
 
-ConfigNode Components::plugin_section(PluginKind kind) const {
-  plugin_name(kind);  // checks the section
-  ConfigNode s = *root_.find(kind_name(kind));
+// The section without its `plugin` key, as the plugin receives it.
+static ConfigNode plugin_section(const Components& c, PluginKind kind) {
+  c.plugin_name(kind);  // checks the section
+  ConfigNode s = *c.root().find(kind_name(kind));
   s.erase("plugin");
   return s;
 }
 
 std::shared_ptr<void> Components::make_raw(PluginKind kind, const std::string& stream) {
   const std::string name = plugin_name(kind);
-  const ConfigNode section = plugin_section(kind);
+  const ConfigNode section = plugin_section(*this, kind);
   PluginArgs args;
   args.config = &section;
   args.section = std::string(kind_name(kind));

@@ -104,7 +104,9 @@ Override parse_override(const std::string& text) {
   return o;
 }
 
-const std::vector<std::string>& setting_groups() {
+// The groups of the pipeline's own settings (configs/curiosity/, skills/, evaluation/, output/):
+// picked like a plugin's group, but with no `plugin:` key.
+static const std::vector<std::string>& setting_groups() {
   static const std::vector<std::string> s = {"curiosity", "skills", "evaluation", "output"};
   return s;
 }
@@ -212,7 +214,8 @@ std::string joined(const std::string& walked, const std::string& part) {
 
 }  // namespace
 
-void apply_overrides(ConfigNode& root, const std::vector<Override>& overrides) {
+// Applies overrides to an already composed tree.
+static void apply_overrides(ConfigNode& root, const std::vector<Override>& overrides) {
   for (const auto& o : overrides) {
     const SourceLoc loc = override_loc(o.text);
     const std::vector<std::string> parts = split_path(o.path);

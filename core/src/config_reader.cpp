@@ -180,16 +180,6 @@ std::vector<std::int64_t> ConfigReader::integers(std::string_view key,
   return out;
 }
 
-const ConfigNode& ConfigReader::require(std::string_view key) {
-  allow(key);
-  const ConfigNode* v = section_ ? section_->find(key) : nullptr;
-  if (!v) {
-    const SourceLoc loc = section_ ? section_->loc() : SourceLoc{};
-    throw ConfigError(loc, path_ + ": missing required key '" + std::string(key) + "'");
-  }
-  return *v;
-}
-
 const ConfigNode* ConfigReader::child(std::string_view key) { return value(key); }
 
 void ConfigReader::finish() const {

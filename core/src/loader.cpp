@@ -52,7 +52,8 @@ std::string_view plugin_error_name(PluginErrorKind k) {
   return "?";
 }
 
-std::string plugin_file_name(PluginKind kind, std::string_view name) {
+// File name a plugin is built as: "skillab_<kind>_<name>.so".
+static std::string plugin_file_name(PluginKind kind, std::string_view name) {
   return "skillab_" + std::string(kind_name(kind)) + "_" + std::string(name) + ".so";
 }
 

@@ -40,7 +40,8 @@ bool is_run_output(const fs::path& name) {
   return name.extension() == ".partial";
 }
 
-std::string names_of(const std::vector<fs::path>& paths, std::size_t most) {
+// "a, b/, c" (directories with a slash), at most `most` names, then "... (N in all)".
+static std::string names_of(const std::vector<fs::path>& paths, std::size_t most = 5) {
   std::string s;
   for (std::size_t i = 0; i < paths.size() && i < most; ++i) {
     std::error_code ec;

@@ -36,8 +36,9 @@ foreach(_v ${_variants})
 endforeach()
 
 skillab_add_test(occlusion_test SOURCES occlusion_test.cpp)
+# override_list_test reads the pipeline's settings: the test links the pipeline's static archive.
 skillab_add_test(core_test SOURCES config_test.cpp compose_test.cpp loader_test.cpp cli_test.cpp
-  io_test.cpp json_test.cpp run_dir_test.cpp override_list_test.cpp)
+  io_test.cpp json_test.cpp run_dir_test.cpp override_list_test.cpp LIBRARIES skillab_pipeline_static)
 add_dependencies(core_test ${_targets} skillab)
 target_compile_definitions(core_test PRIVATE
   TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}" TEST_PLUGIN_DIR_B="${TEST_PLUGIN_DIR_B}"
@@ -49,6 +50,6 @@ target_compile_definitions(core_test PRIVATE
 # find_package(skillab), and load the result through SKILLAB_PLUGIN_PATH.
 add_test(NAME out_of_tree_plugin
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
-          -DWORK_DIR=${CMAKE_BINARY_DIR}/out-of-tree-test
+          -DWORK_DIR=${CMAKE_BINARY_DIR}/out-of-tree-test -DCTEST=${CMAKE_CTEST_COMMAND}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_test.cmake)
 set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 600 LABELS "command;integration")

@@ -10,7 +10,7 @@
 
 #include "common.hpp"
 #include "skillab/loader.hpp"
-#include "skillab/run.hpp"
+#include "skillab/pipeline/experiment.hpp"
 
 namespace skillab::python {
 

@@ -6,7 +6,7 @@ target_link_libraries(sweep_fake_run PRIVATE skillab_core)
 set(_sweep_defs SKILLAB_BIN="$<TARGET_FILE:skillab>" FAKE_RUN="$<TARGET_FILE:sweep_fake_run>"
     SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 skillab_add_test(sweep_test SOURCES spec_test.cpp results_test.cpp local_test.cpp
-                 LABELS command integration)
+                 LIBRARIES skillab_sweep_static LABELS command integration)
 skillab_add_test(sweep_slurm_test SOURCES slurm_test.cpp LABELS command integration slow)
 foreach(_t sweep_test sweep_slurm_test)
   if(TARGET ${_t})

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "skillab/export.hpp"
 #include "skillab/plugin.hpp"
 
 namespace skillab {
@@ -18,7 +19,7 @@ struct ClusterStep {
   double total_error = 0.0;  ///< ξ(t): the sum of the stored errors of all nodes (paper, sec. II-B)
 };
 
-class Clusterer {
+class SKILLAB_EXPORT Clusterer {
  public:
   virtual ~Clusterer() = default;
   /// Prepares for inputs of `dim` values (the encoder's J). Called once before update(); load()

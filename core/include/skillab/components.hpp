@@ -7,12 +7,13 @@
 #include <string>
 
 #include "skillab/config.hpp"
+#include "skillab/export.hpp"
 #include "skillab/loader.hpp"
 #include "skillab/rng.hpp"
 
 namespace skillab {
 
-class Components {
+class SKILLAB_EXPORT Components {
  public:
   /// `root` is a resolved config (see compose.hpp); it must outlive this object. Reads
   /// `plugin_paths`. Throws ConfigError if plugin_paths is malformed.
@@ -33,8 +34,6 @@ class Components {
   /// The plugin name of a section; throws ConfigError if the section is missing or has no
   /// `plugin:`.
   std::string plugin_name(PluginKind kind) const;
-  /// The section without its `plugin` key, as the plugin receives it.
-  ConfigNode plugin_section(PluginKind kind) const;
 
   PluginLoader& loader() { return *loader_; }
   std::uint64_t seed() const { return seed_; }
@@ -50,9 +49,9 @@ class Components {
 
 /// Where plugins cache expensive results (roadmaps): $SKILLAB_CACHE_DIR, else
 /// $XDG_CACHE_HOME/skillab, else ~/.cache/skillab, else <tmp>/skillab-cache.
-std::filesystem::path default_cache_dir();
+SKILLAB_EXPORT std::filesystem::path default_cache_dir();
 
 /// The run seed of a resolved config (`seed:`, a non-negative integer). Throws ConfigError.
-std::uint64_t config_seed(const ConfigNode& root);
+SKILLAB_EXPORT std::uint64_t config_seed(const ConfigNode& root);
 
 }  // namespace skillab

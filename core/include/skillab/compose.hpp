@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "skillab/config.hpp"
+#include "skillab/export.hpp"
 
 namespace skillab {
 
@@ -26,19 +27,17 @@ struct Override {
 };
 
 /// Parses one override. Throws ConfigError (located at the override) on bad syntax.
-Override parse_override(const std::string& text);
+SKILLAB_EXPORT Override parse_override(const std::string& text);
 
 /// The plugin kinds' section names, which are also config groups.
-const std::vector<std::string>& plugin_sections();
-/// The groups of the pipeline's own settings (configs/curiosity/, skills/, evaluation/, output/):
-/// picked like a plugin's group, but with no `plugin:` key.
-const std::vector<std::string>& setting_groups();
+SKILLAB_EXPORT const std::vector<std::string>& plugin_sections();
 
 /// Where group files are looked up for a config file: each ancestor directory of the file, the
 /// directories in SKILLAB_CONFIG_PATH, the source tree's configs/, the configs installed beside the
 /// core library (<prefix>/share/skillab/configs for the prefix it is installed in) and those of the
 /// prefix the build was configured for.
-std::vector<std::filesystem::path> config_search_dirs(const std::filesystem::path& config_file);
+SKILLAB_EXPORT std::vector<std::filesystem::path> config_search_dirs(
+    const std::filesystem::path& config_file);
 
 /// The resolved, composed configuration of a run.
 struct ResolvedConfig {
@@ -50,10 +49,7 @@ struct ResolvedConfig {
 /// Loads `file`, composes its groups, applies `overrides`. Throws ConfigError with the file, line
 /// and column (or the override) of whatever is wrong. Does not validate plugin sections (plugins
 /// do).
-ResolvedConfig resolve_config(const std::filesystem::path& file,
-                              const std::vector<std::string>& overrides);
-
-/// Applies overrides to an already composed tree (used by resolve_config and by sweeps).
-void apply_overrides(ConfigNode& root, const std::vector<Override>& overrides);
+SKILLAB_EXPORT ResolvedConfig resolve_config(const std::filesystem::path& file,
+                                             const std::vector<std::string>& overrides);
 
 }  // namespace skillab

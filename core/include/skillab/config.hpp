@@ -13,11 +13,12 @@
 #include <string>
 #include <string_view>
 #include <vector>
+#include "skillab/export.hpp"
 
 namespace skillab {
 
 /// Where a config value came from.
-struct SourceLoc {
+struct SKILLAB_EXPORT SourceLoc {
   std::string file;      ///< YAML file path; empty for overrides and built-in values
   int line = 0;          ///< 1-based; 0 when unknown
   int column = 0;        ///< 1-based; 0 when unknown
@@ -27,7 +28,7 @@ struct SourceLoc {
 };
 
 /// A user-facing configuration error. `what()` starts with the location.
-class ConfigError : public std::runtime_error {
+class SKILLAB_EXPORT ConfigError : public std::runtime_error {
  public:
   ConfigError(const SourceLoc& where, const std::string& message);
   explicit ConfigError(const std::string& message) : std::runtime_error(message) {}
@@ -50,7 +51,7 @@ struct YamlLimits {
 };
 
 /// A node of the configuration tree (a YAML value with its source).
-class ConfigNode {
+class SKILLAB_EXPORT ConfigNode {
  public:
   enum class Type { Null, Scalar, Sequence, Map };
   struct Entry;  // key, key location, value
@@ -127,7 +128,8 @@ struct ConfigNode::Entry {
 };
 
 /// Closest candidate to `word` by edit distance, or "" if none is reasonably close.
-std::string nearest_word(std::string_view word, const std::vector<std::string>& candidates);
+SKILLAB_EXPORT std::string nearest_word(std::string_view word,
+                                        const std::vector<std::string>& candidates);
 
 /// Numeric bounds for ConfigReader; open bounds exclude the limit itself.
 struct Bounds {
@@ -153,7 +155,7 @@ struct Bounds {
 ///
 /// Every method throws ConfigError with the file, line and column (or the override) of the bad
 /// value.
-class ConfigReader {
+class SKILLAB_EXPORT ConfigReader {
  public:
   using Bounds = skillab::Bounds;
 
@@ -173,8 +175,6 @@ class ConfigReader {
                               std::size_t size = 0, Bounds bounds = Bounds::any());
   std::vector<std::int64_t> integers(std::string_view key, std::vector<std::int64_t> fallback,
                                      std::size_t size = 0, Bounds bounds = Bounds::any());
-  /// A required key of any type (throws if absent).
-  const ConfigNode& require(std::string_view key);
   /// A nested node (map or sequence) if present, else nullptr. Marks the key as known.
   const ConfigNode* child(std::string_view key);
   bool has(std::string_view key) const;

@@ -5,11 +5,12 @@
 
 #include <Eigen/Core>
 
+#include "skillab/export.hpp"
 #include "skillab/plugin.hpp"
 
 namespace skillab {
 
-class Encoder {
+class SKILLAB_EXPORT Encoder {
  public:
   virtual ~Encoder() = default;
 

@@ -21,6 +21,7 @@
 
 #include "skillab/config.hpp"
 #include "skillab/encoder.hpp"
+#include "skillab/export.hpp"
 #include "skillab/loader.hpp"
 
 namespace skillab {
@@ -28,7 +29,7 @@ namespace skillab {
 /// The reserved plugin name of an encoder chain.
 inline constexpr const char* kChainPlugin = "chain";
 
-class EncoderChain final : public Encoder {
+class SKILLAB_EXPORT EncoderChain final : public Encoder {
  public:
   struct Stage {
     std::string name;    ///< the stage's name in the config (its plugin unless aliased)

@@ -15,13 +15,14 @@
 #include <string_view>
 
 #include <nlohmann/json.hpp>
+#include "skillab/export.hpp"
 
 namespace skillab {
 
 using json = nlohmann::ordered_json;
 
 /// A JSON syntax error; what() is "<source>:<line>:<column>: <message>".
-class JsonError : public std::runtime_error {
+class SKILLAB_EXPORT JsonError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
@@ -29,24 +30,25 @@ class JsonError : public std::runtime_error {
 /// Parses a whole JSON text (RFC 8259). The words NaN, Infinity and -Infinity outside strings,
 /// which Python's json module and skillab's sweep files before nlohmann-json wrote, are read as
 /// null, so old files still load. `source` names the text in error messages. Throws JsonError.
-json parse_json(std::string_view text, const std::string& source = "<json>");
+SKILLAB_EXPORT json parse_json(std::string_view text, const std::string& source = "<json>");
 
 /// Reads and parses a file. Throws JsonError (syntax, named by the path) or std::runtime_error
 /// (unreadable).
-json load_json(const std::filesystem::path& path);
+SKILLAB_EXPORT json load_json(const std::filesystem::path& path);
 
 /// The text of `j`: `indent` spaces per level (< 0: one line), arrays whose items are all scalars
 /// on one line, numbers shortest round-trip, non-finite numbers as null, a final newline when
 /// indented. Invalid UTF-8 in strings is replaced by U+FFFD rather than refused.
-std::string dump_json(const json& j, int indent = 2);
+SKILLAB_EXPORT std::string dump_json(const json& j, int indent = 2);
 
 /// Member `key` of object `j` as a number, or `fallback` when `j` is not an object or the member
 /// is absent, null or not a number (pass NaN to read null as "not measured").
-double number_or(const json& j, std::string_view key, double fallback);
+SKILLAB_EXPORT double number_or(const json& j, std::string_view key, double fallback);
 /// `j` as a number: NaN when it is null (how a non-finite number is written). Throws
 /// json::type_error for other types.
-double number_or_nan(const json& j);
+SKILLAB_EXPORT double number_or_nan(const json& j);
 /// Member `key` of object `j` as a string, or `fallback` when absent or not a string.
-std::string string_or(const json& j, std::string_view key, const std::string& fallback = "");
+SKILLAB_EXPORT std::string string_or(const json& j, std::string_view key,
+                                     const std::string& fallback = "");
 
 }  // namespace skillab

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "skillab/export.hpp"
 #include "skillab/plugin.hpp"
 
 namespace skillab {
@@ -50,7 +51,7 @@ struct Solution {
   bool converged = false;
 };
 
-class Learner {
+class SKILLAB_EXPORT Learner {
  public:
   virtual ~Learner() = default;
   /// Solves `mdp`. Throws std::invalid_argument for a malformed model (sizes, rows not summing to 0

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "skillab/export.hpp"
 #include "skillab/plugin.hpp"
 
 namespace skillab {
@@ -28,9 +29,9 @@ enum class PluginErrorKind {
   CreateReturnedNull,  ///< create() returned nullptr
   CreateFailed,        ///< create() threw something other than ConfigError
 };
-std::string_view plugin_error_name(PluginErrorKind k);
+SKILLAB_EXPORT std::string_view plugin_error_name(PluginErrorKind k);
 
-class PluginError : public std::runtime_error {
+class SKILLAB_EXPORT PluginError : public std::runtime_error {
  public:
   PluginError(PluginErrorKind kind, const std::string& message)
       : std::runtime_error(message), kind_(kind) {}
@@ -54,10 +55,7 @@ struct RejectedPlugin {
   std::string reason;
 };
 
-/// File name a plugin is built as: "skillab_<kind>_<name>.so".
-std::string plugin_file_name(PluginKind kind, std::string_view name);
-
-class PluginLoader {
+class SKILLAB_EXPORT PluginLoader {
  public:
   /// `config_paths`: the config's plugin_paths, searched after SKILLAB_PLUGIN_PATH and before the
   /// build tree (<exe>/../lib/skillab/plugins) and the install prefix.

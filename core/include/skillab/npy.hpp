@@ -13,11 +13,12 @@
 #include <string>
 #include <string_view>
 #include <vector>
+#include "skillab/export.hpp"
 
 namespace skillab {
 
 /// A malformed or unsupported NPY file. The message starts with the file name.
-class NpyError : public std::runtime_error {
+class SKILLAB_EXPORT NpyError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
@@ -25,7 +26,7 @@ class NpyError : public std::runtime_error {
 enum class NpyDtype { Float32, Float64 };
 
 /// An array read from an NPY file, converted to double, in C order (last index fastest).
-struct NpyArray {
+struct SKILLAB_EXPORT NpyArray {
   std::vector<std::size_t> shape;
   std::vector<double> data;
   NpyDtype dtype = NpyDtype::Float64;  ///< the dtype stored in the file
@@ -41,19 +42,22 @@ struct NpyArray {
 
 /// Parses the bytes of an NPY file. `name` names the file in messages. `ranks` lists the accepted
 /// numbers of dimensions (each 2 or 3). Throws NpyError.
-NpyArray parse_npy(std::string_view bytes, const std::string& name,
-                   const std::vector<int>& ranks = {2, 3});
+SKILLAB_EXPORT NpyArray parse_npy(std::string_view bytes, const std::string& name,
+                                  const std::vector<int>& ranks = {2, 3});
 
 /// Reads an NPY file (see parse_npy). Throws NpyError, also when the file cannot be read.
-NpyArray read_npy(const std::filesystem::path& path, const std::vector<int>& ranks = {2, 3});
+SKILLAB_EXPORT NpyArray read_npy(const std::filesystem::path& path,
+                                 const std::vector<int>& ranks = {2, 3});
 
 /// The bytes of an NPY file (format version 1.0) holding `data` (C order) with `shape` (2 or 3
 /// dimensions). Throws NpyError for another rank, or NaN / infinite values (naming the row).
-std::string format_npy(const std::vector<std::size_t>& shape, const double* data,
-                       NpyDtype dtype = NpyDtype::Float64, const std::string& name = "<array>");
+SKILLAB_EXPORT std::string format_npy(const std::vector<std::size_t>& shape, const double* data,
+                                      NpyDtype dtype = NpyDtype::Float64,
+                                      const std::string& name = "<array>");
 
 /// Writes an NPY file whole (temporary file, then rename). Throws NpyError or std::runtime_error.
-void write_npy(const std::filesystem::path& path, const std::vector<std::size_t>& shape,
-               const double* data, NpyDtype dtype = NpyDtype::Float64);
+SKILLAB_EXPORT void write_npy(const std::filesystem::path& path,
+                              const std::vector<std::size_t>& shape, const double* data,
+                              NpyDtype dtype = NpyDtype::Float64);
 
 }  // namespace skillab

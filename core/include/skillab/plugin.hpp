@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "skillab/config.hpp"
+#include "skillab/export.hpp"
 
 namespace skillab {
 
@@ -28,9 +29,9 @@ enum class PluginKind : std::uint32_t {
   Learner = 5,
   Roadmap = 6,
 };
-std::string_view kind_name(PluginKind k);  ///< "simulator", "renderer", ...
+SKILLAB_EXPORT std::string_view kind_name(PluginKind k);  ///< "simulator", "renderer", ...
 /// Parses "simulator" etc.; returns false for an unknown word.
-bool parse_kind(std::string_view word, PluginKind& out);
+SKILLAB_EXPORT bool parse_kind(std::string_view word, PluginKind& out);
 
 inline constexpr std::uint32_t kPluginMagic = 0x534B4C42u;  // "SKLB"
 /// Bumped whenever an interface or PluginArgs changes layout or meaning.

@@ -8,11 +8,12 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+#include "skillab/export.hpp"
 
 namespace skillab {
 
 /// An argument vector and the null-terminated char* array execvp() wants.
-struct CArgv {
+struct SKILLAB_EXPORT CArgv {
   std::vector<std::string> store;
   std::vector<char*> ptrs;
   explicit CArgv(std::vector<std::string> a);
@@ -28,19 +29,20 @@ struct CArgv {
 /// Starts `argv` in the background: fork(), then exec_child() with `mask` (empty when null) and
 /// `parent`, stdout and stderr to `out_fd` (/dev/null when < 0). Returns the child's pid, or -1
 /// when fork() failed.
-pid_t spawn(const CArgv& argv, int out_fd = -1, const sigset_t* mask = nullptr, pid_t parent = 0);
+SKILLAB_EXPORT pid_t spawn(const CArgv& argv, int out_fd = -1, const sigset_t* mask = nullptr,
+                           pid_t parent = 0);
 
 /// Runs a program to completion with stdout and stderr captured into `output` (may be null;
 /// stdin from /dev/null). Returns its exit code, 128 + signal if it was killed, or 127 if it
 /// could not be started.
-int run_capture(const std::vector<std::string>& argv, std::string* output);
+SKILLAB_EXPORT int run_capture(const std::vector<std::string>& argv, std::string* output);
 
 /// Number of CPUs this process may run on (its affinity mask: a Slurm task's or taskset's share,
 /// not the whole machine's); at least 1.
-int available_cpus();
+SKILLAB_EXPORT int available_cpus();
 
 /// Absolute path of the running program (/proc/self/exe). Throws std::runtime_error.
-std::filesystem::path self_exe();
+SKILLAB_EXPORT std::filesystem::path self_exe();
 
 /// The directory of the core library this code runs from (libskillab.so: build/lib in the build
 /// tree, <prefix>/lib after an install, wherever the program or the Python module loading it is);
@@ -51,6 +53,6 @@ std::filesystem::path core_library_dir();
 /// scripts/<name>, looked for in $SKILLAB_SCRIPTS_DIR, the source tree, the install prefix,
 /// share/skillab/scripts beside the running program and beside the core library; empty if
 /// absent.
-std::filesystem::path find_script(const std::string& name);
+SKILLAB_EXPORT std::filesystem::path find_script(const std::string& name);
 
 }  // namespace skillab

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 
+#include "skillab/export.hpp"
 #include "skillab/plugin.hpp"
 #include "skillab/scene.hpp"
 
@@ -18,7 +19,7 @@ struct ImageSpec {
   friend bool operator==(const ImageSpec&, const ImageSpec&) = default;
 };
 
-class Renderer {
+class SKILLAB_EXPORT Renderer {
  public:
   virtual ~Renderer() = default;
   /// The layout render() writes. Fixed for the renderer's lifetime.

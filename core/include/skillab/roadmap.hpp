@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "skillab/export.hpp"
 #include "skillab/plugin.hpp"
 #include "skillab/types.hpp"
 
@@ -46,7 +47,7 @@ struct RoadmapTask {
 };
 
 /// Forward kinematics of a simulator's robot, without physics. Exposed by Simulator::kinematics().
-class KinematicModel {
+class SKILLAB_EXPORT KinematicModel {
  public:
   virtual ~KinematicModel() = default;
   /// Identifies the chain (structure, link lengths, limits): a roadmap made for another id is
@@ -88,7 +89,7 @@ struct Roadmap {
 };
 
 /// A roadmap plugin: grows (or loads from its cache) the roadmap for a kinematic chain.
-class RoadmapBuilder {
+class SKILLAB_EXPORT RoadmapBuilder {
  public:
   virtual ~RoadmapBuilder() = default;
   /// Builds the roadmap for `model`, or loads it from `cache_dir` when a cache entry made for

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include "skillab/export.hpp"
 
 namespace skillab {
 
@@ -14,22 +15,19 @@ namespace skillab {
 inline constexpr const char* kIncompleteMarker = "INCOMPLETE";
 
 /// The local time as strftime `format` gives it ("%Y-%m-%d %H:%M:%S" in run.log and INCOMPLETE).
-std::string local_time_text(const char* format = "%Y-%m-%d %H:%M:%S");
+SKILLAB_EXPORT std::string local_time_text(const char* format = "%Y-%m-%d %H:%M:%S");
 
 /// A run's directory when none is given: runs/<config's stem>-<YYYYmmdd-HHMMSS>.
-std::filesystem::path default_run_dir(const std::filesystem::path& config);
+SKILLAB_EXPORT std::filesystem::path default_run_dir(const std::filesystem::path& config);
 
 /// overrides.yaml: the overrides as given, a YAML list of strings ("[]" when there are none).
-std::string overrides_yaml(const std::vector<std::string>& overrides);
+SKILLAB_EXPORT std::string overrides_yaml(const std::vector<std::string>& overrides);
 
 /// Whether `name` (a file name inside a run directory) is one that a run writes (and so one that
 /// overwriting may remove): config.yaml, overrides.yaml, run.log, metrics.csv, samples.csv,
 /// summary.json, report.html, figures/, abstractions/, skills/, INCOMPLETE and any *.partial;
 /// also run.lock (RunDirLock), which overwriting keeps.
-bool is_run_output(const std::filesystem::path& name);
-
-/// "a, b/, c" (directories with a slash), at most `most` names, then "... (N in all)".
-std::string names_of(const std::vector<std::filesystem::path>& paths, std::size_t most = 5);
+SKILLAB_EXPORT bool is_run_output(const std::filesystem::path& name);
 
 /// The user's spelling of the two settings, for the messages: `--out` / `--overwrite` on the
 /// command line, `out` / `overwrite=True` from Python.
@@ -40,7 +38,7 @@ struct RunDirNames {
 
 /// A run directory that cannot be used as asked (the user's choice of directory; nothing was
 /// removed).
-class RunDirError : public std::invalid_argument {
+class SKILLAB_EXPORT RunDirError : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
 };
@@ -50,7 +48,7 @@ class RunDirError : public std::invalid_argument {
 /// RunDirError for a path that is not a directory, a directory that already holds a run without
 /// `overwrite`, and one that holds anything but a run's files with it; std::runtime_error when
 /// listing or removing fails.
-void prepare_run_dir(const std::filesystem::path& out, bool overwrite,
-                     const RunDirNames& names = {});
+SKILLAB_EXPORT void prepare_run_dir(const std::filesystem::path& out, bool overwrite,
+                                    const RunDirNames& names = {});
 
 }  // namespace skillab

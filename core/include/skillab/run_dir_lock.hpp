@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "skillab/export.hpp"
 #include "skillab/run_dir.hpp"
 
 namespace skillab {
@@ -16,7 +17,7 @@ namespace skillab {
 inline constexpr const char* kRunLockFile = "run.lock";
 
 /// An exclusive lock on one run directory, held until the object dies.
-class RunDirLock {
+class SKILLAB_EXPORT RunDirLock {
  public:
   /// Creates `dir` when it does not exist and locks it for this process, writing this process as
   /// the holder (`program` names it: "skillab run", "skillab.run() (Python)"). Throws RunDirError
@@ -38,6 +39,6 @@ class RunDirLock {
 
 /// Removes everything in `dir` except its lock file (a sweep clearing a job's directory while it
 /// holds the lock). Throws std::runtime_error naming what could not be removed.
-void clear_run_dir(const std::filesystem::path& dir);
+SKILLAB_EXPORT void clear_run_dir(const std::filesystem::path& dir);
 
 }  // namespace skillab

@@ -1,6 +1,7 @@
 // The simulator interface: the robot's world, stepped one action at a time.
 #pragma once
 
+#include "skillab/export.hpp"
 #include "skillab/plugin.hpp"
 #include "skillab/roadmap.hpp"
 #include "skillab/scene.hpp"
@@ -13,7 +14,7 @@ namespace skillab {
 /// Lifecycle: construct (validates config) → kinematics() for the roadmap → set_roadmap() → reset()
 /// → step()*. The same seed (PluginArgs::seed) and the same calls give bit-identical states on one
 /// machine.
-class Simulator {
+class SKILLAB_EXPORT Simulator {
  public:
   virtual ~Simulator() = default;
 

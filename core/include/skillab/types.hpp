@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include <Eigen/Core>
+#include "skillab/export.hpp"
 
 namespace skillab {
 
@@ -23,9 +24,9 @@ enum class Action : int { North = 0, East = 1, South = 2, West = 3, HandClose = 
 inline constexpr int kNumActions = 6;
 
 /// "north", "east", ... as written in logs and CSV files.
-std::string_view action_name(Action a);
+SKILLAB_EXPORT std::string_view action_name(Action a);
 /// Cell reached from `c` by a move action; HandClose/HandOpen return `c`. Not clipped to the grid.
-GridCell neighbour(GridCell c, Action a);
+SKILLAB_EXPORT GridCell neighbour(GridCell c, Action a);
 
 /// Ground truth for evaluation and plots only. The learner never sees it: the pipeline passes it to
 /// the evaluator and the per-step log, nowhere else.
@@ -50,6 +51,6 @@ inline constexpr std::array<std::string_view, 6> kLabelNames = {"cup_toppled",  
                                                                 "hand_closed",  "interactor_active",
                                                                 "cup_occluded", "cup_on_tray"};
 /// Value of label `i` (index into kLabelNames) in `gt`.
-bool label_value(const GroundTruth& gt, std::size_t i);
+SKILLAB_EXPORT bool label_value(const GroundTruth& gt, std::size_t i);
 
 }  // namespace skillab

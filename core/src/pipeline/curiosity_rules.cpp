@@ -5,7 +5,8 @@
 
 namespace skillab::pipeline {
 
-FreezeRule freeze_rule(const CuriositySettings& cs) {
+// The freezing rule's settings (misfa.hpp) of the curiosity section.
+static FreezeRule freeze_rule(const CuriositySettings& cs) {
   return FreezeRule{cs.delta,        cs.min_samples,   cs.min_share, cs.min_separation,
                     cs.min_contrast, cs.max_flip_rate, cs.levels};
 }

@@ -4,11 +4,11 @@
 #include <spdlog/spdlog.h>
 
 #include "skillab/components.hpp"
+#include "skillab/pipeline/experiment.hpp"
 #include "skillab/pipeline/option_reach.hpp"
 #include "skillab/pipeline/report.hpp"
 #include "skillab/pipeline/settings.hpp"
 #include "skillab/renderer.hpp"
-#include "skillab/run.hpp"
 #include "stages.hpp"
 
 namespace skillab {

@@ -22,6 +22,7 @@
 #include "skillab/components.hpp"
 #include "skillab/learner.hpp"
 #include "skillab/pipeline/evaluation.hpp"
+#include "skillab/pipeline/experiment.hpp"
 #include "skillab/pipeline/misfa.hpp"
 #include "skillab/pipeline/settings.hpp"
 #include "skillab/pipeline/skill.hpp"
@@ -30,7 +31,6 @@
 #include "skillab/pipeline/world.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/roadmap.hpp"
-#include "skillab/run.hpp"
 
 namespace skillab::pipeline {
 

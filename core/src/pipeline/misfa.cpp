@@ -85,14 +85,16 @@ int InternalAgent::next_state(int state, int action, Rng& rng) const {
   return k >= state ? k + 1 : k;
 }
 
-double Module::mean_error(const std::vector<Eigen::VectorXf>& window,
-                          std::vector<Eigen::VectorXd>* outputs) const {
+// Mean of module.clusterer.distance(module.encoder.encode(x)) over `window`; fills `outputs` when
+// non-null.
+static double mean_error(const Module& module, const std::vector<Eigen::VectorXf>& window,
+                         std::vector<Eigen::VectorXd>* outputs) {
   if (outputs) outputs->clear();
   if (window.empty()) return std::numeric_limits<double>::infinity();
   double sum = 0.0;
   for (const auto& x : window) {
-    Eigen::VectorXd y = encoder->encode(x);
-    const double d = clusterer->distance(y);
+    Eigen::VectorXd y = module.encoder->encode(x);
+    const double d = module.clusterer->distance(y);
     sum += std::isfinite(d) ? d : std::numeric_limits<double>::max() / 1e6;
     if (outputs) outputs->push_back(std::move(y));
   }
@@ -106,7 +108,7 @@ GateResult gate_window(const std::vector<const Module*>& frozen,
   if (outputs) outputs->assign(frozen.size(), {});
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t m = 0; m < frozen.size(); ++m) {
-    const double e = frozen[m]->mean_error(window, outputs ? &(*outputs)[m] : nullptr);
+    const double e = mean_error(*frozen[m], window, outputs ? &(*outputs)[m] : nullptr);
     g.mean_errors.push_back(e);
     if (!(e >= g.lowest_error)) g.lowest_error = e;
     if (e < delta && e < best) {

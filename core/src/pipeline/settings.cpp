@@ -9,7 +9,7 @@
 
 namespace skillab::pipeline {
 
-std::string_view option_kind_name(OptionKind k) {
+static std::string_view option_kind_name(OptionKind k) {
   switch (k) {
     case OptionKind::RandomWalk:
       return "random_walk";

@@ -198,7 +198,9 @@ std::vector<std::size_t> pending_jobs(const Sweep& sweep) {
   return out;
 }
 
-std::vector<std::string> job_argv(const Sweep& sweep, std::size_t i, int threads) {
+// The command line of job `i`. `threads` > 0 adds `threads=<threads>` before the job's own
+// overrides (so a sweep that sets `threads` itself keeps its value).
+static std::vector<std::string> job_argv(const Sweep& sweep, std::size_t i, int threads) {
   std::vector<std::string> a = {sweep.runner.string(),     "run",           "--out",
                                 sweep.job_dir(i).string(), "--no-progress", sweep.base.string()};
   if (threads > 0) a.push_back("threads=" + std::to_string(threads));

@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 
 namespace skillab::sweep {
 
-std::string shell_quote(const std::string& s) {
+// Single-quotes a word for sh.
+static std::string shell_quote(const std::string& s) {
   if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
                                         "0123456789_-./=:,+@%") == std::string::npos)
     return s;
@@ -27,7 +28,9 @@ std::string shell_quote(const std::string& s) {
   return o + "'";
 }
 
-std::string array_ranges(std::vector<std::size_t> jobs) {
+// Slurm's --array list for job indices: "0-3,5,7-9" (sorted, duplicates
+// removed).
+static std::string array_ranges(std::vector<std::size_t> jobs) {
   std::sort(jobs.begin(), jobs.end());
   jobs.erase(std::unique(jobs.begin(), jobs.end()), jobs.end());
   std::string out;
@@ -42,8 +45,10 @@ std::string array_ranges(std::vector<std::size_t> jobs) {
   return out;
 }
 
-std::string sbatch_script(const Sweep& sweep, const std::vector<std::size_t>& jobs,
-                          const fs::path& skillab) {
+// The sbatch script for `jobs` of `sweep`; `skillab` is the program the tasks
+// run.
+static std::string sbatch_script(const Sweep& sweep, const std::vector<std::size_t>& jobs,
+                                 const fs::path& skillab) {
   const Resources& r = sweep.resources;
   std::ostringstream o;
   o << "#!/bin/bash\n"

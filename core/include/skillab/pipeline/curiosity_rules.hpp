@@ -17,9 +17,6 @@ namespace skillab::pipeline {
 
 // The freezing decision ------------------------------------------------------------------------
 
-/// The freezing rule's settings (misfa.hpp) of the curiosity section.
-FreezeRule freeze_rule(const CuriositySettings& cs);
-
 /// The option that gave most of the adaptive module's recent outputs and its share of them.
 struct MainOption {
   /// The lowest index among equally frequent options (0 when there are no outputs: all tie);

@@ -73,11 +73,7 @@ struct Module {
   std::int64_t trained = 0;     ///< samples it trained on
   double smoothed_error = 0.0;  ///< moving average of ξ(t)
   bool smoothed_started = false;
-  std::deque<Eigen::VectorXd> recent;            ///< latest outputs (for the structure check)
-
-  /// Mean of clusterer.distance(encoder.encode(x)) over `window`; fills `outputs` when non-null.
-  double mean_error(const std::vector<Eigen::VectorXf>& window,
-                    std::vector<Eigen::VectorXd>* outputs = nullptr) const;
+  std::deque<Eigen::VectorXd> recent;  ///< latest outputs (for the structure check)
 };
 
 /// Result of gating one window.

@@ -24,7 +24,6 @@ enum class OptionKind {
   /// the world's, without its temporal structure; the robot does not move.
   ShuffledFrames,
 };
-std::string_view option_kind_name(OptionKind k);
 /// Whether the option's observations are a recording that does not depend on the robot (noise,
 /// shuffled frames): the robot does not move, no skill is built on its stream.
 inline bool is_recording(OptionKind k) {

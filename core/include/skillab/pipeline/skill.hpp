@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "skillab/learner.hpp"
+#include "skillab/pipeline/pipeline_export.hpp"
 #include "skillab/types.hpp"
 
 namespace skillab::pipeline {
@@ -26,7 +27,7 @@ inline double squared_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& 
 }
 
 /// Maps a feature output y to a feature state in {0, 1} (the paper's −1 / +1).
-struct Quantizer {
+struct SKILLAB_PIPELINE_EXPORT Quantizer {
   enum class Kind { Sign, Threshold };
   Kind kind = Kind::Threshold;
   Eigen::VectorXd low;   ///< Threshold: the centre of feature state 0 (lower first coordinate)
@@ -49,7 +50,7 @@ struct Quantizer {
 /// the cup reads like a toppled cup) is not a change. With persistence 1 every change counts at
 /// once. This is the causal form used while a skill runs; SkillModel labels logged streams with the
 /// same rule, looking ahead instead of waiting.
-class FeatureTracker {
+class SKILLAB_PIPELINE_EXPORT FeatureTracker {
  public:
   FeatureTracker(const Quantizer& quantizer, int persistence)
       : quantizer_(&quantizer), persistence_(std::max(persistence, 1)) {}
@@ -188,7 +189,7 @@ class SkillModel {
 
 /// A target option: the frozen abstraction (by module id), quantizer, policy over the augmented
 /// space, initiation set, termination (a change of feature state, or `timeout` steps).
-struct Skill {
+struct SKILLAB_PIPELINE_EXPORT Skill {
   int id = 0;
   int abstraction = 0;  ///< the module id of its abstraction
   std::string option;   ///< the exploratory option whose stream it was built from

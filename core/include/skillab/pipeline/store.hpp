@@ -18,6 +18,7 @@
 
 #include "skillab/config.hpp"
 #include "skillab/json.hpp"
+#include "skillab/pipeline/pipeline_export.hpp"
 #include "skillab/pipeline/skill.hpp"
 #include "skillab/renderer.hpp"
 
@@ -75,6 +76,7 @@ struct LoadedSet {
   std::vector<StoredAbstraction> abstractions;
   std::vector<StoredSkill> skills;
 };
-LoadedSet load_path(const std::filesystem::path& path, const SourceLoc& where);
+SKILLAB_PIPELINE_EXPORT LoadedSet load_path(const std::filesystem::path& path,
+                                            const SourceLoc& where);
 
 }  // namespace skillab::pipeline

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "skillab/pipeline/pipeline_export.hpp"
 #include "skillab/pipeline/settings.hpp"
 #include "skillab/renderer.hpp"
 #include "skillab/rng.hpp"
@@ -91,7 +92,7 @@ struct StepRecord {
 /// With a render thread (set_threads(2)), observe_into() draws the frame while the caller goes on
 /// to the next physics step; nothing else changes: the frames, the states and every random draw
 /// are the same as without it.
-class World {
+class SKILLAB_PIPELINE_EXPORT World {
  public:
   World(std::shared_ptr<Simulator> sim, std::shared_ptr<Renderer> renderer, int cols, int rows);
   ~World();

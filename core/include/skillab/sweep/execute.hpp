@@ -12,6 +12,7 @@
 #include "skillab/json.hpp"
 #include "skillab/process.hpp"
 #include "skillab/sweep/spec.hpp"
+#include "skillab/sweep/sweep_export.hpp"
 
 namespace skillab::sweep {
 
@@ -39,18 +40,15 @@ struct RunStatus {
 /// The status of job `i` ("missing" when there is no readable status file). A "running" status
 /// whose process was on this host and is gone (the sweep that ran it was killed) reads as
 /// "interrupted", so --resume runs the job again.
-RunStatus read_status(const Sweep& sweep, std::size_t i);
+SKILLAB_SWEEP_EXPORT RunStatus read_status(const Sweep& sweep, std::size_t i);
 
 /// True when the process recorded in a "running" status still runs on this host as that job.
-bool job_process_alive(const RunStatus& status, const std::filesystem::path& job_dir);
+SKILLAB_SWEEP_EXPORT bool job_process_alive(const RunStatus& status,
+                                            const std::filesystem::path& job_dir);
 void write_status(const std::filesystem::path& job_dir, const RunStatus& status);
 
 /// The jobs whose status is not "ok", in job order.
-std::vector<std::size_t> pending_jobs(const Sweep& sweep);
-
-/// The command line of job `i`. `threads` > 0 adds `threads=<threads>` before the job's own
-/// overrides (so a sweep that sets `threads` itself keeps its value).
-std::vector<std::string> job_argv(const Sweep& sweep, std::size_t i, int threads = 0);
+SKILLAB_SWEEP_EXPORT std::vector<std::size_t> pending_jobs(const Sweep& sweep);
 
 /// The threads each of `workers` parallel jobs gets on this machine: its share of the cores the
 /// process may use, at least 1.
@@ -77,10 +75,11 @@ struct RunReport {
 /// SIGTERM or SIGHUP no new job starts, running jobs get SIGTERM (SIGKILL after the grace period or
 /// on a second signal) and are marked "interrupted"; finished jobs are left as they are. Signals
 /// are blocked in the calling thread while this runs.
-RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs, const RunOptions& opt);
+SKILLAB_SWEEP_EXPORT RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
+                                        const RunOptions& opt);
 
 /// "2h05m", "3m20s", "12s".
-std::string format_duration(double seconds);
+SKILLAB_SWEEP_EXPORT std::string format_duration(double seconds);
 
 /// Current UTC time as ISO 8601 ("2026-01-02T03:04:05Z").
 std::string utc_now();

@@ -11,6 +11,7 @@
 
 #include "skillab/json.hpp"
 #include "skillab/sweep/spec.hpp"
+#include "skillab/sweep/sweep_export.hpp"
 
 namespace skillab::sweep {
 
@@ -72,7 +73,7 @@ struct CollectReport {
 
 /// Writes results.csv, summary.csv, plots/*.png and index.html into the sweep
 /// root.
-CollectReport collect(const Sweep& sweep, const CollectOptions& opt = {});
+SKILLAB_SWEEP_EXPORT CollectReport collect(const Sweep& sweep, const CollectOptions& opt = {});
 
 /// Metrics plotted when a spec names none (globs; those that exist): the pipeline's headline
 /// numbers. When none of them exists every numeric metric is plotted (at most 40).

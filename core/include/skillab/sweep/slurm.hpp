@@ -11,17 +11,9 @@
 #include <vector>
 
 #include "skillab/sweep/spec.hpp"
+#include "skillab/sweep/sweep_export.hpp"
 
 namespace skillab::sweep {
-
-/// Slurm's --array list for job indices: "0-3,5,7-9" (sorted, duplicates
-/// removed).
-std::string array_ranges(std::vector<std::size_t> jobs);
-
-/// The sbatch script for `jobs` of `sweep`; `skillab` is the program the tasks
-/// run.
-std::string sbatch_script(const Sweep& sweep, const std::vector<std::size_t>& jobs,
-                          const std::filesystem::path& skillab);
 
 struct SlurmSubmission {
   std::filesystem::path script;  ///< ROOT/sweep.sbatch
@@ -32,11 +24,9 @@ struct SlurmSubmission {
 /// runs `sbatch --parsable` on it and records the job id in
 /// ROOT/slurm/submissions.txt. Throws std::runtime_error with sbatch's output
 /// when the submission fails.
-SlurmSubmission submit_slurm(const Sweep& sweep, const std::vector<std::size_t>& jobs,
-                             const std::filesystem::path& skillab, bool submit,
-                             const std::string& sbatch = "sbatch");
-
-/// Single-quotes a word for sh.
-std::string shell_quote(const std::string& s);
+SKILLAB_SWEEP_EXPORT SlurmSubmission submit_slurm(const Sweep& sweep,
+                                                  const std::vector<std::size_t>& jobs,
+                                                  const std::filesystem::path& skillab, bool submit,
+                                                  const std::string& sbatch = "sbatch");
 
 }  // namespace skillab::sweep

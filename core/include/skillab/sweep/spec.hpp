@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "skillab/json.hpp"
+#include "skillab/sweep/sweep_export.hpp"
 
 namespace skillab::sweep {
 
@@ -69,7 +70,7 @@ struct Job {
 };
 
 /// An expanded sweep as stored in its manifest (OUT/<name>/sweep.json).
-struct Sweep {
+struct SKILLAB_SWEEP_EXPORT Sweep {
   std::string name;
   std::filesystem::path root;       ///< OUT/<name>, absolute
   std::filesystem::path base;       ///< absolute
@@ -120,7 +121,8 @@ void apply_cli(SweepSpec& spec, const std::vector<std::string>& args);
 
 /// `target` is a spec file or an experiment config; `args` are command-line
 /// overrides.
-SweepSpec spec_from_args(const std::filesystem::path& target, const std::vector<std::string>& args);
+SKILLAB_SWEEP_EXPORT SweepSpec spec_from_args(const std::filesystem::path& target,
+                                              const std::vector<std::string>& args);
 
 /// The spec's name, or one derived from it: the spec file's stem, or the base
 /// config's stem plus a hash of the overrides and axes (the same command gives
@@ -141,10 +143,10 @@ std::vector<Job> expand(const SweepSpec& spec);
 std::string job_dir_name(std::size_t index, std::size_t count);
 
 /// Expands `spec` into a sweep rooted at `out_dir`/<name>.
-Sweep make_sweep(const SweepSpec& spec, const std::filesystem::path& out_dir,
-                 const std::filesystem::path& runner);
+SKILLAB_SWEEP_EXPORT Sweep make_sweep(const SweepSpec& spec, const std::filesystem::path& out_dir,
+                                      const std::filesystem::path& runner);
 
 /// The job list as `--dry-run` prints it.
-std::string describe(const Sweep& sweep);
+SKILLAB_SWEEP_EXPORT std::string describe(const Sweep& sweep);
 
 }  // namespace skillab::sweep

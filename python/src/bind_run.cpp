@@ -14,7 +14,7 @@
 
 #include "common.hpp"
 #include "skillab/io.hpp"
-#include "skillab/run.hpp"
+#include "skillab/pipeline/experiment.hpp"
 #include "skillab/run_dir.hpp"
 #include "skillab/run_dir_lock.hpp"
 

@@ -3,11 +3,11 @@
 #include <filesystem>
 #include <sstream>
 
+#include "bind_world.hpp"
 #include "plugins.hpp"
 #include "skillab/components.hpp"
 #include "skillab/pipeline/skill.hpp"
 #include "skillab/pipeline/store.hpp"
-#include "world.hpp"
 
 namespace fs = std::filesystem;
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "skillab/compose.hpp"
+#include "skillab/pipeline/pipeline_export.hpp"
 
 namespace skillab {
 
@@ -19,17 +20,19 @@ struct RunRequest {
 };
 
 /// Checks everything a run would use without running it: top-level keys, every plugin section (by
-/// creating the plugin), and the pipeline's own sections. With `complete`, every plugin section must
-/// be present (what `run` needs); without, absent sections are skipped (a config for `apply`, `solve`
-/// or `render` names only some). Throws ConfigError (with file, line, column) or PluginError.
-void validate_experiment(const ResolvedConfig& config, bool complete = true);
+/// creating the plugin), and the pipeline's own sections. With `complete`, every plugin section
+/// must be present (what `run` needs); without, absent sections are skipped (a config for `apply`,
+/// `solve` or `render` names only some). Throws ConfigError (with file, line, column) or
+/// PluginError.
+SKILLAB_PIPELINE_EXPORT void validate_experiment(const ResolvedConfig& config,
+                                                 bool complete = true);
 
 /// The plugin sections (simulator, renderer, ...) that `config` lacks for a full run.
-std::vector<std::string> missing_sections(const ResolvedConfig& config);
+SKILLAB_PIPELINE_EXPORT std::vector<std::string> missing_sections(const ResolvedConfig& config);
 
 /// Runs the experiment and writes its outputs into request.out_dir. Returns the process exit code.
 /// Throws ConfigError before anything runs when the config is invalid; PluginError when a plugin
 /// cannot be loaded.
-int run_experiment(const RunRequest& request);
+SKILLAB_PIPELINE_EXPORT int run_experiment(const RunRequest& request);
 
 }  // namespace skillab

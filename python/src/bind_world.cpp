@@ -1,5 +1,5 @@
 // skillab.World: a simulator, renderer and roadmap from a config, stepped from Python.
-#include "world.hpp"
+#include "bind_world.hpp"
 
 #include <spdlog/spdlog.h>
 
