@@ -105,7 +105,7 @@ Checked check_descriptor(const skillab_plugin* d, const PluginKind* expect) {
                "built with '" + std::string(d->build ? d->build : "(none)") +
                    "', this skillab with '" + kBuildSignature +
                    "': rebuild the plugin with the same Eigen and compiler flags (-march; the "
-                   "skillab::core target passes them on)");
+                   "skillab::kernel target passes them on)");
   PluginKind k;
   if (!parse_kind(kind_name(static_cast<PluginKind>(d->kind)), k))
     return bad(PluginErrorKind::WrongKind, "unknown kind number " + std::to_string(d->kind));

@@ -50,7 +50,7 @@ struct SKILLAB_PIPELINE_EXPORT Quantizer {
 /// the cup reads like a toppled cup) is not a change. With persistence 1 every change counts at
 /// once. This is the causal form used while a skill runs; SkillModel labels logged streams with the
 /// same rule, looking ahead instead of waiting.
-class SKILLAB_PIPELINE_EXPORT FeatureTracker {
+class FeatureTracker {
  public:
   FeatureTracker(const Quantizer& quantizer, int persistence)
       : quantizer_(&quantizer), persistence_(std::max(persistence, 1)) {}
@@ -189,7 +189,7 @@ class SkillModel {
 
 /// A target option: the frozen abstraction (by module id), quantizer, policy over the augmented
 /// space, initiation set, termination (a change of feature state, or `timeout` steps).
-struct SKILLAB_PIPELINE_EXPORT Skill {
+struct Skill {
   int id = 0;
   int abstraction = 0;  ///< the module id of its abstraction
   std::string option;   ///< the exploratory option whose stream it was built from

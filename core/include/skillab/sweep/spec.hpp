@@ -34,7 +34,7 @@ namespace skillab::sweep {
 
 /// Slurm resources of each array task (empty / 0 = not set, the cluster's
 /// default applies).
-struct Resources {
+struct SKILLAB_SWEEP_EXPORT Resources {
   std::string partition, time, mem, account, qos, gres, constraint;
   int cpus_per_task = 0;
   int max_parallel = 0;            ///< array throttle (`--array=0-9%4`); 0 = none
