@@ -14,6 +14,7 @@ defaults:
   skills: default
   evaluation: default
   output: default
+  world: grasp           # the grasp world (configs/world/grasp.yaml), where a grasp can happen
 seed: 0
 name: curious
 
@@ -26,6 +27,7 @@ options:
     skill: 1             # within one cell of where that skill found its reward; nobody tells the robot
     radius: 1            # where the cup is
     timeout: 20
+    hand_rule: carry     # as in grasp.yaml: a grasped cup is carried around and put back at the centre
   - name: static
     kind: noise          # uniform noise observations; the robot does not move
     timeout: 20
@@ -34,18 +36,9 @@ options:
     frames: 2000         # played in random order: the world's pixels without their temporal structure,
     timeout: 20          # unlearnable like the noise but not told apart from the world by its mean
 
-# Where this experiment departs from the code's defaults (configs/curiosity/default.yaml); one set for
-# every experiment was measured not to work yet (core/src/pipeline/README.md, "Known problems").
 curiosity:
-  reward: stream         # progress on the chosen option's own stream (pipeline README): with `total` the
-                         # agent cycled through the three streams and nothing froze (0 of 4 grid seeds);
-                         # with `stream` all 4 grid and both bullet seeds froze cup_toppled first; `progress`
-                         # (absolute learning progress) cycled in even thirds on 5 grid seeds
-  min_samples: 2000
-  min_share: 0.03
   max_samples: 120000
   target_modules: 2      # toppling and grasping
-  extra_iterations: 200  # keep running after the second freeze, to see where curiosity goes
 
 abstractions:
   load: null

@@ -54,6 +54,7 @@ TEST(DefaultGroups, HoldTheCodesDefaults) {
   EXPECT_EQ(a.epsilon_reset, b.epsilon_reset);
   EXPECT_EQ(a.min_information, b.min_information);
   EXPECT_EQ(a.information_window, b.information_window);
+  EXPECT_EQ(a.information_given_abstractions, b.information_given_abstractions);
   EXPECT_EQ(a.gamma, b.gamma);
   EXPECT_EQ(a.error_smoothing, b.error_smoothing);
   EXPECT_EQ(a.min_samples, b.min_samples);

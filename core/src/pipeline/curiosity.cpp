@@ -4,6 +4,7 @@
 // when the freezing decision (curiosity_rules.hpp) says so, and picks the next option.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -13,6 +14,7 @@
 #include "skillab/encoder.hpp"
 #include "skillab/pipeline/curiosity_rules.hpp"
 #include "skillab/pipeline/option_reach.hpp"
+#include "skillab/pipeline/skill.hpp"
 #include "stages.hpp"
 
 namespace skillab::pipeline {
@@ -91,29 +93,94 @@ void record_gated_window(const PipelineSettings& settings, ExperimentState& st, 
 
 // Trains the adaptive module on the window of option `oi` that started at sample `first_step`,
 // logs the window's transitions for the option's skill model, and returns the curiosity reward.
-// What the robot knows at each step of the window, for the information test: its own cell and
-// hand command and the feature state of every frozen abstraction on the step's frame (from the
-// gate's outputs), as one index. A candidate must add information to all of it.
-std::vector<int> known_states(const ExperimentState& st,
-                              const std::vector<std::vector<Eigen::VectorXd>>& frozen_outputs) {
+// What the robot knows at each recorded step, for the information test: its own cell and hand
+// command and the feature state of every abstraction in `outputs` (its outputs on the step's
+// frame), as one index. A candidate must add information to all of it.
+std::vector<int> known_states(int cols, const std::vector<FrozenInfo>& frozen,
+                              const std::vector<StepRecord>& records,
+                              const std::vector<std::vector<Eigen::VectorXd>>& outputs) {
   std::vector<int> known;
-  known.reserve(st.records.size());
-  const std::size_t phi = std::min<std::size_t>(frozen_outputs.size(), 12);
-  for (std::size_t t = 0; t < st.records.size(); ++t) {
-    const auto& r = st.records[t];
-    int k = self_state_index(r.to, st.cols, r.hand_to);
+  known.reserve(records.size());
+  const std::size_t phi = std::min<std::size_t>(outputs.size(), 12);
+  for (std::size_t t = 0; t < records.size(); ++t) {
+    const auto& r = records[t];
+    int k = self_state_index(r.to, cols, r.hand_to);
     for (std::size_t m = 0; m < phi; ++m) {
-      const auto& ys = frozen_outputs[m];
-      k = 2 * k + (t < ys.size() ? st.frozen[m].meta.quantizer.state(ys[t]) : 0);
+      const auto& ys = outputs[m];
+      k = 2 * k + (t < ys.size() ? frozen[m].meta.quantizer.state(ys[t]) : 0);
     }
     known.push_back(k);
   }
   return known;
 }
 
+// The information test on fresh steps: the candidate's option runs for `information_window`
+// steps (observed, not trained on) in a world of its own with its own random stream, and the
+// candidate's feature state on them, under its final encoder, is compared with what the robot knows
+// (known_states). Its own training outputs would not do: they come from an encoder that changed
+// while it learned, and that drift reads as information a copy does not have. A world of its own
+// keeps the test from moving the learning run's robot or shifting its draws. NaN when the levels
+// cannot be found.
+double fresh_information(const CuriositySettings& cs, ExperimentState& st, const OptionSpec& opt,
+                         const Module& candidate) {
+  Eigen::VectorXd low, high;
+  if (!feature_levels(candidate, cs.levels, low, high).ok)
+    return std::numeric_limits<double>::quiet_NaN();
+  if (!st.check_world) {
+    st.check_world =
+        std::make_unique<World>(st.comps.make<Simulator>("information_check"),
+                                st.comps.make<Renderer>("information_check"), st.cols, st.rows);
+    st.check_world->simulator().set_roadmap(st.roadmap);
+  }
+  World& w = *st.check_world;
+  Rng& rng = st.check_rng;
+  w.reset({static_cast<int>(rng.below(static_cast<std::uint64_t>(st.cols))),
+           static_cast<int>(rng.below(static_cast<std::uint64_t>(st.rows)))});
+  const auto tau = static_cast<std::size_t>(opt.timeout);
+  std::vector<Eigen::VectorXf> frames(tau);
+  std::vector<StepRecord> records(tau);
+  std::vector<int> q, known;
+  std::vector<char> follows;
+  std::vector<std::vector<Eigen::VectorXd>> phi(cs.information_given_abstractions ? st.frozen.size()
+                                                                                  : 0);
+  const auto recorded = st.recordings.find(opt.name);
+  while (static_cast<int>(q.size()) < cs.information_window) {
+    bool continuous = !q.empty();
+    if (!is_recording(opt.kind)) {
+      if (approach(w, opt, rng) > 0) continuous = false;
+      OptionExecution exec = st.execution(opt);
+      exec.begin(w);
+      run_option_steps(w, exec, rng, static_cast<int>(tau), frames.data(), records.data());
+    } else {
+      for (std::size_t t = 0; t < tau; ++t) {
+        StepRecord& r = records[t];
+        r.from = r.to = w.cell();
+        r.hand_from = r.hand_to = w.hand().closed;
+        frames[t].resize(st.spec.size());
+        if (opt.kind == OptionKind::Noise || recorded == st.recordings.end())
+          fill_noise(frames[t], rng);
+        else
+          play_recorded_frame(recorded->second, st.spec.size(), rng, frames[t]);
+      }
+    }
+    for (std::size_t m = 0; m < phi.size(); ++m) {
+      phi[m].clear();
+      for (const auto& x : frames) phi[m].push_back(st.frozen[m].module.encoder->encode(x));
+    }
+    const std::vector<int> k = known_states(st.cols, st.frozen, records, phi);
+    for (std::size_t t = 0; t < tau; ++t) {
+      const Eigen::VectorXd y = candidate.encoder->encode(frames[t]);
+      follows.push_back(t > 0 || continuous);
+      q.push_back(squared_distance(y, high) < squared_distance(y, low) ? 1 : 0);
+      known.push_back(k[t]);
+    }
+    st.check_samples += static_cast<std::int64_t>(tau);
+  }
+  return self_information(q, known, follows);
+}
+
 double train_on_window(const PipelineSettings& settings, ExperimentState& st, std::int64_t it,
-                       int oi, std::int64_t first_step,
-                       const std::vector<std::vector<Eigen::VectorXd>>& frozen_outputs) {
+                       int oi, std::int64_t first_step) {
   const auto& cs = settings.curiosity;
   const OptionSpec& opt = st.options[static_cast<std::size_t>(oi)];
   // The time difference is taken across a switch of option (a switch is a fast change, so
@@ -132,9 +199,8 @@ double train_on_window(const PipelineSettings& settings, ExperimentState& st, st
     for (const auto& x : st.window) fixed.push_back(st.adaptive.encoder->encode(x));
     order = stream_order(fixed, fixed.size());
   }
-  TrainResult tr = train_window(st.adaptive, st.window, continues, cs.error_smoothing,
-                                cs.structure_window, known_states(st, frozen_outputs),
-                                cs.min_information > 0.0 ? cs.information_window : 0);
+  TrainResult tr =
+      train_window(st.adaptive, st.window, continues, cs.error_smoothing, cs.structure_window);
   double reward = tr.reward;
   // The window's mean estimation error, for the rewards measured on the option's own stream.
   double error_sum = 0.0;
@@ -351,7 +417,10 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
       ++st.iterations_after_first;
     }
 
-    const GateResult g = gate_window(st.frozen_modules(), st.window, cs.gate_delta, &gate_outputs);
+    // gate_delta 0: no window gate (nothing is compared, nothing is taken).
+    const GateResult g = cs.gate_delta > 0.0 ? gate_window(st.frozen_modules(), st.window,
+                                                           cs.gate_delta, &gate_outputs)
+                                             : GateResult{};
     const bool gated = g.module >= 0;
     double reward = 0.0;
     if (gated) {
@@ -359,7 +428,7 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
       // R^I is still updated, with 0, so a stream that is already encoded loses its appeal.
       ex.agent->update_reward(ex.prev_state, ex.last_action, ex.state, 0.0);
     } else {
-      reward = train_on_window(settings, st, it, oi, first_step, gate_outputs);
+      reward = train_on_window(settings, st, it, oi, first_step);
       ex.agent->update_reward(ex.prev_state, ex.last_action, ex.state, reward);
     }
     ++st.iterations;
@@ -368,13 +437,21 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
                   gated ? st.frozen[static_cast<std::size_t>(g.module)].module.id : 0,
                   g.lowest_error, reward);
 
-    const FreezeCheck decision =
+    FreezeCheck decision =
         freeze_decision(st.adaptive, st.recent_option, opts.size(), cs, gated, stop_countdown >= 0);
+    if (decision.ok && cs.min_information > 0.0) {
+      // The last guard: the feature must add information to what the robot knows.
+      decision.information = fresh_information(cs, st, opt, st.adaptive);
+      if (decision.information < cs.min_information) {
+        decision.ok = false;
+        decision.refuse = true;
+      }
+    }
     if (decision.refuse) {
       spdlog::info(
           "module candidate on '{}' refused after {} samples: its feature adds {:.3f} of its "
-          "entropy to what the robot knows (its cell, its hand command and its {} abstractions; "
-          "min_information {}): replaced by a new one",
+          "entropy to what the robot knows (its cell and hand command{}; min_information {}): "
+          "replaced by a new one",
           opt.name, st.adaptive.trained, decision.information, st.frozen.size(),
           cs.min_information);
       ++st.refusals;

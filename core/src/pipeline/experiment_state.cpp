@@ -15,7 +15,8 @@ ExperimentState::ExperimentState(const RunRequest& req)
       agent_rng(derive_seed(seed, "pipeline/agent")),
       noise_rng(derive_seed(seed, "pipeline/noise")),
       eval_rng(derive_seed(seed, "pipeline/evaluation")),
-      recording_rng(derive_seed(seed, "pipeline/recording")) {}
+      recording_rng(derive_seed(seed, "pipeline/recording")),
+      check_rng(derive_seed(seed, "pipeline/information_check")) {}
 
 void ExperimentState::shuffled_frame(const OptionSpec& opt, Eigen::VectorXf& x) {
   auto it = recordings.find(opt.name);

@@ -24,6 +24,7 @@
 #include "skillab/components.hpp"
 #include "skillab/learner.hpp"
 #include "skillab/pipeline/evaluation.hpp"
+#include "skillab/pipeline/experiment.hpp"
 #include "skillab/pipeline/misfa.hpp"
 #include "skillab/pipeline/settings.hpp"
 #include "skillab/pipeline/skill.hpp"
@@ -32,7 +33,6 @@
 #include "skillab/pipeline/world.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/roadmap.hpp"
-#include "skillab/run.hpp"
 
 namespace skillab::pipeline {
 
@@ -85,6 +85,9 @@ struct ExperimentState {
   Components comps;
   // One stream per consumer, so that e.g. the evaluation's draws never shift the options'.
   Rng option_rng, agent_rng, noise_rng, eval_rng, recording_rng;
+  /// The information test's stream: its fresh steps run in a world of their own (check_world), so
+  /// testing a candidate never moves the learning run's robot or shifts its draws.
+  Rng check_rng;
   Clock::time_point t0 = Clock::now();
   Clock::time_point last_progress{};
 
@@ -96,6 +99,7 @@ struct ExperimentState {
   std::shared_ptr<RoadmapBuilder> roadmap_builder;
   Roadmap roadmap;
   std::unique_ptr<World> world;
+  std::unique_ptr<World> check_world;  ///< made on the first information test
   std::shared_ptr<Learner> learner;
   ImageSpec spec;
   int cols = 10, rows = 5;
@@ -111,6 +115,8 @@ struct ExperimentState {
   int next_module_id = 1;
   int new_modules = 0;
   int restarts = 0;
+  /// Fresh steps the information test observed (not trained on, not in samples.csv).
+  std::int64_t check_samples = 0;
   int refusals =
       0;  ///< candidates replaced because their feature added nothing to the robot's state
   std::vector<std::deque<Transition>> logs;  ///< per option: the latest trained transitions

@@ -87,14 +87,16 @@ int InternalAgent::next_state(int state, int action, Rng& rng) const {
   return k >= state ? k + 1 : k;
 }
 
-double Module::mean_error(const std::vector<Eigen::VectorXf>& window,
-                          std::vector<Eigen::VectorXd>* outputs) const {
+// Mean of module.clusterer.distance(module.encoder.encode(x)) over `window`; fills `outputs` when
+// non-null.
+static double mean_error(const Module& module, const std::vector<Eigen::VectorXf>& window,
+                         std::vector<Eigen::VectorXd>* outputs) {
   if (outputs) outputs->clear();
   if (window.empty()) return std::numeric_limits<double>::infinity();
   double sum = 0.0;
   for (const auto& x : window) {
-    Eigen::VectorXd y = encoder->encode(x);
-    const double d = clusterer->distance(y);
+    Eigen::VectorXd y = module.encoder->encode(x);
+    const double d = module.clusterer->distance(y);
     sum += std::isfinite(d) ? d : std::numeric_limits<double>::max() / 1e6;
     if (outputs) outputs->push_back(std::move(y));
   }
@@ -108,7 +110,7 @@ GateResult gate_window(const std::vector<const Module*>& frozen,
   if (outputs) outputs->assign(frozen.size(), {});
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t m = 0; m < frozen.size(); ++m) {
-    const double e = frozen[m]->mean_error(window, outputs ? &(*outputs)[m] : nullptr);
+    const double e = mean_error(*frozen[m], window, outputs ? &(*outputs)[m] : nullptr);
     g.mean_errors.push_back(e);
     if (!(e >= g.lowest_error)) g.lowest_error = e;
     if (e < delta && e < best) {
@@ -195,25 +197,8 @@ double self_information(const std::vector<int>& q, const std::vector<int>& state
   return cmi / h2(static_cast<double>(ones) / n);
 }
 
-double self_information(const std::deque<SelfStep>& history, const Eigen::VectorXd& low,
-                        const Eigen::VectorXd& high) {
-  std::vector<int> q, state;
-  std::vector<char> follows;
-  q.reserve(history.size());
-  state.reserve(history.size());
-  follows.reserve(history.size());
-  for (const auto& h : history) {
-    q.push_back(h.y.size() == low.size() &&
-                squared_distance(h.y, high) < squared_distance(h.y, low));
-    state.push_back(h.state);
-    follows.push_back(h.follows);
-  }
-  return self_information(q, state, follows);
-}
-
 TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, bool continues,
-                         double smoothing, int recent_capacity, const std::vector<int>& states,
-                         int history_capacity) {
+                         double smoothing, int recent_capacity) {
   TrainResult t;
   t.error_before = m.clusterer->total_error();
   t.error_after = t.error_before;
@@ -230,10 +215,7 @@ TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, 
     ++m.trained;
     m.recent.push_back(y);
     while (static_cast<int>(m.recent.size()) > recent_capacity) m.recent.pop_front();
-    if (history_capacity > 0 && i < states.size()) {
-      m.history.push_back(SelfStep{y, states[i], i > 0 || continues});
-      while (static_cast<int>(m.history.size()) > history_capacity) m.history.pop_front();
-    }
+
     t.smoothed.push_back(m.smoothed_error);
     t.steps.push_back(step);
     t.outputs.push_back(std::move(y));

@@ -9,7 +9,7 @@
 
 namespace skillab::pipeline {
 
-std::string_view option_kind_name(OptionKind k) {
+static std::string_view option_kind_name(OptionKind k) {
   switch (k) {
     case OptionKind::RandomWalk:
       return "random_walk";
@@ -141,9 +141,9 @@ PipelineSettings read_settings(const ConfigNode& root) {
     ConfigReader r(root.find("curiosity"), "curiosity");
     auto& c = s.curiosity;
     c.delta = r.number("delta", c.delta, Bounds::positive());
-    c.gate_delta = r.number("gate_delta", c.gate_delta, Bounds::positive());
+    c.gate_delta = r.number("gate_delta", c.gate_delta, Bounds::range(0.0, 1e6));
     c.assign_options = r.flag("assign_options", c.assign_options);
-    const std::string reward = r.text("reward", "total", {"total", "stream", "progress", "order"});
+    const std::string reward = r.text("reward", "order", {"total", "stream", "progress", "order"});
     c.stream_reward = reward == "stream";
     c.progress_reward = reward == "progress";
     c.order_reward = reward == "order";
@@ -167,6 +167,8 @@ PipelineSettings read_settings(const ConfigNode& root) {
     c.max_flip_rate = r.number("max_flip_rate", c.max_flip_rate, Bounds::range(0.0, 1.0));
     c.min_contrast = r.number("min_contrast", c.min_contrast, Bounds::at_least(0.0));
     c.min_information = r.number("min_information", c.min_information, Bounds::range(0.0, 1.0));
+    c.information_given_abstractions =
+        r.text("information_given", "self", {"self", "abstractions"}) == "abstractions";
     c.information_window = static_cast<int>(
         r.integer("information_window", c.information_window, Bounds::range(100, 1e7)));
     c.levels = r.text("levels", "split", {"clusters", "split"}) == "split" ? LevelSource::Split

@@ -199,6 +199,7 @@ void write_outputs(const RunRequest& req, const PipelineSettings& settings, Expe
                      {"new_modules", json(st.new_modules)},
                      {"module_restarts", json(st.restarts)},
                      {"refused_candidates", json(st.refusals)},
+                     {"information_check_samples", json(st.check_samples)},
                      {"wall_seconds", json(wall)},
                      {"curiosity_seconds", json(st.curiosity_seconds)},
                      {"skill_seconds", json(st.skill_seconds)},

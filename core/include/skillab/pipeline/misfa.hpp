@@ -65,15 +65,6 @@ class InternalAgent {
   std::vector<int> policy_;
 };
 
-/// One trained step as the information test sees it: the module's output, the robot's own state
-/// (its cell and hand command as one index, self_state_index) and whether the step directly follows
-/// the previous one of the same stream.
-struct SelfStep {
-  Eigen::VectorXd y;
-  int state = 0;
-  bool follows = false;
-};
-
 /// The robot's own state as one index: cell (row-major) and the hand command it last gave.
 inline int self_state_index(GridCell cell, int cols, bool hand_closed) {
   return 2 * (cell.y * cols + cell.x) + (hand_closed ? 1 : 0);
@@ -88,10 +79,6 @@ inline int self_state_index(GridCell cell, int cols, bool hand_closed) {
 double self_information(const std::vector<int>& q, const std::vector<int>& state,
                         const std::vector<char>& follows, std::size_t min_pairs = 100);
 
-/// The same for a module's history, each output quantized to the nearer of `low` and `high`.
-double self_information(const std::deque<SelfStep>& history, const Eigen::VectorXd& low,
-                        const Eigen::VectorXd& high);
-
 /// An abstraction module φ: encoder + clusterer (IncSFA + ROC in the paper).
 struct Module {
   int id = 0;  ///< 1-based, in freezing order (loaded modules first)
@@ -102,13 +89,6 @@ struct Module {
   double smoothed_error = 0.0;  ///< moving average of ξ(t)
   bool smoothed_started = false;
   std::deque<Eigen::VectorXd> recent;  ///< latest outputs (for the structure check)
-  /// The latest trained steps with the robot's own state at each (for the information test):
-  /// up to the capacity train_window is given.
-  std::deque<SelfStep> history;
-
-  /// Mean of clusterer.distance(encoder.encode(x)) over `window`; fills `outputs` when non-null.
-  double mean_error(const std::vector<Eigen::VectorXf>& window,
-                    std::vector<Eigen::VectorXd>* outputs = nullptr) const;
 };
 
 /// Result of gating one window.
@@ -150,11 +130,8 @@ struct TrainResult {
 /// Trains `m` on a window. `continues` says whether the window's first sample follows the previous
 /// trained sample in time; later samples always do. Updates m's bookkeeping (trained count, moving
 /// average with rate `smoothing`, recent outputs kept up to `recent_capacity`).
-/// `states` (one per window step, or empty) are the robot's own states for m.history, which keeps
-/// the latest `history_capacity` steps (0: none).
 TrainResult train_window(Module& m, const std::vector<Eigen::VectorXf>& window, bool continues,
-                         double smoothing, int recent_capacity, const std::vector<int>& states = {},
-                         int history_capacity = 0);
+                         double smoothing, int recent_capacity);
 
 /// Where the freezing rule and the quantizer take the two feature levels from.
 enum class LevelSource {
@@ -186,9 +163,9 @@ struct FreezeCheck {
   double contrast = 0.0;  ///< separation / spread
   double flip_rate =
       0.0;  ///< share of consecutive recent outputs (both in the main clusters) that switch
-  /// self_information of the module's history (NaN when not computed).
+  /// self_information of the candidate on fresh steps of its option (NaN when not computed).
   double information = std::numeric_limits<double>::quiet_NaN();
-  /// The module passed every other test but adds no information to the robot's own state: it is
+  /// The module passed every other test but adds no information to what the robot knows: it is
   /// to be replaced, not trained on.
   bool refuse = false;
 };

@@ -24,7 +24,6 @@ enum class OptionKind {
   /// the world's, without its temporal structure; the robot does not move.
   ShuffledFrames,
 };
-std::string_view option_kind_name(OptionKind k);
 /// Whether the option's observations are a recording that does not depend on the robot (noise,
 /// shuffled frames): the robot does not move, no skill is built on its stream.
 inline bool is_recording(OptionKind k) {
@@ -75,7 +74,8 @@ std::string_view option_kind_label(const OptionSpec& option);
 /// Curious Dr. MISFA's parameters.
 struct CuriositySettings {
   double delta = 0.3;       ///< δ: freeze threshold on the smoothed estimation error
-  double gate_delta = 0.6;  ///< a frozen module takes a window when its mean error is below this
+  /// A frozen module takes a window when its mean error is below this (0: no window gate).
+  double gate_delta = 0.0;
   /// A frozen module also takes every later window of the option it was frozen on (the option is
   /// assigned to it: that stream is encoded), whatever its error on the window.
   bool assign_options = true;
@@ -91,20 +91,20 @@ struct CuriositySettings {
   /// The order in the stream (`reward: order`): how much slower the option's candidate's output
   /// is on the window than a signal in random order, stream_order(); 0 for noise or frames in
   /// random order, near 1 for a stream whose slow feature the candidate has found.
-  bool order_reward = false;
+  bool order_reward = true;
   /// One adaptive module for every stream (`modules: per_stream`, the default): each option's
   /// windows train a candidate module of its own, which freezes on its own stream alone, so an
   /// unlearnable stream cannot spoil a learnable one's module; false (`shared`, the paper): one
   /// adaptive module trains on whatever option runs. With one option the two are the same.
   bool per_stream_modules = true;
   double eta = 0.2;      ///< η of R^I ← (1 − η) R^I + η · reward
-  double epsilon = 1.0;  ///< initial ε of the ε-greedy internal policy (reset on a freeze)
+  double epsilon = 1.0;  ///< initial ε of the ε-greedy internal policy
   double epsilon_decay = 0.995;  ///< ε ← ε · decay per iteration
   /// ε never decays below this: the internal agent keeps trying every stream now and then, so a
   /// stream whose progress changes (a new module starts learning, or one stops) is noticed.
-  double epsilon_min = 0.0;
+  double epsilon_min = 0.1;
   /// On a freeze ε starts again at `epsilon` (true), or keeps decaying from where it is (false).
-  bool epsilon_reset = true;
+  bool epsilon_reset = false;
   double gamma = 0.9;             ///< discount of the internal MDP
   double error_smoothing = 0.01;  ///< rate of the moving average of ξ compared with δ
   std::int64_t min_samples =
@@ -116,11 +116,15 @@ struct CuriositySettings {
   double max_flip_rate =
       0.05;                   ///< and consecutive outputs switch between the two at most this often
   double min_contrast = 5.0;  ///< and that far apart relative to the outputs' mean distance to them
-  /// And the feature adds at least this much to what the robot knows, its own cell and hand
-  /// command and the states of its frozen abstractions (self_information over the module's last
-  /// `information_window` trained steps): a copy of the robot's own state or of a known
-  /// abstraction is no new abstraction; a candidate that fails is replaced (0: no test).
+  /// And, last, the feature adds at least this much to what the robot knows (its own cell and
+  /// hand command; see information_given_abstractions): self_information on
+  /// `information_window` fresh steps of the candidate's option (observed, not trained on). A copy
+  /// of the robot's own state or of a known abstraction is no new abstraction; a candidate that
+  /// fails is replaced (0: no test).
   double min_information = 0.1;
+  /// What the robot knows in that test: its own cell and hand command (false), or those and the
+  /// states of its frozen abstractions too (true: a copy of a known abstraction is refused).
+  bool information_given_abstractions = false;
   int information_window = 2000;
   /// Where the two feature levels (for the tests above and the skill's quantizer) come from: the
   /// clusterer's two main centres, or the best two-group split of the recent outputs.

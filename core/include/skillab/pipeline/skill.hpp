@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "skillab/learner.hpp"
+#include "skillab/pipeline/pipeline_export.hpp"
 #include "skillab/types.hpp"
 
 namespace skillab::pipeline {
@@ -26,7 +27,7 @@ inline double squared_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& 
 }
 
 /// Maps a feature output y to a feature state in {0, 1} (the paper's −1 / +1).
-struct Quantizer {
+struct SKILLAB_PIPELINE_EXPORT Quantizer {
   enum class Kind { Sign, Threshold };
   Kind kind = Kind::Threshold;
   Eigen::VectorXd low;   ///< Threshold: the centre of feature state 0 (lower first coordinate)
