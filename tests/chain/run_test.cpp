@@ -31,7 +31,10 @@ class ChainRun : public ::testing::Test {
     fs::remove_all(dir_);
     const auto r = skillab::test::run_shell(
         skillab_cmd("run configs/experiment/topple_moving_head.yaml" + kGrid +
-                    " seed=0 curiosity.max_samples=12000 evaluation.samples=500 "
+                    // The information test off: these tests need a stored chain state, and
+                    // this short run's feature is too close to a pose feature to pass it.
+                    " seed=0 curiosity.max_samples=12000 curiosity.min_information=0 "
+                    "evaluation.samples=500 "
                     "evaluation.episodes=10 output.figures=false --out " +
                     dir_.string()));
     exit_code_ = r.exit_code;

@@ -3,6 +3,8 @@
 // checked against the ground truth in each run's summary.json.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <sys/wait.h>
 #include <unistd.h>
 #include "support.hpp"
@@ -211,7 +213,7 @@ TEST(EndToEnd, GraspStartsFromTheToppleRun) {
   ASSERT_GE(abs.size(), 1u);
   EXPECT_EQ(str(abs[0], "loaded"), "true");
   EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
-  EXPECT_GT(num(abs[0], "gated_windows"), 0);
+  EXPECT_EQ(num(abs[0], "gated_windows"), 0);  // no window gate by default
   // The random walk is assigned to the loaded topple abstraction: only explore_cup runs.
   for (const auto& o : s.at("options"))
     EXPECT_EQ(num(o, "iterations") > 0, str(o, "name") == "explore_cup") << str(o, "name");
@@ -269,6 +271,50 @@ TEST(EndToEnd, CuriousLearnsToppleFirstAndNeverFreezesTheNoise) {
     EXPECT_NE(str(a, "option"), "static");
     EXPECT_NE(str(a, "option"), "replay");
   }
+  // The loop moves on: a second module freezes on explore_cup, and the evaluation names it for
+  // what it is on that stream, the cup away from its home (grasped or toppled), in words too.
+  ASSERT_EQ(abs.size(), 2u);
+  EXPECT_EQ(str(abs[1], "option"), "explore_cup");
+  EXPECT_EQ(str(abs[1], "matched_label"), "cup_toppled|cup_grasped");
+  EXPECT_EQ(str(abs[1], "encodes"), "cup away from home");
+  // Neither unlearnable stream takes a run after the first freeze (it took 86-94 % when a window
+  // gate called every stream explained and every reward was 0).
+  std::ifstream m(out / "metrics.csv");
+  std::string line;
+  std::getline(m, line);
+  const std::int64_t first = static_cast<std::int64_t>(num(abs[0], "iteration_frozen"));
+  std::map<std::string, int> after;
+  int total = 0;
+  while (std::getline(m, line)) {
+    std::stringstream row(line);
+    std::string it, option, name;
+    std::getline(row, it, ',');
+    std::getline(row, option, ',');
+    std::getline(row, name, ',');
+    if (std::stoll(it) <= first) continue;
+    ++after[name];
+    ++total;
+  }
+  ASSERT_GT(total, 0);
+  EXPECT_LT(after["static"], total / 4) << after["static"] << " of " << total;
+  EXPECT_LT(after["replay"], total / 4) << after["replay"] << " of " << total;
+  EXPECT_GT(after["explore_cup"], total / 2) << after["explore_cup"] << " of " << total;
+}
+
+// The information test refuses a copy of a known abstraction when told to count the robot's
+// abstractions as known: on explore_cup the topple module reads a held cup as away too, so a
+// "cup away from home" candidate there adds nothing to it, and is replaced instead of frozen.
+TEST(EndToEnd, InformationTestRefusesACopyOfAKnownAbstraction) {
+  const fs::path out = dirs().root / "curious-copies";
+  const Result r = run("run " + experiment("curious") + " " + kGrid +
+                       " curiosity.information_given=abstractions curiosity.max_samples=40000"
+                       " output.figures=false --out " +
+                       out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const skillab::json s = summary(out);
+  EXPECT_EQ(s.at("abstractions").size(), 1u);
+  EXPECT_GE(s.at("totals").at("refused_candidates").get<int>(), 1) << r.output;
+  EXPECT_NE(r.output.find("adds"), std::string::npos);
 }
 
 // Each component swaps by one override and the run still completes with one abstraction.

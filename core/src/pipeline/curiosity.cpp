@@ -452,7 +452,10 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
           "module candidate on '{}' refused after {} samples: its feature adds {:.3f} of its "
           "entropy to what the robot knows (its cell and hand command{}; min_information {}): "
           "replaced by a new one",
-          opt.name, st.adaptive.trained, decision.information, st.frozen.size(),
+          opt.name, st.adaptive.trained, decision.information,
+          cs.information_given_abstractions
+              ? " and its " + std::to_string(st.frozen.size()) + " abstractions"
+              : std::string(),
           cs.min_information);
       ++st.refusals;
       st.adaptive = new_adaptive(settings, st);
