@@ -25,6 +25,8 @@
 #include "skillab/renderer.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/roadmap.hpp"
+#include "skillab/run_dir.hpp"
+#include "skillab/run_dir_lock.hpp"
 #include "skillab/simulator.hpp"
 
 #ifdef SKILLAB_HAVE_OPENCV
@@ -52,7 +54,37 @@ struct RenderArgs {
   int sheet = 40;
   bool no_video = false;
   bool no_progress = false;
+  bool overwrite = false;
 };
+
+// Takes the lock of `out` (as a run does: no run and no other render writes into it meanwhile) and
+// refuses a directory that holds a run, whose config.yaml a render would replace; with
+// --overwrite the run's files are removed first, under `skillab run --overwrite`'s rules.
+std::unique_ptr<RunDirLock> claim_out_dir(const fs::path& out, bool overwrite) {
+  std::unique_ptr<RunDirLock> lock;
+  try {
+    lock = std::make_unique<RunDirLock>(out, "skillab render");
+    std::vector<fs::path> run_files;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out, ec)) {
+      const fs::path n = e.path().filename();
+      if (n != "config.yaml" && n != kRunLockFile && is_run_output(n))
+        run_files.push_back(e.path());
+    }
+    if (ec) throw std::runtime_error("cannot list " + out.string() + ": " + ec.message());
+    std::sort(run_files.begin(), run_files.end());
+    if (!run_files.empty() && !overwrite)
+      throw RunDirError("output directory " + out.string() + " holds a run (" +
+                        names_of(run_files) +
+                        "), whose config.yaml a render would replace; nothing was changed. "
+                        "Choose another --out or pass --overwrite (which removes the run's "
+                        "files first)");
+    if (!run_files.empty()) prepare_run_dir(out, true);
+  } catch (const RunDirError& e) {
+    throw cli::UsageError(e.what());
+  }
+  return lock;
+}
 
 // Action names as in logs ("north", "hand_close"), case-insensitive, '-' or ' ' for '_', and the
 // short forms n, e, s, w, close, open.
@@ -181,6 +213,9 @@ int run_render(const RenderArgs& a) {
   const bool random = a.policy == "random";
   if (!random) script = read_policy(a.policy);
   const long steps = a.steps >= 0 ? a.steps : (random ? 500 : static_cast<long>(script.size()));
+  const fs::path out = a.out;
+  // Held until the render ends; nothing is written before.
+  const std::unique_ptr<RunDirLock> lock = claim_out_dir(out, a.overwrite);
 
   const std::uint64_t seed = config_seed(cfg.root);
   Components comps(cfg.root, seed, skillab::default_cache_dir());
@@ -201,7 +236,6 @@ int run_render(const RenderArgs& a) {
   sim->reset(start);
   const ImageSpec spec = renderer->spec();
 
-  const fs::path out = a.out;
   fs::create_directories(out / "frames");
   write_file_atomic(out / "config.yaml", cfg.root.to_yaml());
 
@@ -336,6 +370,9 @@ cli::Command reg("render", 30, [](CLI::App& app) -> cli::Handler {
   sub->add_option("--fps", a->fps, "Frames per second of the video");
   sub->add_option("--sheet", a->sheet, "Frames on the contact sheet, evenly spaced");
   sub->add_flag("--no-video", a->no_video, "Do not write video.avi");
+  sub->add_flag("--overwrite", a->overwrite,
+                "Allow an output directory that holds a run: its files are removed first "
+                "(refused if the directory holds anything else, as for skillab run)");
   sub->add_flag("--no-progress", a->no_progress, "Do not draw the progress line");
   return [a] { return run_render(*a); };
 });

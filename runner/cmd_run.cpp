@@ -27,6 +27,7 @@
 #include "command.hpp"
 #include "config_args.hpp"
 #include "skillab/io.hpp"
+#include "skillab/process.hpp"
 #include "skillab/run.hpp"
 #include "skillab/run_dir.hpp"
 #include "skillab/run_dir_lock.hpp"
@@ -41,9 +42,10 @@ using skillab::overrides_yaml;
 std::string now_text() { return skillab::local_time_text(); }
 
 // Makes `out` ready for a run (skillab/run_dir.hpp), with the command's spelling of the settings.
-void prepare_out_dir(const fs::path& out, bool overwrite) {
+void prepare_out_dir(const fs::path& out, bool overwrite,
+                     const std::vector<skillab::RunInput>& inputs) {
   try {
-    skillab::prepare_run_dir(out, overwrite);
+    skillab::prepare_run_dir(out, overwrite, {}, inputs);
   } catch (const skillab::RunDirError& e) {
     throw skillab::cli::UsageError(e.what());
   }
@@ -120,6 +122,8 @@ class StopSignals {
         "resume, run it again with --overwrite",
         name, out_dir_.string(), kIncomplete);
     spdlog::default_logger()->flush();
+    // A plotter drawing the figures ends with the run, not after it (outside its lock).
+    skillab::terminate_children(SIGTERM);
     std::_Exit(128 + sig);
   }
 
@@ -149,7 +153,7 @@ int run(const RunArgs& args) {
   if (out.empty()) out = skillab::default_run_dir(a.config.config);
   // Held until the process ends: a second run into `out` is refused before it changes anything.
   const std::unique_ptr<skillab::RunDirLock> lock = lock_out_dir(out);
-  prepare_out_dir(out, a.overwrite);
+  prepare_out_dir(out, a.overwrite, skillab::run_inputs(req.config.root));
   req.out_dir = out;
   skillab::write_file_atomic(
       out / kIncomplete, "This run has not completed: `skillab run` started it at " + now_text() +
@@ -174,8 +178,14 @@ int run(const RunArgs& args) {
   try {
     code = skillab::run_experiment(req);
   } catch (const std::exception& e) {
-    skillab::write_file_atomic(out / kIncomplete, "This run did not complete: it failed at " +
-                                                      now_text() + ": " + e.what() + "\n");
+    // The marker says why; when even it cannot be written (a full disk) the one written at the
+    // start stays, and the run's own error is what is reported.
+    try {
+      skillab::write_file_atomic(out / kIncomplete, "This run did not complete: it failed at " +
+                                                        now_text() + ": " + e.what() + "\n");
+    } catch (const std::exception& marker) {
+      spdlog::warn("{}", marker.what());
+    }
     logger->flush();
     throw;
   }

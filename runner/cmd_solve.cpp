@@ -107,6 +107,20 @@ int solve(const SolveArgs& a) {
     throw UsageError(e.what());
   }
 
+  // Rewards too large for γ overflow the values (R = 1e308 gives inf, or NaN in LSPI): that is no
+  // solution, whatever the learner says of its convergence; nothing is written.
+  for (Eigen::Index s = 0; s < sol.q.rows(); ++s)
+    for (Eigen::Index act = 0; act < sol.q.cols(); ++act)
+      if (!std::isfinite(sol.q(s, act)))
+        throw UsageError("the solution is not finite: Q(state " + std::to_string(s) + ", action " +
+                         std::to_string(act) + ") = " + skillab::format_number(sol.q(s, act)) +
+                         " (the values overflow: the rewards of " + a.rewards +
+                         " are too large for gamma " + skillab::format_number(gamma) +
+                         "; scale them down); " + a.output + " was not written");
+  if (sol.policy.size() != S)
+    throw std::runtime_error("the learner returned a policy of " +
+                             std::to_string(sol.policy.size()) + " states, expected " +
+                             std::to_string(S));
   std::string csv = "state,action";
   for (std::size_t act = 0; act < A; ++act) csv += ",q" + std::to_string(act);
   csv += "\n";

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 
@@ -31,6 +32,9 @@ bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
 
 int main(int argc, char** argv) {
   using namespace skillab;
+  // A file size limit (ulimit -f) makes a write fail with EFBIG, reported with the file's name,
+  // instead of killing the program without a word.
+  std::signal(SIGXFSZ, SIG_IGN);
   auto logger = spdlog::stderr_color_mt("skillab");
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("[%H:%M:%S] [%^%l%$] %v");

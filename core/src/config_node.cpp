@@ -217,11 +217,34 @@ ConfigNode parse_yaml(const std::string& text, const std::string& file, const st
                              " bytes");
   }
   try {
-    std::istringstream in(text);
+    // YAML counts a lone CR as a line break too (old Mac line endings), which the parser does not:
+    // it would read such a file as one comment line. Lone CRs become LFs, so every line is read
+    // and located as written (CR LF stays as it is).
+    std::string lf;
+    const std::string* src = &text;
+    for (std::size_t i = text.find('\r'); i != std::string::npos; i = text.find('\r', i + 1))
+      if (i + 1 == text.size() || text[i + 1] != '\n') {
+        lf = text;
+        for (std::size_t j = 0; j < lf.size(); ++j)
+          if (lf[j] == '\r' && (j + 1 == lf.size() || lf[j + 1] != '\n')) lf[j] = '\n';
+        src = &lf;
+        break;
+      }
+    std::istringstream in(*src);
     YAML::Parser parser(in);
     TreeBuilder b(file, ov, limits);
     if (!parser.HandleNextDocument(b)) return ConfigNode{};
-    return b.take();
+    ConfigNode root = b.take();
+    // One document per text: a second one (after `---`) would otherwise be dropped without a word.
+    TreeBuilder second(file, ov, limits);
+    if (parser.HandleNextDocument(second)) {
+      const ConfigNode extra = second.take();
+      SourceLoc l = extra.loc();
+      if (l.file.empty() && l.override.empty()) l = loc_of(YAML::Mark::null_mark(), file, ov);
+      throw ConfigError(l, "a second YAML document (after '---'): a config holds one document; "
+                           "merge the two or remove the separator");
+    }
+    return root;
   } catch (const YAML::Exception& e) {
     SourceLoc l = loc_of(e.mark, file, ov);
     throw ConfigError(l, "YAML syntax error: " + e.msg);

@@ -1,6 +1,7 @@
 // ConfigReader: typed, range-checked reading of one config section, with unknown-key detection.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "skillab/config.hpp"
@@ -90,6 +91,21 @@ void ConfigReader::check_bounds(std::string_view key, const ConfigNode& node, do
                                     " is out of range (must be " + range + ")");
 }
 
+void ConfigReader::check_finite(std::string_view key, const ConfigNode& node, double v) const {
+  if (std::isfinite(v)) return;
+  throw ConfigError(node.loc(), path_ + "." + std::string(key) + ": value " + node.text() +
+                                    " is not a finite number");
+}
+
+void ConfigReader::check_int_range(std::string_view key, const ConfigNode& node,
+                                   std::int64_t v) const {
+  constexpr std::int64_t lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
+  if (v >= lo && v <= hi) return;
+  throw ConfigError(node.loc(), path_ + "." + std::string(key) + ": value " + node.text() +
+                                    " is out of range (an integer from " + std::to_string(lo) +
+                                    " to " + std::to_string(hi) + " is expected here)");
+}
+
 double ConfigReader::number(std::string_view key, double fallback, Bounds bounds) {
   const ConfigNode* v = value(key);
   if (!v) return fallback;
@@ -100,6 +116,7 @@ double ConfigReader::number(std::string_view key, double fallback, Bounds bounds
     fail(key, "expected a number, got " + v->type_name() +
                   (v->is_scalar() ? " '" + v->text() + "'" : ""));
   }
+  check_finite(key, *v, x);
   check_bounds(key, *v, x, bounds);
   return x;
 }
@@ -156,6 +173,7 @@ std::vector<double> ConfigReader::numbers(std::string_view key, std::vector<doub
   std::vector<double> out;
   for (const auto& item : v->items()) {
     const double x = item.as_double();
+    check_finite(key, item, x);
     check_bounds(key, item, x, bounds);
     out.push_back(x);
   }
@@ -176,6 +194,27 @@ std::vector<std::int64_t> ConfigReader::integers(std::string_view key,
     const std::int64_t x = item.as_int();
     check_bounds(key, item, static_cast<double>(x), bounds);
     out.push_back(x);
+  }
+  return out;
+}
+
+int ConfigReader::int_value(std::string_view key, int fallback, Bounds bounds) {
+  const std::int64_t x = integer(key, fallback, bounds);
+  if (const ConfigNode* v = section_ ? section_->find(key) : nullptr; v && !v->is_null())
+    check_int_range(key, *v, x);
+  return static_cast<int>(x);
+}
+
+std::vector<int> ConfigReader::int_values(std::string_view key, std::vector<int> fallback,
+                                          std::size_t size, Bounds bounds) {
+  const std::vector<std::int64_t> x =
+      integers(key, std::vector<std::int64_t>(fallback.begin(), fallback.end()), size, bounds);
+  const ConfigNode* v = section_ ? section_->find(key) : nullptr;
+  std::vector<int> out;
+  out.reserve(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (v && v->is_sequence() && i < v->items().size()) check_int_range(key, v->items()[i], x[i]);
+    out.push_back(static_cast<int>(x[i]));
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -22,23 +23,27 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
   namespace fs = std::filesystem;
   if (path.has_parent_path()) fs::create_directories(path.parent_path());
   const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  // Errors name the file being written (and its temporary name); the temporary file is removed and
+  // `path`, if it exists, is left as it was.
+  auto fail = [&](const std::string& what, int err, int fd) {
+    if (fd >= 0) ::close(fd);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot write " + path.string() + " (" + what + " " +
+                             tmp.filename().string() + "): " + std::strerror(err));
+  };
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0)
-    throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  if (fd < 0) fail("creating", errno, -1);
   std::size_t done = 0;
   while (done < content.size()) {
     const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const std::string err = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw std::runtime_error("cannot write " + tmp.string() + ": " + err);
+      fail("writing", errno, fd);
     }
     done += static_cast<std::size_t>(n);
   }
-  ::fsync(fd);
-  ::close(fd);
+  if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) fail("syncing", errno, fd);
+  if (::close(fd) != 0) fail("closing", errno, -1);
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
@@ -110,6 +115,20 @@ void read_doubles(std::istream& in, double* data, std::size_t n) {
                              " values, found " + std::to_string(m));
   for (std::size_t i = 0; i < n; ++i) data[i] = read_f64(in);
 }
+std::uint64_t remaining_bytes(std::istream& in) {
+  const std::streampos here = in.tellg();
+  if (here < 0) return std::numeric_limits<std::uint64_t>::max();
+  in.seekg(0, std::ios::end);
+  const std::streampos end = in.tellg();
+  in.seekg(here);
+  if (end < here || !in) {
+    in.clear();
+    in.seekg(here);
+    return std::numeric_limits<std::uint64_t>::max();
+  }
+  return static_cast<std::uint64_t>(end - here);
+}
+
 void write_header(std::ostream& out, std::string_view tag, std::uint64_t version) {
   write_string(out, tag);
   write_u64(out, version);

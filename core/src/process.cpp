@@ -11,6 +11,8 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
+#include <set>
 #include <stdexcept>
 
 // SKILLAB_SOURCE_CONFIG_DIR and SKILLAB_INSTALL_CONFIG_DIR come from core/CMakeLists.txt.
@@ -58,15 +60,47 @@ pid_t spawn(const CArgv& argv, int out_fd, const sigset_t* mask, pid_t parent) {
   return pid;
 }
 
+namespace {
+
+// The process groups of the programs run_capture() is waiting for (each child leads its own).
+std::mutex g_children_mutex;
+std::set<pid_t> g_children;
+
+struct ChildEntry {
+  pid_t pid;
+  explicit ChildEntry(pid_t p) : pid(p) {
+    const std::lock_guard<std::mutex> l(g_children_mutex);
+    g_children.insert(pid);
+  }
+  ~ChildEntry() {
+    const std::lock_guard<std::mutex> l(g_children_mutex);
+    g_children.erase(pid);
+  }
+  ChildEntry(const ChildEntry&) = delete;
+  ChildEntry& operator=(const ChildEntry&) = delete;
+};
+
+}  // namespace
+
+void terminate_children(int sig) {
+  const std::lock_guard<std::mutex> l(g_children_mutex);
+  for (const pid_t pid : g_children) ::kill(-pid, sig);
+}
+
 int run_capture(const std::vector<std::string>& argv, std::string* output) {
   int pipefd[2];
   if (::pipe2(pipefd, O_CLOEXEC) != 0) return 127;
-  const pid_t pid = spawn(CArgv(argv), pipefd[1]);
+  // The child dies with this process (PR_SET_PDEATHSIG, also after a SIGKILL of it): a plotter
+  // never outlives its run.
+  const pid_t pid = spawn(CArgv(argv), pipefd[1], nullptr, ::getpid());
   if (pid < 0) {
     ::close(pipefd[0]);
     ::close(pipefd[1]);
     return 127;
   }
+  // Its group, in case a signal arrives before the child has made it.
+  ::setpgid(pid, pid);
+  const ChildEntry entry(pid);
   ::close(pipefd[1]);
   char buf[4096];
   for (;;) {

@@ -1,7 +1,11 @@
 // A run's output directory (see run_dir.hpp).
 #include "skillab/run_dir.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <ctime>
 
 #include "skillab/config.hpp"
@@ -51,7 +55,71 @@ std::string names_of(const std::vector<fs::path>& paths, std::size_t most) {
   return s;
 }
 
-void prepare_run_dir(const fs::path& out, bool overwrite, const RunDirNames& names) {
+std::vector<RunInput> run_inputs(const ConfigNode& root) {
+  std::vector<RunInput> out;
+  const ConfigNode* load = root.at_path("abstractions.load");
+  if (!load) return out;
+  auto add = [&](const ConfigNode& n) {
+    if (n.is_scalar()) out.push_back({fs::path(n.text()), n.loc().describe()});
+  };
+  if (load->is_sequence())
+    for (const auto& item : load->items()) add(item);
+  else
+    add(*load);
+  return out;
+}
+
+namespace {
+
+// Whether `p` lies inside `dir` (or is `dir`), both made absolute and normal first.
+bool is_within(const fs::path& p, const fs::path& dir) {
+  std::error_code ec;
+  const fs::path a = fs::weakly_canonical(fs::absolute(p, ec), ec);
+  const fs::path d = fs::weakly_canonical(fs::absolute(dir, ec), ec);
+  auto ai = a.begin();
+  for (auto di = d.begin(); di != d.end(); ++di, ++ai) {
+    if (di->empty()) continue;  // a trailing separator
+    if (ai == a.end() || *ai != *di) return false;
+  }
+  return true;
+}
+
+// What INCOMPLETE says of the run in `out`, for the message refusing the directory: a run whose
+// marker is still there while nobody holds the directory's lock (the caller holds it) was
+// interrupted, by a kill or a crash.
+std::string incomplete_note(const fs::path& out, const RunDirNames& names) {
+  std::error_code ec;
+  if (!fs::exists(out / kIncompleteMarker, ec)) return "";
+  return "; it did not complete (INCOMPLETE is there and no process holds its lock: it was "
+         "interrupted, e.g. killed, or failed; there is no resume): pass " +
+         names.overwrite + " to run it again there";
+}
+
+}  // namespace
+
+std::string removal_blocker(const fs::path& path) {
+  std::error_code ec;
+  const fs::path parent = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  if (::access(parent.c_str(), W_OK | X_OK) != 0)
+    return parent.string() + ": " + std::strerror(errno) + " (it holds " +
+           path.filename().string() + ")";
+  const fs::file_status st = fs::symlink_status(path, ec);
+  if (ec || !fs::is_directory(st)) return "";
+  if (::access(path.c_str(), R_OK | W_OK | X_OK) != 0)
+    return path.string() + ": " + std::strerror(errno);
+  for (const auto& e : fs::directory_iterator(path, ec)) {
+    const fs::file_status s = fs::symlink_status(e.path(), ec);
+    if (fs::is_directory(s)) {
+      std::string b = removal_blocker(e.path());
+      if (!b.empty()) return b;
+    }
+  }
+  if (ec) return path.string() + ": cannot list it: " + ec.message();
+  return "";
+}
+
+void prepare_run_dir(const fs::path& out, bool overwrite, const RunDirNames& names,
+                     const std::vector<RunInput>& inputs) {
   std::error_code ec;
   if (fs::exists(out, ec) && !fs::is_directory(out, ec))
     throw RunDirError(names.out + " " + out.string() + " exists and is not a directory");
@@ -68,10 +136,23 @@ void prepare_run_dir(const fs::path& out, bool overwrite, const RunDirNames& nam
   std::sort(run_files.begin(), run_files.end());
   std::sort(other.begin(), other.end());
   if (run_files.empty()) return;
-  if (!overwrite)
+  if (!overwrite) {
+    const std::string note = incomplete_note(out, names);
+    if (!note.empty())
+      throw RunDirError("output directory " + out.string() + " already holds a run (" +
+                        names_of(run_files) + ")" + note + ", or choose another " + names.out);
     throw RunDirError("output directory " + out.string() + " already holds a run (" +
                       names_of(run_files) + "); choose another " + names.out + " or pass " +
                       names.overwrite);
+  }
+  for (const auto& in : inputs)
+    if (is_within(in.path, out))
+      throw RunDirError(names.overwrite + ": the run loads " + in.path.string() + " (" + in.where +
+                        ": abstractions.load), which lies in the output directory " +
+                        out.string() +
+                        ": overwriting would delete what the run is about to load; nothing was "
+                        "removed. Choose another " +
+                        names.out + ", or copy the run away and load it from there");
   if (!other.empty())
     throw RunDirError(names.overwrite + ": " + out.string() +
                       " holds files that a run does not write (" + names_of(other) +
@@ -80,6 +161,14 @@ void prepare_run_dir(const fs::path& out, bool overwrite, const RunDirNames& nam
                       " removes only a run's own files: config.yaml, overrides.yaml, run.log, "
                       "metrics.csv, samples.csv, summary.json, report.html, figures/, "
                       "abstractions/, skills/, INCOMPLETE, *.partial)");
+  // Everything is checked before the first file goes: a directory that cannot be changed stops
+  // the overwrite with the old run whole.
+  for (const auto& p : run_files) {
+    const std::string blocker = removal_blocker(p);
+    if (!blocker.empty())
+      throw RunDirError(names.overwrite + ": cannot remove " + p.string() + " (" + blocker +
+                        "); nothing was removed");
+  }
   for (const auto& p : run_files) {
     fs::remove_all(p, ec);
     if (ec)

@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
+#include <vector>
 
 #include "skillab/config.hpp"
 
@@ -266,4 +268,77 @@ TEST(ConfigReader, AbsentAndNonMapSections) {
   EXPECT_NO_THROW(absent.finish());
   const ConfigNode n = parse("learner: 3\n");
   EXPECT_THROW(ConfigReader(*n.find("learner"), "learner"), ConfigError);
+}
+
+// A text with CR-only line endings is read line by line (YAML counts a lone CR as a line break),
+// with the lines located as written; CR LF reads as before.
+TEST(ConfigNode, CrOnlyLineEndingsAreLineBreaks) {
+  const ConfigNode n = parse("# a comment\rseed: 3\rencoder:\r  gain: 2\r");
+  ASSERT_TRUE(n.is_map());
+  ASSERT_NE(n.find("seed"), nullptr);
+  EXPECT_EQ(n.find("seed")->as_int(), 3);
+  EXPECT_EQ(n.find("seed")->loc().line, 2);
+  const ConfigNode* g = n.at_path("encoder.gain");
+  ASSERT_NE(g, nullptr);
+  EXPECT_EQ(g->as_double(), 2.0);
+  EXPECT_EQ(g->loc().line, 4);
+  const ConfigNode crlf = parse("# c\r\nseed: 4\r\n");
+  EXPECT_EQ(crlf.find("seed")->as_int(), 4);
+  EXPECT_EQ(crlf.find("seed")->loc().line, 2);
+}
+
+// A second YAML document in one file is an error at its place, not silently dropped.
+TEST(ConfigNode, SecondDocumentIsAnError) {
+  try {
+    parse("seed: 1\n---\nseed: 2\n");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("exp.yaml:3:1: a second YAML document"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(parse("---\nseed: 1\n"));  // one document with its start marker
+}
+
+// Numbers are finite: `.inf` and a value beyond a double are refused, in one value or a list.
+TEST(ConfigReader, NonFiniteNumbersAreRefused) {
+  const ConfigNode n = parse("d: .inf\ne: -.inf\nl: [1, .inf]\nbig: 1e309\n");
+  ConfigReader r(n, "curiosity");
+  try {
+    r.number("d", 1.0, Bounds::positive());
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "exp.yaml:1:4: curiosity.d: value .inf is not a finite number");
+  }
+  EXPECT_THROW(r.number("e", 1.0), ConfigError);
+  EXPECT_THROW(r.numbers("l", {}), ConfigError);
+  EXPECT_THROW(r.number("big", 1.0), ConfigError);
+}
+
+// int_value / int_values refuse an integer beyond an int where it is read, with its location and
+// key, and read one inside as it is.
+TEST(ConfigReader, IntValuesMustFitAnInt) {
+  const ConfigNode n =
+      parse("a: 2147483648\nb: [1, -2147483649]\nc: 2147483647\nd: [-2147483648, 4]\n");
+  ConfigReader r(n, "simulator");
+  try {
+    r.int_value("a", 0);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "exp.yaml:1:4: simulator.a: value 2147483648 is out of range (an integer from "
+              "-2147483648 to 2147483647 is expected here)");
+  }
+  try {
+    r.int_values("b", {}, 2);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("exp.yaml:2:9: simulator.b: value -2147483649"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(r.int_value("c", 0), 2147483647);
+  EXPECT_EQ(r.int_values("d", {}, 2), (std::vector<int>{std::numeric_limits<int>::min(), 4}));
+  EXPECT_EQ(r.int_value("missing", 7), 7);
+  EXPECT_EQ(r.int_values("missing_list", {1, 2}), (std::vector<int>{1, 2}));
 }

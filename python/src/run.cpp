@@ -28,9 +28,9 @@ constexpr const char* kIncomplete = kIncompleteMarker;
 
 // The command's rules for the output directory (skillab/run_dir.hpp), spelled as Python's
 // arguments.
-void prepare_out_dir(const fs::path& out, bool overwrite) {
+void prepare_out_dir(const fs::path& out, bool overwrite, const std::vector<RunInput>& inputs) {
   try {
-    prepare_run_dir(out, overwrite, RunDirNames{"out", "overwrite=True"});
+    prepare_run_dir(out, overwrite, RunDirNames{"out", "overwrite=True"}, inputs);
   } catch (const RunDirError& e) {
     throw_usage(e.what());
   }
@@ -93,7 +93,7 @@ py::tuple run(const std::filesystem::path& config, const std::vector<std::string
   if (out.empty()) out = default_run_dir(config);
   // Held until run() returns: another run into `out` is refused before it changes anything.
   const std::unique_ptr<RunDirLock> lock = lock_out_dir(out);
-  prepare_out_dir(out, overwrite);
+  prepare_out_dir(out, overwrite, run_inputs(req.config.root));
   req.out_dir = out;
   write_file_atomic(out / kIncomplete,
                     "This run has not completed: skillab.run() (Python, process " +

@@ -986,3 +986,66 @@ TEST(Store, NumbersRoundTripAndNaNIsNull) {
   r = read_abstraction(tmp.path / "a", {});
   EXPECT_EQ(r.meta.quantizer.low(0), 0.3);
 }
+
+// Every field of a saved skill and its abstraction is range-checked as it is read: a timeout
+// below 1 or beyond the config's limit, a negative model_samples, a policy entry that is no
+// integer, a null reward, a quantizer with null, equal or too few centres, an abstraction id the
+// skill does not name are errors naming the file and the field, not silently used.
+TEST(Store, OutOfRangeFieldsAreNamedErrors) {
+  TempDir tmp;
+  const AbstractionMeta m = sample_meta(-0.6, 1.7);
+  const Skill k = uniform_skill(m, {2, 1, 1}, 0, 0.0, 1);
+  const fs::path dir = tmp.path / "skill";
+  save_skill(dir, k, m, "e", "c");
+  const json saved = load_json(dir / "skill.json");
+  const json saved_abs = load_json(dir / "abstraction" / "abstraction.json");
+  auto error_with = [&](const json& patch, const json& abs_patch = json::object()) {
+    json j = saved, a = saved_abs;
+    j.merge_patch(patch);
+    a.merge_patch(abs_patch);
+    write_file_atomic(dir / "skill.json", dump_json(j));
+    write_file_atomic(dir / "abstraction" / "abstraction.json", dump_json(a));
+    try {
+      read_skill(dir, {});
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  ASSERT_EQ(error_with(json::object()), "");
+  struct Case {
+    json patch, abs_patch;
+    const char* expect;
+  };
+  json policy = saved["policy"], rewards = saved["rewards"];
+  json half_policy = policy, null_reward = rewards;
+  half_policy[0] = 2.5;
+  null_reward[1] = nullptr;
+  const std::vector<Case> cases = {
+      {{{"timeout", 2147483647}}, json::object(), "skill.json: corrupted field 'timeout'"},
+      {{{"timeout", -5}}, json::object(), "field 'timeout': -5 is out of range (must be 1 to"},
+      {{{"timeout", 0}}, json::object(), "field 'timeout': 0 is out of range"},
+      {{{"model_samples", -1}}, json::object(), "field 'model_samples': -1 is out of range"},
+      {{{"policy", half_policy}}, json::object(), "field 'policy': state 0: 2.5 is not an action"},
+      {{{"rewards", null_reward}}, json::object(), "field 'rewards': entry 1 is null"},
+      {{{"rewards", "none"}}, json::object(), "field 'rewards': not a list"},
+      {{{"quantizer", {{"low", {nullptr}}}}}, json::object(), "field 'quantizer.low': value 0"},
+      {{{"quantizer", {{"low", {1.7}}}}}, json::object(), "low and high are the same point"},
+      {{{"quantizer", {{"low", {1.0, 2.0}}, {"high", {3.0, 4.0}}}}},
+       json::object(),
+       "the centres have 2 and 2 values; the abstraction has 1 outputs"},
+      {{{"abstraction", 2}}, json::object(), "the skill is made on abstraction 2, but its "},
+      {json::object(), {{"id", 7}}, "but its abstraction/abstraction.json has id 7"},
+      {json::object(),
+       {{"quantizer", {{"high", {-0.6}}}}},
+       "abstraction.json: corrupted field 'quantizer.low': low and high are the same point"},
+      {json::object(), {{"output_dim", 0}}, "corrupted field 'output_dim': 0 is out of range"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_with(c.patch, c.abs_patch);
+    EXPECT_NE(e.find(c.expect), std::string::npos) << c.patch.dump() << c.abs_patch.dump() << " -> '"
+                                                   << e << "'";
+  }
+  // Both centres empty is the sign rule, as a module that froze without levels saves it.
+  EXPECT_EQ(error_with({{"quantizer", {{"low", json::array()}, {"high", json::array()}}}}), "");
+}

@@ -225,9 +225,97 @@ TEST_F(RunCommand, SecondRunIntoARunningOnesDirectoryIsRefused) {
   auto r = run("--no-progress --out " + out.string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_TRUE(has(r.output, "already holds a run")) << r.output;
+  // The killed run's INCOMPLETE is named as an interrupted run, with the way out.
+  EXPECT_TRUE(has(r.output, "it did not complete") && has(r.output, "interrupted") &&
+              has(r.output, "pass --overwrite to run it again there"))
+      << r.output;
   r = run("--no-progress --overwrite --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::exists(out / "summary.json"));
   EXPECT_FALSE(fs::exists(out / "INCOMPLETE"));
   EXPECT_FALSE(has(read_text(out / "run.lock"), "pid " + std::to_string(pid) + "\n"));
+}
+
+// Cells and delays beyond int range are refused by `validate` and `run` with exit 2 and the
+// override named (they used to wrap: a segfault, or a cell silently (0, 0)); nothing is written.
+TEST_F(RunCommand, IntegersBeyondIntRangeExitTwo) {
+  for (const std::string ov :
+       {"simulator.cup.home=[3000000000,2]", "simulator.tray.cell=[2147483648,0]",
+        "simulator.tray.cell=[4294967296,0]", "simulator.interactor.delay=[2147483648,2147483648]"}) {
+    std::string cmd = (bin_dir() / "skillab").string() + " validate " + kTopple;
+    for (const auto& g : kGrid) cmd += " " + g;
+    const auto v = skillab::test::run_shell(cmd + " '" + ov + "'");
+    EXPECT_EQ(v.exit_code, 2) << ov << v.output;
+    EXPECT_TRUE(has(v.output, "override `" + ov + "`") && has(v.output, "is out of range"))
+        << v.output;
+    const fs::path out = dir_ / "big";
+    const auto r = run("'" + ov + "' --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << ov << r.output;
+    EXPECT_FALSE(fs::exists(out)) << ov;
+  }
+}
+
+// --overwrite refuses to delete the run the same config loads (abstractions.load inside --out):
+// exit 2, and every file of that run is still there.
+TEST_F(RunCommand, OverwriteNeverDeletesWhatTheRunLoads) {
+  const fs::path base = dir_ / "base", self = dir_ / "self";
+  auto r = run("--no-progress --out " + base.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  fs::copy(base, self, fs::copy_options::recursive);
+  fs::remove(self / "run.lock");
+  const auto before = files_of(self);
+  for (const std::string load : {self.string(), (self / "abstractions").string()}) {
+    r = run("abstractions.load=" + load + " --no-progress --overwrite --out " + self.string());
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_TRUE(has(r.output, "overwriting would delete what the run is about to load") &&
+                has(r.output, "nothing was removed"))
+        << r.output;
+    auto now = files_of(self);
+    now.erase("run.lock");
+    EXPECT_TRUE(now == before) << "files of the loaded run were removed";
+  }
+}
+
+// A write error on the run's CSV logs (a file size limit, `ulimit -f`) ends the run with exit 1 and
+// a message naming the file; INCOMPLETE stays and the truncated table keeps its temporary name.
+// Without SIGXFSZ ignored the run used to die with 153 and no word.
+TEST_F(RunCommand, WriteErrorsEndTheRunWithAMessage) {
+  const fs::path out = dir_ / "limited";
+  fs::create_directories(out);
+  std::string cmd = "cd " + dir_.string() + " && export SKILLAB_CACHE_DIR=" +
+                    (dir_ / "cache").string() + " && ulimit -f 1000 && " +
+                    (bin_dir() / "skillab").string() + " run " + kTopple;
+  for (const auto& g : kGrid) cmd += " " + g;
+  const auto r = skillab::test::run_shell("bash -c '" + cmd + " --no-progress --out " +
+                                          out.string() + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_TRUE(has(r.output, "cannot write samples.csv") && has(r.output, "File too large"))
+      << r.output;
+  EXPECT_TRUE(fs::exists(out / "INCOMPLETE"));
+  EXPECT_TRUE(has(read_text(out / "INCOMPLETE"), "did not complete")) << read_text(out / "INCOMPLETE");
+  EXPECT_FALSE(fs::exists(out / "samples.csv"));
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
+
+// `skillab render --out` of a finished run is refused (its config.yaml stays); with --overwrite
+// the run's files are removed first and the render is written.
+TEST_F(RunCommand, RenderRefusesARunDirectory) {
+  const fs::path out = dir_ / "finished";
+  auto r = run("--no-progress --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string config = read_text(out / "config.yaml");
+  std::string cmd = "cd " + dir_.string() + " && SKILLAB_CACHE_DIR=" + (dir_ / "cache").string() +
+                    " " + (bin_dir() / "skillab").string() + " render " + kTopple;
+  for (const auto& g : kGrid) cmd += " " + g;
+  cmd += " seed=5 --steps 3 --no-video --no-progress --out " + out.string();
+  r = skillab::test::run_shell(cmd);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "holds a run") && has(r.output, "--overwrite")) << r.output;
+  EXPECT_EQ(read_text(out / "config.yaml"), config);
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  r = skillab::test::run_shell(cmd + " --overwrite");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "labels.csv"));
+  EXPECT_TRUE(has(read_text(out / "config.yaml"), "seed: 5"));
 }

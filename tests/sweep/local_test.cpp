@@ -396,3 +396,41 @@ TEST(SweepLocal, GridWorldTopple) {
   EXPECT_TRUE(fs::is_regular_file(t.path / "out" / "grid" / "0001" / "summary.json"));
   EXPECT_TRUE(fs::is_regular_file(t.path / "out" / "grid" / "0001" / "config.yaml"));
 }
+
+// A job directory holding a file that neither a run nor the sweep writes is left as it was (the
+// rule of `run --overwrite`): that job is not started, with a message naming the file; the others
+// run.
+TEST(SweepLocal, ForeignFilesInAJobDirectoryAreKept) {
+  TempDir t;
+  const auto cfg = sweeptest::fake_config(t.path);
+  const fs::path root = t.path / "out" / "n";
+  sweeptest::write(root / "0000" / "config.yaml", "seed: 0\n");
+  sweeptest::write(root / "0000" / "summary.json", "{\"score\": 7}\n");
+  sweeptest::write(root / "0000" / "notes.txt", "x\n");
+  const auto r = run_skillab(plus(base_args(cfg, t.path / "out", "n"), {"fake.a=1,2,3"}));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("job 0000 not started: " + (root / "0000").string() +
+                       " holds files that neither a run nor the sweep writes (notes.txt); nothing "
+                       "was removed"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(sweeptest::read_text(root / "0000" / "notes.txt"), "x\n");
+  EXPECT_EQ(sweeptest::read_text(root / "0000" / "summary.json"), "{\"score\": 7}\n");
+  EXPECT_EQ(status_of(root / "0001"), "ok");
+  EXPECT_EQ(status_of(root / "0002"), "ok");
+}
+
+// A job killed by a signal records the signal as its error, not the last line it printed.
+TEST(SweepLocal, AKilledJobsErrorIsTheSignal) {
+  TempDir t;
+  const auto cfg = sweeptest::fake_config(t.path);
+  const fs::path root = t.path / "out" / "k";
+  const auto r =
+      run_skillab(plus(base_args(cfg, t.path / "out", "k"), {"++fake.crash=true,false"}));
+  EXPECT_EQ(r.code, 1) << r.out;
+  const auto s0 = skillab::load_json(root / "0000" / "status.json");
+  EXPECT_EQ(skillab::number_or(s0, "signal", 0), SIGABRT);
+  EXPECT_EQ(skillab::string_or(s0, "error").rfind("killed by SIGABRT (signal 6)", 0), 0u)
+      << s0.dump();
+  EXPECT_EQ(status_of(root / "0001"), "ok");
+}

@@ -313,3 +313,23 @@ TEST_F(Commands, SolveBadInputs) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_TRUE(has(r.output, "learner")) << r.output;
 }
+
+// Rewards that overflow the values (R = 1e308) make no solution: both learners exit 2 with a
+// message naming the non-finite Q value and write no output, instead of "converged" and Q = inf or
+// nan.
+TEST_F(Commands, SolveNonFiniteSolutionFails) {
+  const std::string cfg = file("l.yaml", "learner: lspi\n");
+  write_internal(path("P.npy"), path("R.npy"));
+  const std::vector<double> R = {1e308, 1e308, 1e308, 1e308};
+  skillab::write_npy(path("Rbig.npy"), {2, 2}, R.data());
+  for (const std::string extra : {"", " learner=value_iteration"}) {
+    const auto r = run("solve " + cfg + extra + " --transitions " + path("P.npy") + " --rewards " +
+                       path("Rbig.npy") + " --output " + path("big.csv"));
+    EXPECT_EQ(r.code, 2) << extra << r.output;
+    EXPECT_TRUE(has(r.output, "the solution is not finite: Q(state ") &&
+                has(r.output, "Rbig.npy"))
+        << r.output;
+    EXPECT_FALSE(has(r.output, "converged")) << r.output;
+    EXPECT_FALSE(fs::exists(path("big.csv")));
+  }
+}

@@ -162,17 +162,25 @@ class ConfigReader {
   ConfigReader(const ConfigNode& section, std::string path);
   ConfigReader(const ConfigNode* section, std::string path);
 
+  /// A finite number (`.inf` and values beyond the range of a double are refused).
   double number(std::string_view key, double fallback, Bounds bounds = Bounds::any());
   std::int64_t integer(std::string_view key, std::int64_t fallback, Bounds bounds = Bounds::any());
   bool flag(std::string_view key, bool fallback);
   /// A string; when `choices` is non-empty the value must be one of them.
   std::string text(std::string_view key, std::string fallback,
                    const std::vector<std::string>& choices = {});
-  /// A sequence of numbers; `size` > 0 requires exactly that many.
+  /// A sequence of finite numbers; `size` > 0 requires exactly that many.
   std::vector<double> numbers(std::string_view key, std::vector<double> fallback,
                               std::size_t size = 0, Bounds bounds = Bounds::any());
   std::vector<std::int64_t> integers(std::string_view key, std::vector<std::int64_t> fallback,
                                      std::size_t size = 0, Bounds bounds = Bounds::any());
+  /// An integer that must also fit an `int` (cells, counts of steps, sizes): a value beyond
+  /// [-2147483648, 2147483647] is refused here, where it is read, with its location, rather than
+  /// wrapped where it is used.
+  int int_value(std::string_view key, int fallback, Bounds bounds = Bounds::any());
+  /// A sequence of integers that each fit an `int` (see int_value).
+  std::vector<int> int_values(std::string_view key, std::vector<int> fallback, std::size_t size = 0,
+                              Bounds bounds = Bounds::any());
   /// A required key of any type (throws if absent).
   const ConfigNode& require(std::string_view key);
   /// A nested node (map or sequence) if present, else nullptr. Marks the key as known.
@@ -193,6 +201,8 @@ class ConfigReader {
  private:
   const ConfigNode* value(std::string_view key);
   void check_bounds(std::string_view key, const ConfigNode& node, double v, const Bounds& b) const;
+  void check_finite(std::string_view key, const ConfigNode& node, double v) const;
+  void check_int_range(std::string_view key, const ConfigNode& node, std::int64_t v) const;
 
   const ConfigNode* section_;
   std::string path_;

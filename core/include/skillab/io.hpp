@@ -27,6 +27,9 @@ void write_string(std::ostream& out, std::string_view s);
 std::string read_string(std::istream& in, std::size_t max_size = 1 << 20);
 void write_doubles(std::ostream& out, const double* data, std::size_t n);
 void read_doubles(std::istream& in, double* data, std::size_t n);
+/// Bytes left to read in `in` (a state being loaded), or the largest value when the stream cannot
+/// tell. A state's reader compares the sizes it claims with it before allocating for them.
+std::uint64_t remaining_bytes(std::istream& in);
 /// Writes a header (tag + version) and checks it on read: "not a <tag> state" / "version N,
 /// expected M".
 void write_header(std::ostream& out, std::string_view tag, std::uint64_t version);

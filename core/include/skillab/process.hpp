@@ -32,8 +32,13 @@ pid_t spawn(const CArgv& argv, int out_fd = -1, const sigset_t* mask = nullptr, 
 
 /// Runs a program to completion with stdout and stderr captured into `output` (may be null;
 /// stdin from /dev/null). Returns its exit code, 128 + signal if it was killed, or 127 if it
-/// could not be started.
+/// could not be started. The program runs in a process group of its own and gets SIGTERM when
+/// this process dies (PR_SET_PDEATHSIG: also after a SIGKILL), so it never outlives its caller.
 int run_capture(const std::vector<std::string>& argv, std::string* output);
+
+/// Sends `sig` to the process group of every program run_capture() is running now (a run stopped
+/// by SIGINT or SIGTERM ends its plotter with it). Not async-signal-safe: call it from a thread.
+void terminate_children(int sig);
 
 /// Number of CPUs this process may run on (its affinity mask: a Slurm task's or taskset's share,
 /// not the whole machine's); at least 1.

@@ -10,6 +10,8 @@
 
 namespace skillab {
 
+class ConfigNode;
+
 /// The marker a run keeps in its directory until it has finished.
 inline constexpr const char* kIncompleteMarker = "INCOMPLETE";
 
@@ -45,12 +47,29 @@ class RunDirError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// A path the run will read (`abstractions.load`), and where the config names it ("F:L:C" or the
+/// override).
+struct RunInput {
+  std::filesystem::path path;
+  std::string where;
+};
+
+/// The paths a resolved config's run reads: every entry of `abstractions.load`.
+std::vector<RunInput> run_inputs(const ConfigNode& root);
+
+/// Why `path` (a file, or a directory with everything in it) cannot be removed by this process:
+/// the first entry whose directory this process may not change (or list), as "P: permission
+/// denied"-like text; empty when all of it can be removed. Symbolic links are not followed.
+std::string removal_blocker(const std::filesystem::path& path);
+
 /// Makes `out` ready for a run: creates it, or (with `overwrite`) removes a previous run's files
 /// from it (all but run.lock: take the directory's RunDirLock first, run_dir_lock.hpp). Throws
 /// RunDirError for a path that is not a directory, a directory that already holds a run without
-/// `overwrite`, and one that holds anything but a run's files with it; std::runtime_error when
-/// listing or removing fails.
+/// `overwrite`, one that holds anything but a run's files with it, one holding one of `inputs`
+/// (the run would delete what it is about to read), and one holding a file that cannot be removed
+/// (checked for every file before the first is removed: nothing is removed then);
+/// std::runtime_error when listing or removing fails.
 void prepare_run_dir(const std::filesystem::path& out, bool overwrite,
-                     const RunDirNames& names = {});
+                     const RunDirNames& names = {}, const std::vector<RunInput>& inputs = {});
 
 }  // namespace skillab

@@ -1,7 +1,9 @@
 // The run logs: metrics.csv, samples.csv and the progress line (see run_log.hpp).
 #include "run_log.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <stdexcept>
 
@@ -17,20 +19,39 @@ void CsvFile::open(const fs::path& path, const std::string& header) {
   path_ = path;
   tmp_ = path.string() + ".partial";
   out_.open(tmp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw std::runtime_error("cannot write " + tmp_.string());
+  if (!out_) throw std::runtime_error("cannot write " + tmp_.string() + ": " + std::strerror(errno));
   out_ << header << '\n';
+  check("write");
+}
+
+void CsvFile::check(const char* what) {
+  if (out_) return;
+  const int err = errno;
+  // The file stays under its temporary name: a truncated table never gets the final one.
+  throw std::runtime_error("cannot " + std::string(what) + " " + path_.filename().string() + " (" +
+                           tmp_.string() + "): " +
+                           (err ? std::strerror(err) : "the stream reported an error") +
+                           "; the file is incomplete");
 }
 
 void CsvFile::flush() {
   out_ << buf_;
   buf_.clear();
+  check("write");
 }
 
 void CsvFile::commit() {
   if (!out_.is_open()) return;
   flush();
+  out_.flush();
+  check("write");
   out_.close();
-  fs::rename(tmp_, path_);
+  check("close");
+  std::error_code ec;
+  fs::rename(tmp_, path_, ec);
+  if (ec)
+    throw std::runtime_error("cannot rename " + tmp_.string() + " to " + path_.string() + ": " +
+                             ec.message());
 }
 
 void append_num(std::string& s, double v) {

@@ -35,12 +35,16 @@ class CsvFile {
     buf_ += '\n';
     if (buf_.size() > (1 << 16)) flush();
   }
+  /// Writes what is buffered. Throws std::runtime_error naming the file when the write fails (a
+  /// full disk, a file size limit): the file keeps its temporary name.
   void flush();
   /// Writes what is buffered, closes the file and renames it to its final name (no-op if never
-  /// opened).
+  /// opened). Throws std::runtime_error, without renaming, when any write or the close failed.
   void commit();
 
  private:
+  void check(const char* what);
+
   std::filesystem::path path_, tmp_;
   std::ofstream out_;
   std::string buf_;

@@ -85,7 +85,17 @@ Loaded load_abstractions(Components& comps, const PipelineSettings& s, const Ima
       int idx = -1;
       for (std::size_t j = base; j < out.abstractions.size(); ++j)
         if (out.abstractions[j].meta.id == k.skill.abstraction) idx = static_cast<int>(j);
-      if (idx < 0) continue;  // a skill whose abstraction is not in the set: ignored
+      if (idx < 0) {
+        std::string ids;
+        for (std::size_t j = base; j < out.abstractions.size(); ++j)
+          ids += (ids.empty() ? "" : ", ") + std::to_string(out.abstractions[j].meta.id);
+        throw ConfigError(s.load.locs[i], "abstractions.load: skill " + k.dir.string() +
+                                              " is made on abstraction " +
+                                              std::to_string(k.skill.abstraction) +
+                                              ", which is not among the abstractions loaded from " +
+                                              s.load.paths[i] + " (ids: " +
+                                              (ids.empty() ? "none" : ids) + ")");
+      }
       out.skill_module.push_back(idx);
       out.skills.push_back(std::move(k));
     }

@@ -82,6 +82,14 @@ struct Fields {
       wrong(key, std::to_string(v) + " is out of range");
     return static_cast<int>(v);
   }
+  /// An integer in [lo, hi]: anything else is named with its range.
+  std::int64_t integer_in(std::string_view key, std::int64_t lo, std::int64_t hi) const {
+    const std::int64_t v = integer(key);
+    if (v < lo || v > hi)
+      wrong(key, std::to_string(v) + " is out of range (must be " + std::to_string(lo) + " to " +
+                     std::to_string(hi) + ")");
+    return v;
+  }
   double number(std::string_view key) const {
     const json& n = get(key);
     if (!n.is_number() && !n.is_null()) wrong(key, "not a number");
@@ -116,7 +124,10 @@ json quantizer_json(const Quantizer& q) {
           {"hysteresis", q.hysteresis}};
 }
 
-Quantizer read_quantizer(const Fields& f) {
+// The quantizer of an abstraction with `output_dim` outputs: a threshold quantizer's two centres
+// are finite, distinct and one value per output, or both empty (no levels were found when the
+// module froze: the sign rule).
+Quantizer read_quantizer(const Fields& f, int output_dim) {
   const json& qn = f.get("quantizer");
   Fields q{qn, f.file, f.where};
   Quantizer out;
@@ -132,6 +143,19 @@ Quantizer read_quantizer(const Fields& f) {
   out.hysteresis = q.number("hysteresis");
   if (!(out.hysteresis >= 0.0 && out.hysteresis < 1.0))
     bad(f.where, f.file, "corrupted: quantizer hysteresis");
+  for (const auto* c : {&out.low, &out.high})
+    for (Eigen::Index i = 0; i < c->size(); ++i)
+      if (!std::isfinite((*c)(i)))
+        q.wrong(c == &out.low ? "quantizer.low" : "quantizer.high",
+                "value " + std::to_string(i) + " is null or not finite");
+  if (out.low.size() != out.high.size() ||
+      (out.low.size() != 0 && out.low.size() != output_dim))
+    q.wrong("quantizer.low", "the centres have " + std::to_string(out.low.size()) + " and " +
+                                 std::to_string(out.high.size()) +
+                                 " values; the abstraction has " + std::to_string(output_dim) +
+                                 " outputs (both must have that many, or none)");
+  if (out.low.size() != 0 && out.low == out.high)
+    q.wrong("quantizer.low", "low and high are the same point: no threshold between them");
   return out;
 }
 
@@ -189,15 +213,15 @@ StoredAbstraction read_abstraction(const fs::path& dir, const SourceLoc& where) 
   m.option = f.text("option");
   m.encoder_plugin = f.text("encoder_plugin");
   m.clusterer_plugin = f.text("clusterer_plugin");
-  m.input_dim = f.small_integer("input_dim");
-  m.output_dim = f.small_integer("output_dim");
+  m.input_dim = static_cast<int>(f.integer_in("input_dim", 1, std::numeric_limits<int>::max()));
+  m.output_dim = static_cast<int>(f.integer_in("output_dim", 1, 1000000));
   {
     Fields im{f.get("image"), mf, where};
-    m.image.width = im.small_integer("width");
-    m.image.height = im.small_integer("height");
-    m.image.cameras = im.small_integer("cameras");
+    m.image.width = static_cast<int>(im.integer_in("width", 1, 1000000));
+    m.image.height = static_cast<int>(im.integer_in("height", 1, 1000000));
+    m.image.cameras = static_cast<int>(im.integer_in("cameras", 1, 1000));
   }
-  m.quantizer = read_quantizer(f);
+  m.quantizer = read_quantizer(f, m.output_dim);
   const json& cs = f.get("centers");
   if (!cs.is_array()) bad(where, mf, "corrupted field 'centers'");
   for (const auto& c : cs) m.centers.push_back(f.vec(c, "centers"));
@@ -279,12 +303,19 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   k.space.hands = f.has("hand_states") ? f.small_integer("hand_states") : 1;
   if (k.space.hands < 1 || k.space.hands > 3)
     bad(where, mf, "corrupted: hand_states must be 1, 2 or 3");
-  k.timeout = f.small_integer("timeout");
+  // The option's step limit: the config allows 1 to 1000000 (skills.timeout).
+  k.timeout = static_cast<int>(f.integer_in("timeout", 1, 1000000));
   // Skills saved before persistence existed count every change at once.
   k.persistence = f.has("persistence") ? f.small_integer("persistence") : 1;
   if (k.persistence < 1 || k.persistence > 1000000) bad(where, mf, "corrupted: bad persistence");
-  k.model_samples = f.integer("model_samples");
-  k.quantizer = read_quantizer(f);
+  k.model_samples = f.integer_in("model_samples", 0, std::numeric_limits<std::int64_t>::max());
+  // Its abstraction first: the quantizer has one value per output of it, and the ids must agree.
+  out.abstraction = read_abstraction(dir / "abstraction", where);
+  if (out.abstraction.meta.id != k.abstraction)
+    f.wrong("abstraction", "the skill is made on abstraction " + std::to_string(k.abstraction) +
+                               ", but its abstraction/abstraction.json has id " +
+                               std::to_string(out.abstraction.meta.id));
+  k.quantizer = read_quantizer(f, out.abstraction.meta.output_dim);
   const std::size_t n = static_cast<std::size_t>(k.space.states());
   const std::vector<double> pol = f.numbers("policy"), init = f.numbers("initiation"),
                             rew = f.numbers("rewards"), vis = f.numbers("visits"),
@@ -292,12 +323,23 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   if (pol.size() != n || init.size() != n || rew.size() != n * kNumActions ||
       vis.size() != n * kNumActions)
     bad(where, mf, "corrupted: policy, initiation, rewards or visits have the wrong size");
-  for (double a : pol) {
-    if (!(a >= 0 && a < kNumActions))
-      bad(where, mf, "corrupted: an action out of range in the policy");
+  for (std::size_t i = 0; i < pol.size(); ++i) {
+    const double a = pol[i];
+    if (!(a >= 0 && a < kNumActions) || a != std::floor(a))
+      f.wrong("policy", "state " + std::to_string(i) + ": " + format_number(a) +
+                            " is not an action (an integer from 0 to " +
+                            std::to_string(kNumActions - 1) + ")");
     k.policy.push_back(static_cast<int>(a));
   }
-  for (double v : init) k.initiation.push_back(v != 0.0 ? 1 : 0);
+  for (std::size_t i = 0; i < init.size(); ++i) {
+    if (init[i] != 0.0 && init[i] != 1.0)
+      f.wrong("initiation", "state " + std::to_string(i) + ": " + format_number(init[i]) +
+                                " is neither 0 nor 1");
+    k.initiation.push_back(init[i] != 0.0 ? 1 : 0);
+  }
+  for (std::size_t i = 0; i < rew.size(); ++i)
+    if (!std::isfinite(rew[i]))
+      f.wrong("rewards", "entry " + std::to_string(i) + " is null or not finite");
   k.rewards = rew;
   for (double v : vis) {
     // A count: NaN (null) or beyond int64 would make the conversion undefined.
@@ -311,7 +353,6 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
       for (int a = 0; a < kNumActions; ++a)
         k.q(static_cast<Eigen::Index>(s), a) = q[s * kNumActions + a];
   }
-  out.abstraction = read_abstraction(dir / "abstraction", where);
   return out;
 }
 

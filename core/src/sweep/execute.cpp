@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -69,6 +70,31 @@ const char* signal_name(int sig) {
 }
 
 void noop_handler(int) {}
+
+// A job's directory may be cleared for its run only when it holds nothing but what a run and the
+// sweep write there (the rule of `skillab run --overwrite`); anything else stops the job with the
+// directory as it was.
+void check_job_dir(const fs::path& dir) {
+  std::vector<fs::path> other, own;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const fs::path n = e.path().filename();
+    if (n == kStatusFile || n == kConsoleFile || is_run_output(n))
+      own.push_back(e.path());
+    else
+      other.push_back(e.path());
+  }
+  if (ec) throw std::runtime_error("cannot list " + dir.string() + ": " + ec.message());
+  std::sort(other.begin(), other.end());
+  if (!other.empty())
+    throw RunDirError(dir.string() + " holds files that neither a run nor the sweep writes (" +
+                      names_of(other) +
+                      "); nothing was removed. Move them away, or choose another --out or --name");
+  for (const auto& p : own)
+    if (const std::string b = removal_blocker(p); !b.empty())
+      throw RunDirError("cannot clear " + dir.string() + " for its run: cannot remove " +
+                        p.string() + " (" + b + "); nothing was removed");
+}
 
 // Blocks the signals the loop waits for and restores everything on destruction.
 class SignalScope {
@@ -260,6 +286,7 @@ RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
     // job is not started. The lock is released before the job's `skillab run` takes it again.
     try {
       const RunDirLock lock(dir, "skillab sweep (clearing job " + sweep.jobs[i].dir + ")");
+      check_job_dir(dir);
       clear_run_dir(dir);
     } catch (const RunDirError& e) {
       clear_line();
@@ -325,6 +352,12 @@ RunReport run_jobs(const Sweep& sweep, const std::vector<std::size_t>& jobs,
       if (s.status != "ok") {
         s.error = last_line(dir / kConsoleFile);
         if (s.status == "interrupted" && s.error.empty()) s.error = "stopped by the sweep";
+        // A job killed by a signal it did not handle: the reason first (its last line is what it
+        // was doing, not why it ended).
+        if (s.status == "failed" && s.signal)
+          s.error = std::string("killed by SIG") + signal_name(s.signal) + " (signal " +
+                    std::to_string(s.signal) + ")" +
+                    (s.error.empty() ? "" : "; its last line: " + s.error);
       }
       write_status(dir, s);
       ++finished;

@@ -208,6 +208,14 @@ class BatchSfa final : public Encoder {
       throw std::runtime_error("batch_sfa state: written with progress_window " +
                                std::to_string(pw) + ", this configuration has " +
                                std::to_string(cfg_.progress_window));
+    // The mean and W hold (1 + j) doubles per input: a state claiming more inputs than its bytes
+    // can hold is refused before anything is allocated for them.
+    const std::uint64_t need = n * (1 + j) * 8;
+    if (need > remaining_bytes(in))
+      throw std::runtime_error("batch_sfa state: claims " + std::to_string(n) +
+                               " inputs, which need " + std::to_string(need) +
+                               " bytes, but only " + std::to_string(remaining_bytes(in)) +
+                               " are left (corrupt or truncated)");
     initialize(static_cast<int>(n));
     if (cap != static_cast<std::uint64_t>(cap_))
       throw std::runtime_error("batch_sfa state: written with refit_every " + std::to_string(cap) +

@@ -119,15 +119,15 @@ Config read_config(const PluginArgs& args) {
   c.cup_damping = r.number("cup_damping", c.cup_damping, Bounds::range(0, 1));
   c.table_friction = r.number("table_friction", c.table_friction, Bounds::range(0, 5));
   c.finger_friction = r.number("finger_friction", c.finger_friction, Bounds::range(0, 5));
-  const auto home = r.integers("cup_home_cell", {2, 2}, 2, Bounds::at_least(0));
-  c.cup_home_cell = {static_cast<int>(home[0]), static_cast<int>(home[1])};
+  const auto home = r.int_values("cup_home_cell", {2, 2}, 2, Bounds::at_least(0));
+  c.cup_home_cell = {home[0], home[1]};
   if (c.cup_home_cell[0] >= g.cols || c.cup_home_cell[1] >= g.rows)
     r.fail("cup_home_cell", "is off the 10 x 5 grid");
   // The gaze follows the cup's home unless it is given: 3 cm east of the home cell's centre, on the
   // table (for the default home (2, 2): [0.07, 0.32, 0.70]), so moving the cup keeps it in view.
   const ConfigNode* gaze_node = r.section() ? r.section()->find("gaze_target") : nullptr;
   if (gaze_node && !gaze_node->is_null()) {
-    const auto gaze_target = r.numbers("gaze_target", {}, 3);
+    const auto gaze_target = r.numbers("gaze_target", {}, 3, Bounds::range(-1000, 1000));
     g.gaze_target = {gaze_target[0], gaze_target[1], gaze_target[2]};
   } else {
     r.allow("gaze_target");
@@ -147,13 +147,13 @@ Config read_config(const PluginArgs& args) {
            "the thickness must be at most hand_height - cup_height - 0.01 = " +
                std::to_string(max_thickness) + " m");
   c.tray_shade = static_cast<float>(r.number("tray_shade", c.tray_shade, Bounds::range(0, 1)));
-  const auto tray_cell = r.integers("tray_cell", {}, 2);
+  const auto tray_cell = r.int_values("tray_cell", {}, 2);
   if (!tray_cell.empty()) {
     if (tray_cell[0] < 0 || tray_cell[1] < 0 || tray_cell[0] >= g.cols || tray_cell[1] >= g.rows)
       r.fail("tray_cell", "(" + std::to_string(tray_cell[0]) + ", " + std::to_string(tray_cell[1]) +
                               ") is off the 10 x 5 grid");
     c.tray = true;
-    c.tray_cell = {static_cast<int>(tray_cell[0]), static_cast<int>(tray_cell[1])};
+    c.tray_cell = {tray_cell[0], tray_cell[1]};
     if (c.tray_cell == c.cup_home_cell)
       r.fail("tray_cell", "must differ from cup_home_cell (the cup's home is not on the tray)");
     // The cup at its home (with its placement jitter) must stand clear of the tray's footprint.
@@ -175,24 +175,29 @@ Config read_config(const PluginArgs& args) {
   c.grasp_max_tilt_deg = r.number("grasp_max_tilt_deg", c.grasp_max_tilt_deg, Bounds::range(0, 90));
   c.grasp_lift = r.number("grasp_lift", c.grasp_lift, Bounds::range(0, 0.03));
   c.interactor = r.flag("interactor", c.interactor);
-  const auto delay = r.integers("interactor_delay", {100, 300}, 2, Bounds::at_least(0));
+  const auto delay = r.int_values("interactor_delay", {100, 300}, 2, Bounds::at_least(0));
   if (delay[1] < delay[0]) r.fail("interactor_delay", "needs [min, max] with min <= max");
-  c.interactor_delay = {static_cast<int>(delay[0]), static_cast<int>(delay[1])};
+  c.interactor_delay = delay;
   // By default the interactor acts while the hand is in the half of the grid away from the cup's
   // home (the eastern half for the default home (2, 2)), so its arm and the robot's do not meet.
   const bool home_west = 2 * c.cup_home_cell[0] < g.cols;
-  const std::vector<std::int64_t> away_half =
-      home_west ? std::vector<std::int64_t>{g.cols / 2, 0, g.cols - 1, g.rows - 1}
-                : std::vector<std::int64_t>{0, 0, (g.cols + 1) / 2 - 1, g.rows - 1};
+  const std::vector<int> away_half =
+      home_west ? std::vector<int>{g.cols / 2, 0, g.cols - 1, g.rows - 1}
+                : std::vector<int>{0, 0, (g.cols + 1) / 2 - 1, g.rows - 1};
   const ConfigNode* region_node =
       r.section() ? r.section()->find("interactor_hand_cells") : nullptr;
   if (!region_node || region_node->is_null()) r.allow("interactor_hand_cells");
   const auto region = region_node && !region_node->is_null()
-                          ? r.integers("interactor_hand_cells", away_half, 4, Bounds::at_least(0))
+                          ? r.int_values("interactor_hand_cells", away_half, 4, Bounds::at_least(0))
                           : away_half;
   if (region[2] < region[0] || region[3] < region[1])
     r.fail("interactor_hand_cells", "needs [x_min, y_min, x_max, y_max] with min <= max");
-  c.interactor_hand_cells.assign(region.begin(), region.end());
+  if (region[2] >= g.cols || region[3] >= g.rows)
+    r.fail("interactor_hand_cells", "cell (" + std::to_string(region[2]) + ", " +
+                                        std::to_string(region[3]) + ") is off the " +
+                                        std::to_string(g.cols) + " x " + std::to_string(g.rows) +
+                                        " grid");
+  c.interactor_hand_cells = region;
   c.grasp_upright = r.text("grasp_hold", "as_touched", {"as_touched", "upright"}) == "upright";
   c.release_home = r.flag("release_home", c.release_home);
   if (c.release_home && !c.grasp_upright)

@@ -99,25 +99,28 @@ struct GridConfig {
   Vector3d light_direction{-0.3, -0.2, -1.0};
 };
 
+// Positions and directions, in metres: finite and within a kilometre of the origin.
+const Bounds kCoord = Bounds::range(-1000, 1000);
+
 GridConfig read_config(const PluginArgs& args) {
   GridConfig c;
   const std::string& sec = args.section.empty() ? std::string("simulator") : args.section;
   ConfigReader r(args.config, sec);
-  c.cols = static_cast<int>(r.integer("cols", c.cols, Bounds::range(1, 1000)));
-  c.rows = static_cast<int>(r.integer("rows", c.rows, Bounds::range(1, 1000)));
+  c.cols = r.int_value("cols", c.cols, Bounds::range(1, 1000));
+  c.rows = r.int_value("rows", c.rows, Bounds::range(1, 1000));
   const auto cell = r.numbers("cell_size", {c.dx, c.dy}, 2, Bounds::positive());
   c.dx = cell[0];
   c.dy = cell[1];
-  c.origin = to3(r.numbers("grid_origin", {c.origin.x(), c.origin.y(), c.origin.z()}, 3));
+  c.origin = to3(r.numbers("grid_origin", {c.origin.x(), c.origin.y(), c.origin.z()}, 3, kCoord));
   c.control_period = r.number("control_period_s", c.control_period, Bounds::positive());
   c.background = static_cast<float>(r.number("background", c.background, Bounds::range(0, 1)));
-  c.light_direction = to3(r.numbers("light_direction", {-0.3, -0.2, -1.0}, 3));
+  c.light_direction = to3(r.numbers("light_direction", {-0.3, -0.2, -1.0}, 3, kCoord));
   if (c.light_direction.norm() == 0.0) r.fail("light_direction", "must not be the zero vector");
 
   {
     ConfigReader q(r.child("cup"), sec + ".cup");
-    const auto home = q.integers("home", {c.cup_home.x, c.cup_home.y}, 2, Bounds::at_least(0));
-    c.cup_home = {static_cast<int>(home[0]), static_cast<int>(home[1])};
+    const auto home = q.int_values("home", {c.cup_home.x, c.cup_home.y}, 2, Bounds::at_least(0));
+    c.cup_home = {home[0], home[1]};
     if (c.cup_home.x >= c.cols || c.cup_home.y >= c.rows)
       q.fail("home", "cell (" + std::to_string(c.cup_home.x) + ", " + std::to_string(c.cup_home.y) +
                          ") is off the " + std::to_string(c.cols) + " x " + std::to_string(c.rows) +
@@ -155,22 +158,22 @@ GridConfig read_config(const PluginArgs& args) {
         to3(q.numbers("closed_half_size", {0.035, 0.035, 0.028}, 3, Bounds::positive()));
     c.hand_shade = static_cast<float>(q.number("shade", c.hand_shade, Bounds::range(0, 1)));
     c.draw_arm = q.flag("draw_arm", c.draw_arm);
-    c.shoulder = to3(q.numbers("shoulder", {0.30, -0.08, 0.15}, 3));
+    c.shoulder = to3(q.numbers("shoulder", {0.30, -0.08, 0.15}, 3, kCoord));
     c.arm_half_thickness = q.number("arm_half_thickness", c.arm_half_thickness, Bounds::positive());
     c.arm_shade = static_cast<float>(q.number("arm_shade", c.arm_shade, Bounds::range(0, 1)));
     q.finish();
   }
   {
     ConfigReader q(r.child("interactor"), sec + ".interactor");
-    const auto d = q.integers("delay", {c.delay_min, c.delay_max}, 2, Bounds::at_least(0));
-    c.delay_min = static_cast<int>(d[0]);
-    c.delay_max = static_cast<int>(d[1]);
+    const auto d = q.int_values("delay", {c.delay_min, c.delay_max}, 2, Bounds::at_least(0));
+    c.delay_min = d[0];
+    c.delay_max = d[1];
     if (c.delay_min > c.delay_max) q.fail("delay", "the range is [min, max] with min <= max");
     // Default: the half of the grid that holds the cup's home (the west half for (2, 2)).
     const bool home_west = 2 * c.cup_home.x < c.cols;
-    const std::vector<std::int64_t> home_half =
-        home_west ? std::vector<std::int64_t>{0, c.cols / 2 - 1, 0, c.rows - 1}
-                  : std::vector<std::int64_t>{(c.cols + 1) / 2, c.cols - 1, 0, c.rows - 1};
+    const std::vector<int> home_half =
+        home_west ? std::vector<int>{0, c.cols / 2 - 1, 0, c.rows - 1}
+                  : std::vector<int>{(c.cols + 1) / 2, c.cols - 1, 0, c.rows - 1};
     // `keep_out: []`: nowhere (the interactor never waits for the hand).
     const ConfigNode* ko = q.section() ? q.section()->find("keep_out") : nullptr;
     if (ko && ko->is_sequence() && ko->items().empty()) {
@@ -180,24 +183,24 @@ GridConfig read_config(const PluginArgs& args) {
       c.keep_out[2] = 0;
       c.keep_out[3] = -1;
     } else {
-      const auto k = q.integers("keep_out", home_half, 4);
+      const auto k = q.int_values("keep_out", home_half, 4);
       if (k[1] < k[0] || k[3] < k[2])
         q.fail("keep_out", "needs [x_min, x_max, y_min, y_max] with min <= max (got [" +
                                std::to_string(k[0]) + ", " + std::to_string(k[1]) + ", " +
                                std::to_string(k[2]) + ", " + std::to_string(k[3]) +
                                "]); [] for nowhere");
-      for (int i = 0; i < 4; ++i) c.keep_out[i] = static_cast<int>(k[static_cast<std::size_t>(i)]);
+      for (int i = 0; i < 4; ++i) c.keep_out[i] = k[static_cast<std::size_t>(i)];
     }
-    c.arm_steps = static_cast<int>(q.integer("arm_steps", c.arm_steps, Bounds::range(1, 1000)));
+    c.arm_steps = q.int_value("arm_steps", c.arm_steps, Bounds::range(1, 1000));
     c.returns_displaced = q.text("returns", "toppled", {"toppled", "displaced"}) == "displaced";
-    c.interactor_shoulder = to3(q.numbers("shoulder", {-0.05, 0.85, 0.30}, 3));
+    c.interactor_shoulder = to3(q.numbers("shoulder", {-0.05, 0.85, 0.30}, 3, kCoord));
     c.interactor_shade =
         static_cast<float>(q.number("shade", c.interactor_shade, Bounds::range(0, 1)));
     q.finish();
   }
   {
     ConfigReader q(r.child("table"), sec + ".table");
-    const auto ctr = q.numbers("center", {0.0, 0.35}, 2);
+    const auto ctr = q.numbers("center", {0.0, 0.35}, 2, kCoord);
     const auto size = q.numbers("size", {1.40, 0.80, 0.04}, 3, Bounds::positive());
     c.table_half = 0.5 * to3(size);
     c.table_center = Vector3d(ctr[0], ctr[1], -c.table_half.z());  // top at z = 0
@@ -208,8 +211,8 @@ GridConfig read_config(const PluginArgs& args) {
     ConfigReader q(r.child("tray"), sec + ".tray");
     const ConfigNode* cell = q.section() ? q.section()->find("cell") : nullptr;
     if (cell && !cell->is_null()) {
-      const auto t = q.integers("cell", {}, 2, Bounds::at_least(0));
-      c.tray_cell = {static_cast<int>(t[0]), static_cast<int>(t[1])};
+      const auto t = q.int_values("cell", {}, 2, Bounds::at_least(0));
+      c.tray_cell = {t[0], t[1]};
       if (c.tray_cell.x >= c.cols || c.tray_cell.y >= c.rows)
         q.fail("cell", "cell (" + std::to_string(c.tray_cell.x) + ", " +
                            std::to_string(c.tray_cell.y) + ") is off the " +
@@ -230,8 +233,8 @@ GridConfig read_config(const PluginArgs& args) {
     ConfigReader q(r.child("eyes"), sec + ".eyes");
     c.gaze = q.text("gaze", "fixed", {"fixed", "follow_hand"}) == "fixed" ? Gaze::Fixed
                                                                           : Gaze::FollowHand;
-    c.head = to3(q.numbers("head", {0.0, -0.10, 0.40}, 3));
-    c.gaze_point = to3(q.numbers("gaze_point", {0.0, 0.30, 0.0}, 3));
+    c.head = to3(q.numbers("head", {0.0, -0.10, 0.40}, 3, kCoord));
+    c.gaze_point = to3(q.numbers("gaze_point", {0.0, 0.30, 0.0}, 3, kCoord));
     if ((c.gaze_point - c.head).norm() < 1e-6) q.fail("gaze_point", "must differ from the head");
     c.baseline = q.number("baseline", c.baseline, Bounds::at_least(0));
     c.fov_y_deg = q.number("fov_y_deg", c.fov_y_deg, Bounds::open(0, 180));
@@ -242,7 +245,7 @@ GridConfig read_config(const PluginArgs& args) {
   }
   {
     ConfigReader q(r.child("left_hand"), sec + ".left_hand");
-    c.left_hand_center = to3(q.numbers("center", {-0.40, -0.05, 0.10}, 3));
+    c.left_hand_center = to3(q.numbers("center", {-0.40, -0.05, 0.10}, 3, kCoord));
     c.left_hand_radius = q.number("radius", c.left_hand_radius, Bounds::positive());
     q.finish();
   }

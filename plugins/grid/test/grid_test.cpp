@@ -462,6 +462,43 @@ TEST(GridWorld, ConfigErrors) {
   }
 }
 
+// Integers beyond int range (cells, delays) and non-finite or huge coordinates are refused where
+// the section is read, naming the file, line, column and key, instead of wrapping.
+TEST(GridWorld, IntegersBeyondIntRangeAreRefusedWhereRead) {
+  PluginLoader loader;
+  auto error_of = [&](const std::string& yaml) -> std::string {
+    ConfigNode cfg = ConfigNode::parse(yaml, "bad.yaml");
+    PluginArgs a;
+    a.config = &cfg;
+    a.section = "simulator";
+    try {
+      loader.create<Simulator>("grid", a);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  struct Case {
+    const char* yaml;
+    const char* expect;
+  };
+  for (const Case& c : {
+           Case{"cup: {home: [3000000000, 2]}", "bad.yaml:1:15: simulator.cup.home: value 3000000000"},
+           Case{"tray: {cell: [2147483648, 0]}", "bad.yaml:1:15: simulator.tray.cell: value 2147483648"},
+           Case{"tray: {cell: [4294967296, 0]}", "simulator.tray.cell: value 4294967296"},
+           Case{"interactor: {delay: [2147483648, 2147483648]}",
+                "bad.yaml:1:22: simulator.interactor.delay: value 2147483648"},
+           Case{"interactor: {keep_out: [0, 4294967296, 0, 1]}", "simulator.interactor.keep_out"},
+           Case{"eyes: {head: [0, .inf, 0.4]}", "simulator.eyes.head: value .inf is not a finite"},
+           Case{"grid_origin: [1e308, 0, 0]", "simulator.grid_origin: value 1e308 is out of range"},
+       }) {
+    const std::string e = error_of(c.yaml);
+    EXPECT_NE(e.find(c.expect), std::string::npos) << c.yaml << " -> '" << e << "'";
+  }
+  // The largest int is read as it is (and then refused as off the grid, not wrapped).
+  EXPECT_NE(error_of("cup: {home: [2147483647, 2]}").find("is off the"), std::string::npos);
+}
+
 // The scene holds the table, cup, hand, arm and two eyes 6.8 cm apart; the closed hand is taller;
 // the interactor's arm appears only while it acts; a following gaze moves the eyes' view, a fixed
 // one not.

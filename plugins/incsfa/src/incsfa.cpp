@@ -295,6 +295,14 @@ class EngineT final : public Engine {
       throw std::runtime_error("incsfa state: written with progress_window " +
                                std::to_string(window) + ", this configuration has " +
                                std::to_string(cfg_.progress_window));
+    // The mean, V and W hold (1 + k + j) values per input: a state claiming more inputs than its
+    // bytes can hold is refused before anything is allocated for them.
+    const std::uint64_t need = n * (1 + k + j) * bytes;
+    if (need > remaining_bytes(in))
+      throw std::runtime_error("incsfa state: claims " + std::to_string(n) +
+                               " inputs, which need " + std::to_string(need) +
+                               " bytes, but only " + std::to_string(remaining_bytes(in)) +
+                               " are left (corrupt or truncated)");
     initialize(static_cast<int>(n));
     t_ = read_f64(in);
     total_var_ = read_f64(in);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -247,6 +248,33 @@ TEST(IncSfa, LoadRejectsIncompatibleOrTruncatedState) {
     std::stringstream in(blob.substr(0, blob.size() / 2));
     auto b = make("output_dim: 2\n");
     EXPECT_THROW(b->load(in), std::runtime_error);
+  }
+}
+
+// A state claiming more inputs than its bytes can hold is refused, naming the claim, before
+// anything is allocated for those inputs (2^30 inputs used to take 32 s, then bad_alloc).
+TEST(IncSfa, LoadRefusesAnInputCountItsBytesCannotHold) {
+  auto a = make("output_dim: 2\n");
+  a->initialize(12);
+  Eigen::VectorXf x = Eigen::VectorXf::LinSpaced(12, 0, 1);
+  for (int t = 0; t < 20; ++t) a->update(x * float(std::sin(t)), true);
+  std::stringstream ss;
+  a->save(ss);
+  std::string blob = ss.str();
+  // The header: the tag (its length, then its bytes) and the version; then the input count.
+  std::uint64_t tag = 0;
+  for (int i = 0; i < 8; ++i) tag |= std::uint64_t(static_cast<unsigned char>(blob[i])) << (8 * i);
+  const std::size_t at = 8 + tag + 8;
+  const std::uint64_t claim = 100000;
+  for (int i = 0; i < 8; ++i) blob[at + i] = static_cast<char>((claim >> (8 * i)) & 0xff);
+  std::stringstream in(blob);
+  auto b = make("output_dim: 2\n");
+  try {
+    b->load(in);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("incsfa state: claims 100000 inputs"), std::string::npos)
+        << e.what();
   }
 }
 
