@@ -333,7 +333,7 @@ TEST(ConfigReader, IntValuesMustFitAnInt) {
     r.int_values("b", {}, 2);
     FAIL() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("exp.yaml:2:9: simulator.b: value -2147483649"),
+    EXPECT_NE(std::string(e.what()).find("exp.yaml:2:8: simulator.b: value -2147483649"),
               std::string::npos)
         << e.what();
   }

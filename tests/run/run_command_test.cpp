@@ -264,7 +264,7 @@ TEST_F(RunCommand, OverwriteNeverDeletesWhatTheRunLoads) {
   fs::copy(base, self, fs::copy_options::recursive);
   fs::remove(self / "run.lock");
   const auto before = files_of(self);
-  for (const std::string load : {self.string(), (self / "abstractions").string()}) {
+  for (const std::string& load : {self.string(), (self / "abstractions").string()}) {
     r = run("abstractions.load=" + load + " --no-progress --overwrite --out " + self.string());
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_TRUE(has(r.output, "overwriting would delete what the run is about to load") &&
@@ -283,9 +283,11 @@ TEST_F(RunCommand, WriteErrorsEndTheRunWithAMessage) {
   const fs::path out = dir_ / "limited";
   fs::create_directories(out);
   std::string cmd = "cd " + dir_.string() + " && export SKILLAB_CACHE_DIR=" +
-                    (dir_ / "cache").string() + " && ulimit -f 1000 && " +
+                    (dir_ / "cache").string() + " && ulimit -f 1500 && " +
                     (bin_dir() / "skillab").string() + " run " + kTopple;
   for (const auto& g : kGrid) cmd += " " + g;
+  // No module freezes (nothing else is large); samples.csv outgrows the limit at about 20000 rows.
+  cmd += " curiosity.delta=1e-12 curiosity.max_samples=30000";
   const auto r = skillab::test::run_shell("bash -c '" + cmd + " --no-progress --out " +
                                           out.string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.output;
@@ -294,6 +296,7 @@ TEST_F(RunCommand, WriteErrorsEndTheRunWithAMessage) {
   EXPECT_TRUE(fs::exists(out / "INCOMPLETE"));
   EXPECT_TRUE(has(read_text(out / "INCOMPLETE"), "did not complete")) << read_text(out / "INCOMPLETE");
   EXPECT_FALSE(fs::exists(out / "samples.csv"));
+  EXPECT_TRUE(fs::exists(out / "samples.csv.partial"));
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
 

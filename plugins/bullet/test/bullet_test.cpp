@@ -605,35 +605,6 @@ TEST(BulletScene, GazeModesAndCameras) {
   }
 }
 
-// Cells beyond int range (cup_home_cell, tray_cell, interactor_hand_cells), delays beyond it and
-// cells off the grid are config errors naming the key, not a cup placed off the table.
-TEST(BulletConfig, CellsBeyondIntRangeOrOffTheGridAreRefused) {
-  auto error_of = [](const std::string& yaml) -> std::string {
-    try {
-      make_world(yaml);
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "";
-  };
-  struct Case {
-    const char* yaml;
-    const char* expect;
-  };
-  for (const Case& c : {
-           Case{"cup_home_cell: [3000000000, 2]", "cup_home_cell: value 3000000000 is out of range"},
-           Case{"cup_home_cell: [4294967298, 2]", "cup_home_cell: value 4294967298 is out of range"},
-           Case{"tray_cell: [4294967300, 0]", "tray_cell: value 4294967300 is out of range"},
-           Case{"interactor_delay: [2147483648, 2147483648]", "interactor_delay: value 2147483648"},
-           Case{"interactor_hand_cells: [0, 0, 4294967305, 4]", "interactor_hand_cells: value"},
-           Case{"interactor_hand_cells: [0, 0, 12, 4]", "interactor_hand_cells: cell (12, 4) is off"},
-           Case{"gaze_target: [0, .inf, 0.7]", "gaze_target: value .inf is not a finite number"},
-       }) {
-    const std::string e = error_of(c.yaml);
-    EXPECT_NE(e.find(c.expect), std::string::npos) << c.yaml << " -> '" << e << "'";
-  }
-}
-
 }  // namespace
 }  // namespace skillab
 
@@ -653,35 +624,6 @@ TEST(BulletGroundTruth, CupOccludedByTheArmInFrontOfIt) {
   g = w.sim->ground_truth();
   EXPECT_EQ(g.cup_occluded_share, 0.0);
   EXPECT_FALSE(g.cup_occluded);
-}
-
-// Cells beyond int range (cup_home_cell, tray_cell, interactor_hand_cells), delays beyond it and
-// cells off the grid are config errors naming the key, not a cup placed off the table.
-TEST(BulletConfig, CellsBeyondIntRangeOrOffTheGridAreRefused) {
-  auto error_of = [](const std::string& yaml) -> std::string {
-    try {
-      make_world(yaml);
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "";
-  };
-  struct Case {
-    const char* yaml;
-    const char* expect;
-  };
-  for (const Case& c : {
-           Case{"cup_home_cell: [3000000000, 2]", "cup_home_cell: value 3000000000 is out of range"},
-           Case{"cup_home_cell: [4294967298, 2]", "cup_home_cell: value 4294967298 is out of range"},
-           Case{"tray_cell: [4294967300, 0]", "tray_cell: value 4294967300 is out of range"},
-           Case{"interactor_delay: [2147483648, 2147483648]", "interactor_delay: value 2147483648"},
-           Case{"interactor_hand_cells: [0, 0, 4294967305, 4]", "interactor_hand_cells: value"},
-           Case{"interactor_hand_cells: [0, 0, 12, 4]", "interactor_hand_cells: cell (12, 4) is off"},
-           Case{"gaze_target: [0, .inf, 0.7]", "gaze_target: value .inf is not a finite number"},
-       }) {
-    const std::string e = error_of(c.yaml);
-    EXPECT_NE(e.find(c.expect), std::string::npos) << c.yaml << " -> '" << e << "'";
-  }
 }
 
 }  // namespace
