@@ -241,8 +241,9 @@ ConfigNode parse_yaml(const std::string& text, const std::string& file, const st
       const ConfigNode extra = second.take();
       SourceLoc l = extra.loc();
       if (l.file.empty() && l.override.empty()) l = loc_of(YAML::Mark::null_mark(), file, ov);
-      throw ConfigError(l, "a second YAML document (after '---'): a config holds one document; "
-                           "merge the two or remove the separator");
+      throw ConfigError(l,
+                        "a second YAML document (after '---'): a config holds one document; "
+                        "merge the two or remove the separator");
     }
     return root;
   } catch (const YAML::Exception& e) {

@@ -148,8 +148,7 @@ void prepare_run_dir(const fs::path& out, bool overwrite, const RunDirNames& nam
   for (const auto& in : inputs)
     if (is_within(in.path, out))
       throw RunDirError(names.overwrite + ": the run loads " + in.path.string() + " (" + in.where +
-                        ": abstractions.load), which lies in the output directory " +
-                        out.string() +
+                        ": abstractions.load), which lies in the output directory " + out.string() +
                         ": overwriting would delete what the run is about to load; nothing was "
                         "removed. Choose another " +
                         names.out + ", or copy the run away and load it from there");

@@ -293,8 +293,7 @@ TEST(ConfigNode, SecondDocumentIsAnError) {
     parse("seed: 1\n---\nseed: 2\n");
     FAIL() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("exp.yaml:3:1: a second YAML document"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("exp.yaml:3:1: a second YAML document"), std::string::npos)
         << e.what();
   }
   EXPECT_NO_THROW(parse("---\nseed: 1\n"));  // one document with its start marker
@@ -308,7 +307,8 @@ TEST(ConfigReader, NonFiniteNumbersAreRefused) {
     r.number("d", 1.0, Bounds::positive());
     FAIL() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()), "exp.yaml:1:4: curiosity.d: value .inf is not a finite number");
+    EXPECT_EQ(std::string(e.what()),
+              "exp.yaml:1:4: curiosity.d: value .inf is not a finite number");
   }
   EXPECT_THROW(r.number("e", 1.0), ConfigError);
   EXPECT_THROW(r.numbers("l", {}), ConfigError);

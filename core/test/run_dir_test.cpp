@@ -132,8 +132,7 @@ TEST(RunDir, OverwriteChecksEverythingIsRemovableFirst) {
       code = 1;  // no error
     } catch (const skillab::RunDirError& e) {
       const std::string m = e.what();
-      if (m.find("cannot remove") == std::string::npos ||
-          m.find("skill_1") == std::string::npos ||
+      if (m.find("cannot remove") == std::string::npos || m.find("skill_1") == std::string::npos ||
           m.find("nothing was removed") == std::string::npos)
         code = 2;
     } catch (...) {

@@ -1043,8 +1043,8 @@ TEST(Store, OutOfRangeFieldsAreNamedErrors) {
   };
   for (const Case& c : cases) {
     const std::string e = error_with(c.patch, c.abs_patch);
-    EXPECT_NE(e.find(c.expect), std::string::npos) << c.patch.dump() << c.abs_patch.dump() << " -> '"
-                                                   << e << "'";
+    EXPECT_NE(e.find(c.expect), std::string::npos)
+        << c.patch.dump() << c.abs_patch.dump() << " -> '" << e << "'";
   }
   // Both centres empty is the sign rule, as a module that froze without levels saves it.
   EXPECT_EQ(error_with({{"quantizer", {{"low", json::array()}, {"high", json::array()}}}}), "");

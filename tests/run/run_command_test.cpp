@@ -241,7 +241,8 @@ TEST_F(RunCommand, SecondRunIntoARunningOnesDirectoryIsRefused) {
 TEST_F(RunCommand, IntegersBeyondIntRangeExitTwo) {
   for (const std::string ov :
        {"simulator.cup.home=[3000000000,2]", "simulator.tray.cell=[2147483648,0]",
-        "simulator.tray.cell=[4294967296,0]", "simulator.interactor.delay=[2147483648,2147483648]"}) {
+        "simulator.tray.cell=[4294967296,0]",
+        "simulator.interactor.delay=[2147483648,2147483648]"}) {
     std::string cmd = (bin_dir() / "skillab").string() + " validate " + kTopple;
     for (const auto& g : kGrid) cmd += " " + g;
     const auto v = skillab::test::run_shell(cmd + " '" + ov + "'");
@@ -282,19 +283,20 @@ TEST_F(RunCommand, OverwriteNeverDeletesWhatTheRunLoads) {
 TEST_F(RunCommand, WriteErrorsEndTheRunWithAMessage) {
   const fs::path out = dir_ / "limited";
   fs::create_directories(out);
-  std::string cmd = "cd " + dir_.string() + " && export SKILLAB_CACHE_DIR=" +
-                    (dir_ / "cache").string() + " && ulimit -f 1500 && " +
-                    (bin_dir() / "skillab").string() + " run " + kTopple;
+  std::string cmd = "cd " + dir_.string() +
+                    " && export SKILLAB_CACHE_DIR=" + (dir_ / "cache").string() +
+                    " && ulimit -f 1500 && " + (bin_dir() / "skillab").string() + " run " + kTopple;
   for (const auto& g : kGrid) cmd += " " + g;
   // No module freezes (nothing else is large); samples.csv outgrows the limit at about 20000 rows.
   cmd += " curiosity.delta=1e-12 curiosity.max_samples=30000";
-  const auto r = skillab::test::run_shell("bash -c '" + cmd + " --no-progress --out " +
-                                          out.string() + "'");
+  const auto r =
+      skillab::test::run_shell("bash -c '" + cmd + " --no-progress --out " + out.string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(has(r.output, "cannot write samples.csv") && has(r.output, "File too large"))
       << r.output;
   EXPECT_TRUE(fs::exists(out / "INCOMPLETE"));
-  EXPECT_TRUE(has(read_text(out / "INCOMPLETE"), "did not complete")) << read_text(out / "INCOMPLETE");
+  EXPECT_TRUE(has(read_text(out / "INCOMPLETE"), "did not complete"))
+      << read_text(out / "INCOMPLETE");
   EXPECT_FALSE(fs::exists(out / "samples.csv"));
   EXPECT_TRUE(fs::exists(out / "samples.csv.partial"));
   EXPECT_FALSE(fs::exists(out / "summary.json"));
@@ -321,4 +323,31 @@ TEST_F(RunCommand, RenderRefusesARunDirectory) {
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   EXPECT_TRUE(fs::exists(out / "labels.csv"));
   EXPECT_TRUE(has(read_text(out / "config.yaml"), "seed: 5"));
+}
+
+// A saved skill made on an abstraction the loaded run does not hold is an error naming the skill
+// and the ids there are (it used to be dropped without a word); validate and run exit 2.
+TEST_F(RunCommand, ASkillWithoutItsAbstractionIsAnError) {
+  const fs::path base = dir_ / "base";
+  auto r = run("--no-progress --out " + base.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(base / "skills" / "skill_1" / "skill.json"));
+  // The skill and its own copy of the abstraction say 5; the run's abstractions/ holds 1.
+  for (const fs::path& f : {base / "skills" / "skill_1" / "skill.json",
+                            base / "skills" / "skill_1" / "abstraction" / "abstraction.json"}) {
+    std::string text = read_text(f);
+    const std::string key = f.filename() == "skill.json" ? "\"abstraction\": 1," : "\"id\": 1,";
+    const std::size_t at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << f << text.substr(0, 300);
+    text.replace(at, key.size(), key.substr(0, key.size() - 2) + "5,");
+    std::ofstream(f, std::ios::trunc) << text;
+  }
+  r = run("abstractions.load=" + base.string() + " --no-progress --out " + (dir_ / "g").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output,
+                  "skill_1 is made on abstraction 5, which is not among the abstractions "
+                  "loaded from " +
+                      base.string() + " (ids: 1)"))
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "g"));
 }

@@ -326,8 +326,7 @@ TEST_F(Commands, SolveNonFiniteSolutionFails) {
     const auto r = run("solve " + cfg + extra + " --transitions " + path("P.npy") + " --rewards " +
                        path("Rbig.npy") + " --output " + path("big.csv"));
     EXPECT_EQ(r.code, 2) << extra << r.output;
-    EXPECT_TRUE(has(r.output, "the solution is not finite: Q(state ") &&
-                has(r.output, "Rbig.npy"))
+    EXPECT_TRUE(has(r.output, "the solution is not finite: Q(state ") && has(r.output, "Rbig.npy"))
         << r.output;
     EXPECT_FALSE(has(r.output, "converged")) << r.output;
     EXPECT_FALSE(fs::exists(path("big.csv")));

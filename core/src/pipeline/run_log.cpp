@@ -3,8 +3,8 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 #include "experiment_state.hpp"
@@ -19,7 +19,8 @@ void CsvFile::open(const fs::path& path, const std::string& header) {
   path_ = path;
   tmp_ = path.string() + ".partial";
   out_.open(tmp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw std::runtime_error("cannot write " + tmp_.string() + ": " + std::strerror(errno));
+  if (!out_)
+    throw std::runtime_error("cannot write " + tmp_.string() + ": " + std::strerror(errno));
   out_ << header << '\n';
   check("write");
 }
@@ -29,8 +30,8 @@ void CsvFile::check(const char* what) {
   const int err = errno;
   // The file stays under its temporary name: a truncated table never gets the final one.
   throw std::runtime_error("cannot " + std::string(what) + " " + path_.filename().string() + " (" +
-                           tmp_.string() + "): " +
-                           (err ? std::strerror(err) : "the stream reported an error") +
+                           tmp_.string() +
+                           "): " + (err ? std::strerror(err) : "the stream reported an error") +
                            "; the file is incomplete");
 }
 

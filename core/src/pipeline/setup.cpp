@@ -89,12 +89,11 @@ Loaded load_abstractions(Components& comps, const PipelineSettings& s, const Ima
         std::string ids;
         for (std::size_t j = base; j < out.abstractions.size(); ++j)
           ids += (ids.empty() ? "" : ", ") + std::to_string(out.abstractions[j].meta.id);
-        throw ConfigError(s.load.locs[i], "abstractions.load: skill " + k.dir.string() +
-                                              " is made on abstraction " +
-                                              std::to_string(k.skill.abstraction) +
-                                              ", which is not among the abstractions loaded from " +
-                                              s.load.paths[i] + " (ids: " +
-                                              (ids.empty() ? "none" : ids) + ")");
+        throw ConfigError(s.load.locs[i],
+                          "abstractions.load: skill " + k.dir.string() +
+                              " is made on abstraction " + std::to_string(k.skill.abstraction) +
+                              ", which is not among the abstractions loaded from " +
+                              s.load.paths[i] + " (ids: " + (ids.empty() ? "none" : ids) + ")");
       }
       out.skill_module.push_back(idx);
       out.skills.push_back(std::move(k));

@@ -148,11 +148,10 @@ Quantizer read_quantizer(const Fields& f, int output_dim) {
       if (!std::isfinite((*c)(i)))
         q.wrong(c == &out.low ? "quantizer.low" : "quantizer.high",
                 "value " + std::to_string(i) + " is null or not finite");
-  if (out.low.size() != out.high.size() ||
-      (out.low.size() != 0 && out.low.size() != output_dim))
+  if (out.low.size() != out.high.size() || (out.low.size() != 0 && out.low.size() != output_dim))
     q.wrong("quantizer.low", "the centres have " + std::to_string(out.low.size()) + " and " +
-                                 std::to_string(out.high.size()) +
-                                 " values; the abstraction has " + std::to_string(output_dim) +
+                                 std::to_string(out.high.size()) + " values; the abstraction has " +
+                                 std::to_string(output_dim) +
                                  " outputs (both must have that many, or none)");
   if (out.low.size() != 0 && out.low == out.high)
     q.wrong("quantizer.low", "low and high are the same point: no threshold between them");
@@ -333,8 +332,8 @@ StoredSkill read_skill(const fs::path& dir, const SourceLoc& where) {
   }
   for (std::size_t i = 0; i < init.size(); ++i) {
     if (init[i] != 0.0 && init[i] != 1.0)
-      f.wrong("initiation", "state " + std::to_string(i) + ": " + format_number(init[i]) +
-                                " is neither 0 nor 1");
+      f.wrong("initiation",
+              "state " + std::to_string(i) + ": " + format_number(init[i]) + " is neither 0 nor 1");
     k.initiation.push_back(init[i] != 0.0 ? 1 : 0);
   }
   for (std::size_t i = 0; i < rew.size(); ++i)

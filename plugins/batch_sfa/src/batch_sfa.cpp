@@ -213,8 +213,8 @@ class BatchSfa final : public Encoder {
     const std::uint64_t need = n * (1 + j) * 8;
     if (need > remaining_bytes(in))
       throw std::runtime_error("batch_sfa state: claims " + std::to_string(n) +
-                               " inputs, which need " + std::to_string(need) +
-                               " bytes, but only " + std::to_string(remaining_bytes(in)) +
+                               " inputs, which need " + std::to_string(need) + " bytes, but only " +
+                               std::to_string(remaining_bytes(in)) +
                                " are left (corrupt or truncated)");
     initialize(static_cast<int>(n));
     if (cap != static_cast<std::uint64_t>(cap_))

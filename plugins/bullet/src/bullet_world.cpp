@@ -181,9 +181,9 @@ Config read_config(const PluginArgs& args) {
   // By default the interactor acts while the hand is in the half of the grid away from the cup's
   // home (the eastern half for the default home (2, 2)), so its arm and the robot's do not meet.
   const bool home_west = 2 * c.cup_home_cell[0] < g.cols;
-  const std::vector<int> away_half =
-      home_west ? std::vector<int>{g.cols / 2, 0, g.cols - 1, g.rows - 1}
-                : std::vector<int>{0, 0, (g.cols + 1) / 2 - 1, g.rows - 1};
+  const std::vector<int> away_half = home_west
+                                         ? std::vector<int>{g.cols / 2, 0, g.cols - 1, g.rows - 1}
+                                         : std::vector<int>{0, 0, (g.cols + 1) / 2 - 1, g.rows - 1};
   const ConfigNode* region_node =
       r.section() ? r.section()->find("interactor_hand_cells") : nullptr;
   if (!region_node || region_node->is_null()) r.allow("interactor_hand_cells");
@@ -193,10 +193,9 @@ Config read_config(const PluginArgs& args) {
   if (region[2] < region[0] || region[3] < region[1])
     r.fail("interactor_hand_cells", "needs [x_min, y_min, x_max, y_max] with min <= max");
   if (region[2] >= g.cols || region[3] >= g.rows)
-    r.fail("interactor_hand_cells", "cell (" + std::to_string(region[2]) + ", " +
-                                        std::to_string(region[3]) + ") is off the " +
-                                        std::to_string(g.cols) + " x " + std::to_string(g.rows) +
-                                        " grid");
+    r.fail("interactor_hand_cells",
+           "cell (" + std::to_string(region[2]) + ", " + std::to_string(region[3]) +
+               ") is off the " + std::to_string(g.cols) + " x " + std::to_string(g.rows) + " grid");
   c.interactor_hand_cells = region;
   c.grasp_upright = r.text("grasp_hold", "as_touched", {"as_touched", "upright"}) == "upright";
   c.release_home = r.flag("release_home", c.release_home);

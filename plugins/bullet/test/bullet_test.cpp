@@ -498,9 +498,9 @@ std::vector<double> state_bits(const Simulator& s) {
 // The same seed and actions give bit-identical states (also after a reset); another seed differs.
 // The left arm touches nothing, so by default it follows its joint targets exactly instead of
 // being simulated (`left_arm: kinematic`, no physics cost). Against the motor-driven arm
-// (`left_arm: dynamic`) over 200 random steps its hand is drawn within 1 mm (measured: 0.01 mm), the
-// right palm within 0.1 mm, and the three scripted pushes of ToppleIsRepeatable leave the cup where they leave it with
-// the motor-driven arm, within 1 cm.
+// (`left_arm: dynamic`) over 200 random steps its hand is drawn within 1 mm (measured: 0.01 mm),
+// the right palm within 0.1 mm, and the three scripted pushes of ToppleIsRepeatable leave the cup
+// where they leave it with the motor-driven arm, within 1 cm.
 TEST(BulletPhysics, KinematicLeftArmMatchesTheMotorDrivenOne) {
   World kin = make_world("interactor: false"),
         dyn = make_world("{interactor: false, left_arm: dynamic}");
@@ -892,12 +892,15 @@ TEST(BulletConfig, CellsBeyondIntRangeOrOffTheGridAreRefused) {
     const char* expect;
   };
   for (const Case& c : {
-           Case{"cup_home_cell: [3000000000, 2]", "cup_home_cell: value 3000000000 is out of range"},
-           Case{"cup_home_cell: [4294967298, 2]", "cup_home_cell: value 4294967298 is out of range"},
+           Case{"cup_home_cell: [3000000000, 2]",
+                "cup_home_cell: value 3000000000 is out of range"},
+           Case{"cup_home_cell: [4294967298, 2]",
+                "cup_home_cell: value 4294967298 is out of range"},
            Case{"tray_cell: [4294967300, 0]", "tray_cell: value 4294967300 is out of range"},
            Case{"interactor_delay: [2147483648, 2147483648]", "interactor_delay: value 2147483648"},
            Case{"interactor_hand_cells: [0, 0, 4294967305, 4]", "interactor_hand_cells: value"},
-           Case{"interactor_hand_cells: [0, 0, 12, 4]", "interactor_hand_cells: cell (12, 4) is off"},
+           Case{"interactor_hand_cells: [0, 0, 12, 4]",
+                "interactor_hand_cells: cell (12, 4) is off"},
            Case{"gaze_target: [0, .inf, 0.7]", "gaze_target: value .inf is not a finite number"},
        }) {
     const std::string e = error_of(c.yaml);

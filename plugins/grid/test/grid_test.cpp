@@ -483,8 +483,10 @@ TEST(GridWorld, IntegersBeyondIntRangeAreRefusedWhereRead) {
     const char* expect;
   };
   for (const Case& c : {
-           Case{"cup: {home: [3000000000, 2]}", "bad.yaml:1:14: simulator.cup.home: value 3000000000"},
-           Case{"tray: {cell: [2147483648, 0]}", "bad.yaml:1:15: simulator.tray.cell: value 2147483648"},
+           Case{"cup: {home: [3000000000, 2]}",
+                "bad.yaml:1:14: simulator.cup.home: value 3000000000"},
+           Case{"tray: {cell: [2147483648, 0]}",
+                "bad.yaml:1:15: simulator.tray.cell: value 2147483648"},
            Case{"tray: {cell: [4294967296, 0]}", "simulator.tray.cell: value 4294967296"},
            Case{"interactor: {delay: [2147483648, 2147483648]}",
                 "bad.yaml:1:22: simulator.interactor.delay: value 2147483648"},

@@ -300,8 +300,8 @@ class EngineT final : public Engine {
     const std::uint64_t need = n * (1 + k + j) * bytes;
     if (need > remaining_bytes(in))
       throw std::runtime_error("incsfa state: claims " + std::to_string(n) +
-                               " inputs, which need " + std::to_string(need) +
-                               " bytes, but only " + std::to_string(remaining_bytes(in)) +
+                               " inputs, which need " + std::to_string(need) + " bytes, but only " +
+                               std::to_string(remaining_bytes(in)) +
                                " are left (corrupt or truncated)");
     initialize(static_cast<int>(n));
     t_ = read_f64(in);
@@ -622,10 +622,11 @@ class EngineT final : public Engine {
       SKILLAB_INCSFA_CASE(2)
       SKILLAB_INCSFA_CASE(3)
       SKILLAB_INCSFA_CASE(4)
-      SKILLAB_INCSFA_CASE(5) SKILLAB_INCSFA_CASE(6) SKILLAB_INCSFA_CASE(7) SKILLAB_INCSFA_CASE(8)
-          SKILLAB_INCSFA_CASE(9) SKILLAB_INCSFA_CASE(10) SKILLAB_INCSFA_CASE(11)
-              SKILLAB_INCSFA_CASE(12) SKILLAB_INCSFA_CASE(13) SKILLAB_INCSFA_CASE(14)
-                  SKILLAB_INCSFA_CASE(15) SKILLAB_INCSFA_CASE(16)
+      SKILLAB_INCSFA_CASE(5)
+      SKILLAB_INCSFA_CASE(6) SKILLAB_INCSFA_CASE(7) SKILLAB_INCSFA_CASE(8) SKILLAB_INCSFA_CASE(9)
+          SKILLAB_INCSFA_CASE(10) SKILLAB_INCSFA_CASE(11) SKILLAB_INCSFA_CASE(12)
+              SKILLAB_INCSFA_CASE(13) SKILLAB_INCSFA_CASE(14) SKILLAB_INCSFA_CASE(15)
+                  SKILLAB_INCSFA_CASE(16)
 #undef SKILLAB_INCSFA_CASE
                       default : pass2<0>(k_);
     }
