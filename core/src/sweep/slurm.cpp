@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <spdlog/spdlog.h>
+
 #include "skillab/io.hpp"
 #include "skillab/sweep/execute.hpp"
 
@@ -98,8 +100,14 @@ SlurmSubmission submit_slurm(const Sweep& sweep, const std::vector<std::size_t>&
   std::string id = out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1);
   id = id.substr(0, id.find(';'));
   s.job_id = id;
-  std::ofstream log(sweep.root / "slurm" / "submissions.txt", std::ios::app);
+  const fs::path log_file = sweep.root / "slurm" / "submissions.txt";
+  std::ofstream log(log_file, std::ios::app);
   log << utc_now() << " job " << id << " array " << array_ranges(jobs) << "\n";
+  log.close();
+  // The job is submitted either way: a record that could not be written is said, not fatal.
+  if (!log)
+    spdlog::warn("cannot write {}: job {} is submitted, but not recorded there", log_file.string(),
+                 id);
   return s;
 }
 
