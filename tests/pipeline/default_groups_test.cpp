@@ -1,10 +1,14 @@
 // Shows that the pipeline's group files (configs/curiosity, skills, evaluation and output/
-// default.yaml) hold the code's defaults, key for key: an experiment that picks them runs with the
-// same settings as one that names nothing, and every key is there for an override to change.
+// default.yaml) and the reference tables of docs/settings.md are what the settings' declaration
+// (settings.cpp) writes, that the files hold the code's defaults key for key (an experiment that
+// picks them runs with the same settings as one that names nothing), and that the reader built on
+// the declaration keeps its checks and messages.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <initializer_list>
+#include <stdexcept>
+#include <string>
 
 #include "skillab/compose.hpp"
 #include "skillab/pipeline/settings.hpp"
@@ -26,6 +30,18 @@ std::filesystem::path experiment_with_groups(const test::TempDir& dir, const std
   return dir.write("configs/experiment/e.yaml", yaml);
 }
 
+// `yaml` with every line indented by two spaces.
+std::string indent(const std::string& yaml) {
+  std::string out;
+  std::size_t pos = 0;
+  while (pos < yaml.size()) {
+    const std::size_t end = yaml.find('\n', pos);
+    out += "  " + yaml.substr(pos, end - pos + 1);
+    pos = end + 1;
+  }
+  return out;
+}
+
 PipelineSettings settings_of(const std::string& yaml) {
   test::TempDir dir("skillab-default-groups");
   const auto file =
@@ -33,68 +49,102 @@ PipelineSettings settings_of(const std::string& yaml) {
   return read_settings(resolve_config(file, {}).root);
 }
 
+// Every declared key of every group, read from its default file, has the value the code gives it
+// when the group is not named (settings_yaml lists all of a section's keys, so a new one is
+// compared too).
 TEST(DefaultGroups, HoldTheCodesDefaults) {
   const PipelineSettings code = settings_of("options: [{kind: random_walk}]\n");
   const PipelineSettings files = settings_of(
       "defaults: {curiosity: default, skills: default, evaluation: default, output: default}\n"
       "options: [{kind: random_walk}]\n");
-  const CuriositySettings &a = code.curiosity, &b = files.curiosity;
-  EXPECT_EQ(a.delta, b.delta);
-  EXPECT_EQ(a.gate_delta, b.gate_delta);
-  EXPECT_EQ(a.assign_options, b.assign_options);
-  EXPECT_EQ(a.stream_reward, b.stream_reward);
-  EXPECT_EQ(a.progress_reward, b.progress_reward);
-  EXPECT_EQ(a.order_reward, b.order_reward);
-  EXPECT_EQ(a.progress_windows, b.progress_windows);
-  EXPECT_EQ(a.per_stream_modules, b.per_stream_modules);
-  EXPECT_EQ(a.eta, b.eta);
-  EXPECT_EQ(a.epsilon, b.epsilon);
-  EXPECT_EQ(a.epsilon_decay, b.epsilon_decay);
-  EXPECT_EQ(a.epsilon_min, b.epsilon_min);
-  EXPECT_EQ(a.epsilon_reset, b.epsilon_reset);
-  EXPECT_EQ(a.min_information, b.min_information);
-  EXPECT_EQ(a.information_window, b.information_window);
-  EXPECT_EQ(a.information_given_abstractions, b.information_given_abstractions);
-  EXPECT_EQ(a.gamma, b.gamma);
-  EXPECT_EQ(a.error_smoothing, b.error_smoothing);
-  EXPECT_EQ(a.min_samples, b.min_samples);
-  EXPECT_EQ(a.structure_window, b.structure_window);
-  EXPECT_EQ(a.min_share, b.min_share);
-  EXPECT_EQ(a.min_separation, b.min_separation);
-  EXPECT_EQ(a.min_option_share, b.min_option_share);
-  EXPECT_EQ(a.max_flip_rate, b.max_flip_rate);
-  EXPECT_EQ(a.min_contrast, b.min_contrast);
-  EXPECT_EQ(a.levels, b.levels);
-  EXPECT_EQ(a.restart_samples, b.restart_samples);
-  EXPECT_EQ(a.max_samples, b.max_samples);
-  EXPECT_EQ(a.target_modules, b.target_modules);
-  EXPECT_EQ(a.extra_iterations, b.extra_iterations);
-  EXPECT_EQ(a.start.has_value(), b.start.has_value());
-  const SkillSettings &k = code.skills, &l = files.skills;
-  EXPECT_EQ(k.build, l.build);
-  EXPECT_EQ(k.quantizer, l.quantizer);
-  EXPECT_EQ(k.hysteresis, l.hysteresis);
-  EXPECT_EQ(k.reward, l.reward);
-  EXPECT_EQ(k.terminal, l.terminal);
-  EXPECT_EQ(k.hand_state, l.hand_state);
-  EXPECT_EQ(k.hand_motion, l.hand_motion);
-  EXPECT_EQ(k.reward_prior, l.reward_prior);
-  EXPECT_EQ(k.persistence, l.persistence);
-  EXPECT_EQ(k.logged_samples, l.logged_samples);
-  EXPECT_EQ(k.extra_samples, l.extra_samples);
-  EXPECT_EQ(k.practice_rounds, l.practice_rounds);
-  EXPECT_EQ(k.practice_episodes, l.practice_episodes);
-  EXPECT_EQ(k.gamma, l.gamma);
-  EXPECT_EQ(k.timeout, l.timeout);
-  const EvaluationSettings &e = code.evaluation, &f = files.evaluation;
-  EXPECT_EQ(e.enabled, f.enabled);
-  EXPECT_EQ(e.samples, f.samples);
-  EXPECT_EQ(e.episodes, f.episodes);
-  EXPECT_EQ(e.random_walk, f.random_walk);
-  EXPECT_EQ(e.horizon, f.horizon);
-  EXPECT_EQ(e.min_minority, f.min_minority);
-  EXPECT_EQ(code.output.samples_csv, files.output.samples_csv);
-  EXPECT_EQ(code.output.figures, files.output.figures);
+  for (const std::string& g : declared_sections()) {
+    EXPECT_EQ(settings_yaml(code, g, false), settings_yaml(files, g, false)) << g;
+    EXPECT_EQ(settings_yaml(code, g, false), settings_yaml(PipelineSettings{}, g, false)) << g;
+  }
+  // The mapped keys and the optional cell, spelled out.
+  EXPECT_TRUE(files.curiosity.order_reward);
+  EXPECT_FALSE(files.curiosity.stream_reward || files.curiosity.progress_reward);
+  EXPECT_TRUE(files.curiosity.per_stream_modules);
+  EXPECT_EQ(files.curiosity.levels, LevelSource::Split);
+  EXPECT_FALSE(files.curiosity.information_given_abstractions);
+  EXPECT_FALSE(files.curiosity.start.has_value());
+  EXPECT_EQ(files.curiosity.min_samples, 5000);
+}
+
+// The committed configs/<group>/default.yaml is what the declaration writes (`skillab settings
+// GROUP`), byte for byte: a setting added, removed or given another default or meaning in the code
+// fails here until the file is written again.
+TEST(DefaultGroups, FilesAreWhatTheDeclarationWrites) {
+  for (const std::string& g : declared_sections()) {
+    const auto file = std::filesystem::path(SKILLAB_SOURCE_DIR) / "configs" / g / "default.yaml";
+    EXPECT_EQ(test::read_text(file), default_yaml(g))
+        << file << " differs from the declaration: build/bin/skillab settings " << g << " > "
+        << file;
+  }
+}
+
+// docs/settings.md holds each group's reference table as the declaration writes it (`skillab
+// settings GROUP --reference`).
+TEST(DefaultGroups, ReferenceTablesInDocsAreTheDeclarations) {
+  const std::string doc =
+      test::read_text(std::filesystem::path(SKILLAB_SOURCE_DIR) / "docs" / "settings.md");
+  for (const std::string& g : declared_sections()) {
+    const std::string table = settings_reference(g);
+    EXPECT_NE(doc.find("## `" + g + "`\n\n" + table), std::string::npos)
+        << "docs/settings.md lacks the current table of " << g << ":\n"
+        << table;
+  }
+}
+
+// The declaration writes a key's value back as it reads it: a non-default setting survives the
+// round trip through settings_yaml, mapped keys included.
+TEST(DefaultGroups, WrittenValuesReadBack) {
+  const ConfigNode root = ConfigNode::parse(
+      "curiosity: {delta: 0.25, reward: progress, modules: shared, levels: clusters, "
+      "information_given: abstractions, min_samples: 7, start: [3, 4]}\n"
+      "skills: {quantizer: sign, hand_motion: false, timeout: 12}\n"
+      "evaluation: {min_minority: 0.125}\noutput: {figures: false}\n",
+      "t.yaml");
+  const PipelineSettings s = read_settings(root);
+  EXPECT_TRUE(s.curiosity.progress_reward);
+  EXPECT_FALSE(s.curiosity.order_reward);
+  EXPECT_FALSE(s.curiosity.per_stream_modules);
+  EXPECT_EQ(s.curiosity.levels, LevelSource::Clusters);
+  EXPECT_TRUE(s.curiosity.information_given_abstractions);
+  ASSERT_TRUE(s.curiosity.start.has_value());
+  EXPECT_EQ(*s.curiosity.start, (GridCell{3, 4}));
+  std::string yaml;
+  for (const std::string& g : declared_sections())
+    yaml += g + ":\n" + indent(settings_yaml(s, g, false));
+  const PipelineSettings back = read_settings(ConfigNode::parse(yaml, "back.yaml"));
+  for (const std::string& g : declared_sections())
+    EXPECT_EQ(settings_yaml(back, g, false), settings_yaml(s, g, false)) << g;
+  EXPECT_NE(settings_yaml(s, "curiosity", false).find("start: [3, 4]\n"), std::string::npos);
+  EXPECT_NE(settings_yaml(s, "curiosity", false).find("reward: progress\n"), std::string::npos);
+  EXPECT_THROW(settings_yaml(s, "options", false), std::invalid_argument);
+}
+
+// The checks beside the table, and a bound of the table, say what they said before, where.
+TEST(DefaultGroups, CrossChecksAndBoundsNameTheKey) {
+  const auto message = [](const std::string& yaml) -> std::string {
+    try {
+      read_settings(ConfigNode::parse(yaml, "t.yaml"));
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  EXPECT_EQ(message("curiosity:\n  min_samples: 20\n  max_samples: 10\n"),
+            "t.yaml:2:16: curiosity.min_samples: is 20, more than max_samples (10): no module "
+            "could ever freeze");
+  EXPECT_EQ(message("skills:\n  hand_state: false\n"),
+            "t.yaml:1:1: skills.hand_motion: needs skills.hand_state: true (the hand's motion is "
+            "part of its state)");
+  EXPECT_EQ(message("curiosity:\n  eta: 1.5\n"),
+            "t.yaml:2:8: curiosity.eta: value 1.5 is out of range (must be (0, 1))");
+  EXPECT_EQ(message("curiosity:\n  reward: nope\n"),
+            "t.yaml:2:11: curiosity.reward: 'nope' is not one of: total, stream, progress, "
+            "order");
 }
 
 // A pipeline group gets no `plugin:` key (the curiosity section would refuse it), and a key of it

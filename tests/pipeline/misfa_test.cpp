@@ -279,7 +279,7 @@ TEST(Training, RewardIsTheDecreaseOfTheError) {
 // Freezing needs a low smoothed error, enough samples and two occupied, separated clusters; a
 // module whose output sits in one cluster (it learned nothing) is never frozen.
 TEST(Freezing, RequiresTwoClusterStructure) {
-  FreezeRule rule{0.3, 100, 0.05, 1.0};
+  FreezeRule rule{0.3, 100, 0.05, 1.0, 0.0, 1.0, LevelSource::Clusters};
   Module m = fake_module({-1.0, 1.0});
   // Constant output at +1: error 0, but one cluster only.
   std::vector<float> ones(200, 1.0f);

@@ -139,16 +139,16 @@ enum class LevelSource {
   Split,     ///< the best two-group split of the recent outputs themselves (split_two_groups)
 };
 
-/// The freezing rule's settings.
+/// The freezing rule's settings: no defaults of their own (the curiosity section's settings fill
+/// them, freeze_rule in curiosity_rules.cpp); every field must be given.
 struct FreezeRule {
-  double delta = 0.3;
-  std::int64_t min_samples = 2000;
-  double min_share = 0.03;
-  double min_separation = 1.0;
-  double min_contrast = 0.0;  ///< separation / mean distance of the recent outputs to their centre
-  double max_flip_rate =
-      1.0;  ///< most share of consecutive recent outputs whose main cluster differs
-  LevelSource levels = LevelSource::Clusters;
+  double delta;              ///< δ: most smoothed estimation error
+  std::int64_t min_samples;  ///< fewest samples the module trained on
+  double min_share;          ///< least share of the recent outputs in each main cluster
+  double min_separation;     ///< least distance of the two main centres (feature units)
+  double min_contrast;       ///< least separation / mean distance of the outputs to their centre
+  double max_flip_rate;      ///< most share of consecutive recent outputs whose cluster differs
+  LevelSource levels;        ///< where the two feature levels come from
 };
 
 /// Why a module may (or may not) be frozen.
