@@ -138,7 +138,7 @@ TEST(DefaultGroups, CrossChecksAndBoundsNameTheKey) {
             "t.yaml:2:16: curiosity.min_samples: is 20, more than max_samples (10): no module "
             "could ever freeze");
   EXPECT_EQ(message("skills:\n  hand_state: false\n"),
-            "t.yaml:1:1: skills.hand_motion: needs skills.hand_state: true (the hand's motion is "
+            "t.yaml:2:3: skills.hand_motion: needs skills.hand_state: true (the hand's motion is "
             "part of its state)");
   EXPECT_EQ(message("curiosity:\n  eta: 1.5\n"),
             "t.yaml:2:8: curiosity.eta: value 1.5 is out of range (must be (0, 1))");

@@ -447,7 +447,7 @@ std::string_view section_header(std::string_view section) {
 
 // `text` as comment lines of at most kWidth characters, each starting with `first` (the first
 // line) or `rest`.
-constexpr std::size_t kWidth = 110;
+constexpr std::size_t kWidth = 106;
 std::string comment_lines(const std::string& text, const std::string& first,
                           const std::string& rest) {
   std::string out, line = first;
@@ -473,12 +473,12 @@ template <class S>
 std::string table_yaml(const Table<S>& table, const S& s, std::string_view section, bool comments) {
   constexpr std::size_t kColumn = 22;  // where a key's comment starts (one space at least)
   std::string out;
-  if (comments) out += comment_lines(std::string(section_header(section)), "#", "#");
+  if (comments) out += comment_lines(std::string(section_header(section)), "# ", "# ");
   for (const auto& setting : table) {
     std::string line = setting.name + ": " + setting.value(s);
     if (comments && !setting.meaning.empty()) {
       line.resize(std::max(line.size(), kColumn), ' ');
-      out += comment_lines(setting.meaning, line + " #", std::string(kColumn + 1, ' ') + "#");
+      out += comment_lines(setting.meaning, line + " # ", std::string(kColumn + 1, ' ') + "# ");
     } else {
       out += line + "\n";
     }

@@ -10,6 +10,7 @@
 
 #include "skillab/config.hpp"
 #include "skillab/pipeline/misfa.hpp"
+#include "skillab/pipeline/pipeline_export.hpp"
 #include "skillab/types.hpp"
 
 namespace skillab::pipeline {
@@ -226,16 +227,16 @@ const std::vector<std::string>& pipeline_sections();
 
 /// The sections whose settings are declared in one table each: curiosity, skills, evaluation,
 /// output.
-const std::vector<std::string>& declared_sections();
+SKILLAB_PIPELINE_EXPORT const std::vector<std::string>& declared_sections();
 /// `section`'s keys with their values in `s`, one `key: value` line each in the declaration's
 /// order; with `comments`, the default file's layout (the section's header, each key's meaning as
 /// a comment): default_yaml(section) is settings_yaml(PipelineSettings{}, section, true). Throws
 /// std::invalid_argument for a section not in declared_sections().
 std::string settings_yaml(const PipelineSettings& s, std::string_view section, bool comments);
 /// configs/<section>/default.yaml as the declaration writes it.
-std::string default_yaml(std::string_view section);
+SKILLAB_PIPELINE_EXPORT std::string default_yaml(std::string_view section);
 /// The markdown reference table of `section` (name, type, unit, default, allowed, meaning).
-std::string settings_reference(std::string_view section);
+SKILLAB_PIPELINE_EXPORT std::string settings_reference(std::string_view section);
 
 /// Reads and checks the pipeline's sections of a resolved config. Throws ConfigError.
 PipelineSettings read_settings(const ConfigNode& root);
