@@ -142,6 +142,11 @@ TEST(DefaultGroups, CrossChecksAndBoundsNameTheKey) {
             "part of its state)");
   EXPECT_EQ(message("curiosity:\n  eta: 1.5\n"),
             "t.yaml:2:8: curiosity.eta: value 1.5 is out of range (must be (0, 1))");
+  // δ must be finite and sensible: 1e308 passed a bare "> 0" check before.
+  EXPECT_NE(
+      message("curiosity:\n  delta: 1e308\n").find("curiosity.delta: value 1e308 is out of range"),
+      std::string::npos)
+      << message("curiosity:\n  delta: 1e308\n");
   EXPECT_EQ(message("curiosity:\n  reward: nope\n"),
             "t.yaml:2:11: curiosity.reward: 'nope' is not one of: total, stream, progress, "
             "order");

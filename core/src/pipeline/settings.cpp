@@ -255,7 +255,7 @@ using O = OutputSettings;
 // max_samples.
 const Table<C>& curiosity_table() {
   static const Table<C> t = {
-      real("delta", &C::delta, 0.3, Bounds::positive(), "error",
+      real("delta", &C::delta, 0.3, Bounds{0.0, 1e6, true, false}, "error",
            "freeze threshold on the smoothed estimation error (paper: 0.3)"),
       real("gate_delta", &C::gate_delta, 0.0, Bounds::range(0.0, 1e6), "error",
            "a frozen module takes a window whose mean error is below this (0: no gate)"),
