@@ -97,3 +97,25 @@ TEST(Evaluation, CompoundLabelNamedOnlyWhenClearlyBetter) {
   EXPECT_EQ(single.expr.words(), "cup toppled");
   EXPECT_NEAR(single.score.agreement, 0.96, 1e-12);
 }
+
+// The order reward: a slow step (one change in 20 outputs) scores as worked by hand, a constant
+// output scores 0, and outputs drawn independently score about -1/(n-1) on average whatever their
+// distribution (here a skewed two-valued one), against near 1 for the slow step.
+TEST(WindowOrder, SlowStepsScoreNearOneAndRandomOrderAboutZero) {
+  auto y = [](double v) { return Eigen::VectorXd::Constant(1, v); };
+  std::vector<Eigen::VectorXd> step;
+  for (int i = 0; i < 20; ++i) step.push_back(y(i < 10 ? 0.0 : 1.0));
+  // v = 0.25, Δ = 1 / 19: 1 - (1/19) / 0.5.
+  EXPECT_NEAR(window_order(step), 1.0 - 2.0 / 19.0, 1e-12);
+  EXPECT_EQ(window_order(std::vector<Eigen::VectorXd>(20, y(3.0))), 0.0);
+  std::mt19937 rng(3);
+  std::bernoulli_distribution rare(0.2);
+  double sum = 0.0;
+  const int windows = 20000;
+  for (int w = 0; w < windows; ++w) {
+    std::vector<Eigen::VectorXd> draws;
+    for (int i = 0; i < 20; ++i) draws.push_back(y(rare(rng) ? 5.0 : 0.0));
+    sum += window_order(draws);
+  }
+  EXPECT_NEAR(sum / windows, -1.0 / 19.0, 0.02);
+}

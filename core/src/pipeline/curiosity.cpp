@@ -4,6 +4,7 @@
 // when the freezing decision (curiosity_rules.hpp) says so, and picks the next option.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -44,36 +45,51 @@ struct Explorer {
   int last_action = kStay;
 };
 
-// Runs `opt` for one window of τ steps into st.window / st.records (after a biased option's
-// unobserved approach).
-void execute_window(const OptionSpec& opt, ExperimentState& st) {
-  const int tau = opt.timeout;
-  st.window.resize(static_cast<std::size_t>(tau));
-  st.records.resize(static_cast<std::size_t>(tau));
-  st.window_continuous = true;
-  const int walked = approach(*st.world, opt, st.option_rng);
-  st.approach_steps += walked;
-  if (walked > 0) st.window_continuous = false;
+// Runs `opt` for one window of frames.size() steps of world `w` into `frames` / `records` (after a
+// biased option's unobserved approach, drawn from `rng`): a moving option's steps, or, for a
+// recording (the robot does not move), frames from `recorded`. Returns the steps the approach
+// walked (0: the window follows the previous one).
+int run_window(World& w, const OptionSpec& opt, ExperimentState& st, Rng& rng,
+               const std::function<void(Eigen::VectorXf&)>& recorded,
+               std::vector<Eigen::VectorXf>& frames, std::vector<StepRecord>& records) {
+  const int tau = static_cast<int>(frames.size());
+  const int walked = approach(w, opt, rng);
   if (!is_recording(opt.kind)) {
     OptionExecution exec = st.execution(opt);
-    exec.begin(*st.world);
-    run_option_steps(*st.world, exec, st.option_rng, tau, st.window.data(), st.records.data());
-    return;
+    exec.begin(w);
+    run_option_steps(w, exec, rng, tau, frames.data(), records.data());
+    return walked;
   }
-  for (int t = 0; t < tau; ++t) {
-    StepRecord& r = st.records[static_cast<std::size_t>(t)];
-    Eigen::VectorXf& x = st.window[static_cast<std::size_t>(t)];
-    r.from = r.to = st.world->cell();
-    r.hand_from = r.hand_to = st.world->hand().closed;
-    r.moved_from = r.moved_to = st.world->hand().moved;
+  for (std::size_t t = 0; t < frames.size(); ++t) {
+    StepRecord& r = records[t];
+    Eigen::VectorXf& x = frames[t];
+    r.from = r.to = w.cell();
+    r.hand_from = r.hand_to = w.hand().closed;
+    r.moved_from = r.moved_to = w.hand().moved;
     r.action = -1;
     if (x.size() != st.spec.size()) x.resize(st.spec.size());
-    if (opt.kind == OptionKind::Noise)
-      fill_noise(x, st.noise_rng);
-    else
-      st.shuffled_frame(opt, x);
-    r.gt = st.world->truth();
+    recorded(x);
+    r.gt = w.truth();
   }
+  return walked;
+}
+
+// Runs the chosen option for one window of τ steps of the learning run into st.window /
+// st.records.
+void execute_window(const OptionSpec& opt, ExperimentState& st) {
+  st.window.resize(static_cast<std::size_t>(opt.timeout));
+  st.records.resize(static_cast<std::size_t>(opt.timeout));
+  const int walked = run_window(
+      *st.world, opt, st, st.option_rng,
+      [&](Eigen::VectorXf& x) {
+        if (opt.kind == OptionKind::Noise)
+          fill_noise(x, st.noise_rng);
+        else
+          st.shuffled_frame(opt, x);
+      },
+      st.window, st.records);
+  st.approach_steps += walked;
+  st.window_continuous = walked == 0;
 }
 
 // A window taken by frozen module `g.module`: logged with that module's outputs, nothing trains.
@@ -145,24 +161,17 @@ double fresh_information(const CuriositySettings& cs, ExperimentState& st, const
                                                                                   : 0);
   const auto recorded = st.recordings.find(opt.name);
   while (static_cast<int>(q.size()) < cs.information_window) {
-    bool continuous = !q.empty();
-    if (!is_recording(opt.kind)) {
-      if (approach(w, opt, rng) > 0) continuous = false;
-      OptionExecution exec = st.execution(opt);
-      exec.begin(w);
-      run_option_steps(w, exec, rng, static_cast<int>(tau), frames.data(), records.data());
-    } else {
-      for (std::size_t t = 0; t < tau; ++t) {
-        StepRecord& r = records[t];
-        r.from = r.to = w.cell();
-        r.hand_from = r.hand_to = w.hand().closed;
-        frames[t].resize(st.spec.size());
-        if (opt.kind == OptionKind::Noise || recorded == st.recordings.end())
-          fill_noise(frames[t], rng);
-        else
-          play_recorded_frame(recorded->second, st.spec.size(), rng, frames[t]);
-      }
-    }
+    const bool continuous =
+        run_window(
+            w, opt, st, rng,
+            [&](Eigen::VectorXf& x) {
+              if (opt.kind == OptionKind::Noise || recorded == st.recordings.end())
+                fill_noise(x, rng);
+              else
+                play_recorded_frame(recorded->second, st.spec.size(), rng, x);
+            },
+            frames, records) == 0 &&
+        !q.empty();
     for (std::size_t m = 0; m < phi.size(); ++m) {
       phi[m].clear();
       for (const auto& x : frames) phi[m].push_back(st.frozen[m].module.encoder->encode(x));
@@ -195,9 +204,10 @@ double train_on_window(const PipelineSettings& settings, ExperimentState& st, st
   // the module just fitted to it; while it learns, its output drifts within the window).
   double order = 0.0;
   if (cs.order_reward) {
-    std::deque<Eigen::VectorXd> fixed;
+    std::vector<Eigen::VectorXd> fixed;
+    fixed.reserve(st.window.size());
     for (const auto& x : st.window) fixed.push_back(st.adaptive.encoder->encode(x));
-    order = stream_order(fixed, fixed.size());
+    order = window_order(fixed);
   }
   TrainResult tr =
       train_window(st.adaptive, st.window, continues, cs.error_smoothing, cs.structure_window);

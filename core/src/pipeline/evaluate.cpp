@@ -132,7 +132,7 @@ ScoredRun score_run(const EvaluationSettings& ev, ExperimentState& st, World& ev
     std::vector<int> q, self;
     for (const auto& s : steps) {
       q.push_back(s.feature_state);
-      self.push_back(2 * s.cell + (s.hand_closed ? 1 : 0));
+      self.push_back(self_state_index(s.cell, s.hand_closed));
     }
     out.information = self_information(q, self, follows);
   }

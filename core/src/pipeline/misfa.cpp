@@ -132,21 +132,20 @@ double absolute_progress(const std::deque<double>& window_errors, int k) {
   return std::abs(older - newer) / static_cast<double>(k);
 }
 
-double stream_order(const std::deque<Eigen::VectorXd>& recent, std::size_t last) {
-  const std::size_t n = std::min(last, recent.size());
+double window_order(const std::vector<Eigen::VectorXd>& outputs) {
+  const std::size_t n = outputs.size();
   if (n < 3) return 0.0;
-  const std::size_t first = recent.size() - n;
-  const Eigen::Index d = recent[first].size();
+  const Eigen::Index d = outputs.front().size();
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(d);
-  for (std::size_t i = first; i < recent.size(); ++i) {
-    if (recent[i].size() != d) return 0.0;
-    mean += recent[i];
+  for (const auto& y : outputs) {
+    if (y.size() != d) return 0.0;
+    mean += y;
   }
   mean /= static_cast<double>(n);
   double v = 0.0, step = 0.0;
-  for (std::size_t i = first; i < recent.size(); ++i) {
-    v += (recent[i] - mean).squaredNorm();
-    if (i > first) step += (recent[i] - recent[i - 1]).squaredNorm();
+  for (std::size_t i = 0; i < n; ++i) {
+    v += (outputs[i] - mean).squaredNorm();
+    if (i > 0) step += (outputs[i] - outputs[i - 1]).squaredNorm();
   }
   v /= static_cast<double>(n);
   step /= static_cast<double>(n - 1);

@@ -66,8 +66,11 @@ class InternalAgent {
 };
 
 /// The robot's own state as one index: cell (row-major) and the hand command it last gave.
+inline int self_state_index(int cell_index, bool hand_closed) {
+  return 2 * cell_index + (hand_closed ? 1 : 0);
+}
 inline int self_state_index(GridCell cell, int cols, bool hand_closed) {
-  return 2 * (cell.y * cols + cell.x) + (hand_closed ? 1 : 0);
+  return self_state_index(cell.y * cols + cell.x, hand_closed);
 }
 
 /// What a two-state feature q adds to the robot's own state S: I(q_t ; q_t−1 | S_t) / H(q_t), from
@@ -110,12 +113,11 @@ GateResult gate_window(const std::vector<const Module*>& frozen,
 /// |mean of the older k − mean of the newer k|; 0 while fewer than 2k are known.
 double absolute_progress(const std::deque<double>& window_errors, int k);
 
-/// The order in a module's latest `last` outputs (`recent`, oldest first): 1 − Δ / (2 v), where Δ
-/// is the mean squared step between consecutive outputs and v their variance; both over the same
-/// outputs, so a drift of the output's scale cancels. For a signal in random order E[Δ] = 2 v,
-/// whatever its distribution (about 0, negative on some stretches); a slow feature steps rarely
-/// (near 1). 0 with fewer than three outputs or no variance.
-double stream_order(const std::deque<Eigen::VectorXd>& recent, std::size_t last);
+/// The order in a run of a module's outputs (oldest first) under one fixed encoder: 1 − Δ / (2 v),
+/// where Δ is the mean squared step between consecutive outputs and v their variance. For a signal
+/// in random order E[Δ] = 2 v, whatever its distribution (about 0, negative on some runs); a slow
+/// feature steps rarely (near 1). 0 with fewer than three outputs or no variance.
+double window_order(const std::vector<Eigen::VectorXd>& outputs);
 
 /// What one trained window did to the adaptive module.
 struct TrainResult {

@@ -95,7 +95,7 @@ struct CuriositySettings {
   bool progress_reward;
   int progress_windows;
   /// The order in the stream (`reward: order`): how much slower the option's candidate's output
-  /// is on the window than a signal in random order, stream_order(); 0 for noise or frames in
+  /// is on the window than a signal in random order, window_order(); 0 for noise or frames in
   /// random order, near 1 for a stream whose slow feature the candidate has found.
   bool order_reward;
   /// One adaptive module for every stream (`modules: per_stream`, the default): each option's
