@@ -845,18 +845,20 @@ TEST(BulletTray, InteractorBringsTheCupHomeFromTheTray) {
   EXPECT_LT(std::hypot(g.cup_position.x() - home.x(), g.cup_position.y() - home.y()), 0.004);
 }
 
+// The message of the config error that making a world from `yaml` throws ("" when it makes one).
+static std::string error_of(const std::string& yaml) {
+  try {
+    make_world(yaml);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // A tray cell off the grid, on the cup's home, or so close to it that the tray would reach under
 // the cup standing at home, and a tray too thick for the open hand to pass over a cup on it, are
 // config errors that name the key.
 TEST(BulletTray, BadTrayCellIsAClearError) {
-  auto error_of = [](const std::string& yaml) -> std::string {
-    try {
-      make_world(yaml);
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "";
-  };
   for (const char* yaml :
        {"tray_cell: [10, 0]", "tray_cell: [0, 5]", "tray_cell: [-1, 2]", "tray_cell: [2, 2]",
         "{cup_home_cell: [6, 3], tray_cell: [6, 3]}", "tray_cell: [3, 2]", "tray_cell: [3, 3]",
@@ -879,14 +881,6 @@ TEST(BulletTray, BadTrayCellIsAClearError) {
 // Cells beyond int range (cup_home_cell, tray_cell, interactor_hand_cells), delays beyond it and
 // cells off the grid are config errors naming the key, not a cup placed off the table.
 TEST(BulletConfig, CellsBeyondIntRangeOrOffTheGridAreRefused) {
-  auto error_of = [](const std::string& yaml) -> std::string {
-    try {
-      make_world(yaml);
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "";
-  };
   struct Case {
     const char* yaml;
     const char* expect;
