@@ -139,11 +139,12 @@ std::vector<Action> read_policy(const fs::path& file) {
 
 std::string csv_row(long frame, const std::string& action, const GroundTruth& g, double time) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%ld,%s,%d,%d,%d,%d,%d,%d,%.6f,%.6f,%.6f,%.3f,%.4f,%d,%.3f,%d\n",
-                frame, action.c_str(), g.hand.x, g.hand.y, g.hand_closed ? 1 : 0,
-                g.cup_toppled ? 1 : 0, g.cup_grasped ? 1 : 0, g.interactor_active ? 1 : 0,
-                g.cup_position.x(), g.cup_position.y(), g.cup_position.z(), g.cup_tilt_deg, time,
-                g.cup_occluded ? 1 : 0, g.cup_occluded_share, g.cup_on_tray ? 1 : 0);
+  std::snprintf(
+      buf, sizeof buf, "%ld,%s,%d,%d,%d,%d,%d,%d,%.6f,%.6f,%.6f,%.3f,%.4f,%d,%.3f,%d,%d\n", frame,
+      action.c_str(), g.hand.x, g.hand.y, g.hand_closed ? 1 : 0, g.cup_toppled ? 1 : 0,
+      g.cup_grasped ? 1 : 0, g.interactor_active ? 1 : 0, g.cup_position.x(), g.cup_position.y(),
+      g.cup_position.z(), g.cup_tilt_deg, time, g.cup_occluded ? 1 : 0, g.cup_occluded_share,
+      g.cup_on_tray ? 1 : 0, g.cup_displaced ? 1 : 0);
   return buf;
 }
 
@@ -156,6 +157,7 @@ std::string caption(long frame, const std::string& action, const GroundTruth& g)
   if (g.interactor_active) s += " INTERACTOR";
   if (g.cup_occluded) s += " OCCLUDED";
   if (g.cup_on_tray) s += " ON TRAY";
+  if (g.cup_displaced) s += " DISPLACED";
   return s;
 }
 
@@ -244,7 +246,7 @@ int run_render(const RenderArgs& a) {
   SceneView scene;
   std::string csv =
       "frame,action,hand_x,hand_y,hand_closed,cup_toppled,cup_grasped,interactor_active,cup_x,"
-      "cup_y,cup_z,cup_tilt_deg,time_s,cup_occluded,cup_occluded_share,cup_on_tray\n";
+      "cup_y,cup_z,cup_tilt_deg,time_s,cup_occluded,cup_occluded_share,cup_on_tray,cup_displaced\n";
 
 #ifdef SKILLAB_HAVE_OPENCV
   cv::VideoWriter video;

@@ -30,10 +30,12 @@ def state_of(row, kind):
         return "toppled"
     if row.get("cup_on_tray") == "1":
         return "on_tray"
+    if row.get("cup_displaced") == "1":
+        return "displaced"
     return "upright"
 
 
-STATES = ["noise", "shuffled", "grasped", "toppled", "on_tray", "upright"]
+STATES = ["noise", "shuffled", "grasped", "toppled", "on_tray", "displaced", "upright"]
 
 
 def analyse(run):

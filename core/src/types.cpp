@@ -51,6 +51,8 @@ bool label_value(const GroundTruth& gt, std::size_t i) {
       return gt.cup_occluded;
     case 5:
       return gt.cup_on_tray;
+    case 6:
+      return gt.cup_displaced;
   }
   return false;
 }

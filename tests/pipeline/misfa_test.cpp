@@ -10,6 +10,7 @@
 
 #include "skillab/config.hpp"
 #include "skillab/io.hpp"
+#include "skillab/pipeline/curiosity_rules.hpp"
 #include "skillab/pipeline/evaluation.hpp"
 #include "skillab/pipeline/misfa.hpp"
 #include "skillab/pipeline/settings.hpp"
@@ -137,6 +138,27 @@ std::vector<Eigen::VectorXf> window_of(const std::vector<float>& values) {
 }
 
 using skillab::test::TempDir;
+
+// The curiosity settings of a freezing rule without the option and information tests (the modules
+// here have no recent options, so only the paper's rule and the level guards apply).
+CuriositySettings freeze_rule(double delta, std::int64_t min_samples, double min_share,
+                              double min_separation, double min_contrast, double max_flip_rate,
+                              LevelSource levels) {
+  CuriositySettings cs;
+  cs.delta = delta;
+  cs.min_samples = min_samples;
+  cs.min_share = min_share;
+  cs.min_separation = min_separation;
+  cs.min_contrast = min_contrast;
+  cs.max_flip_rate = max_flip_rate;
+  cs.levels = levels;
+  cs.min_information = 0.0;
+  return cs;
+}
+
+FreezeCheck may_freeze(const Module& m, const CuriositySettings& cs) {
+  return freeze_decision(m, {}, 0, cs, false, false);
+}
 
 }  // namespace
 
@@ -279,7 +301,7 @@ TEST(Training, RewardIsTheDecreaseOfTheError) {
 // Freezing needs a low smoothed error, enough samples and two occupied, separated clusters; a
 // module whose output sits in one cluster (it learned nothing) is never frozen.
 TEST(Freezing, RequiresTwoClusterStructure) {
-  FreezeRule rule{0.3, 100, 0.05, 1.0, 0.0, 1.0, LevelSource::Clusters};
+  const CuriositySettings rule = freeze_rule(0.3, 100, 0.05, 1.0, 0.0, 1.0, LevelSource::Clusters);
   Module m = fake_module({-1.0, 1.0});
   // Constant output at +1: error 0, but one cluster only.
   std::vector<float> ones(200, 1.0f);
@@ -299,11 +321,11 @@ TEST(Freezing, RequiresTwoClusterStructure) {
   EXPECT_NEAR(c.high_share, 0.7, 1e-9);
   EXPECT_NEAR(c.separation, 2.0, 1e-12);
   // The same stream with too few samples.
-  FreezeRule strict = rule;
+  CuriositySettings strict = rule;
   strict.min_samples = 1000;
   EXPECT_FALSE(may_freeze(m2, strict).ok);
   // Centres too close.
-  FreezeRule far = rule;
+  CuriositySettings far = rule;
   far.min_separation = 3.0;
   EXPECT_FALSE(may_freeze(m2, far).ok);
   // Outputs that switch cluster at every step are not a slow feature (flip rate 1).
@@ -311,7 +333,7 @@ TEST(Freezing, RequiresTwoClusterStructure) {
   std::vector<float> alternating;
   for (int i = 0; i < 200; ++i) alternating.push_back(i % 2 ? 1.0f : -1.0f);
   train_window(fast, window_of(alternating), false, 0.1, 1000);
-  FreezeRule slow = rule;
+  CuriositySettings slow = rule;
   slow.max_flip_rate = 0.05;
   c = may_freeze(fast, slow);
   EXPECT_FALSE(c.ok);
@@ -362,7 +384,7 @@ TEST(Freezing, SplitTwoGroupsHandComputed) {
 // cluster-based levels are the two duplicates (and the module cannot freeze) while the split
 // finds both modes (and it can).
 TEST(Freezing, SplitLevelsIgnoreStalePrototypes) {
-  FreezeRule rule{0.3, 100, 0.1, 1.0, 0.0, 1.0, LevelSource::Split};
+  const CuriositySettings rule = freeze_rule(0.3, 100, 0.1, 1.0, 0.0, 1.0, LevelSource::Split);
   // Lower mode around -1 (20 %), upper around +1.1 (80 %), each a few steps wide, slow.
   std::vector<float> stream;
   for (int i = 0; i < 300; ++i) {
@@ -386,7 +408,7 @@ TEST(Freezing, SplitLevelsIgnoreStalePrototypes) {
   EXPECT_TRUE(feature_levels(stale, LevelSource::Split, low, high).ok);
   EXPECT_NEAR(low(0), -1.0, 0.01);
   EXPECT_TRUE(may_freeze(stale, rule).ok) << may_freeze(stale, rule).reason;
-  FreezeRule by_clusters = rule;
+  CuriositySettings by_clusters = rule;
   by_clusters.levels = LevelSource::Clusters;
   EXPECT_FALSE(may_freeze(stale, by_clusters).ok);
 }

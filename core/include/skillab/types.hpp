@@ -42,14 +42,21 @@ struct GroundTruth {
   double cup_occluded_share = 0.0;
   /// The cup stands upright on the tray (a world with a tray; false in a world without one).
   bool cup_on_tray = false;
+  /// The cup stands upright, not held and not on the tray, with its centre more than
+  /// kCupDisplacedMetres (horizontally) from its home spot: pushed or set down elsewhere.
+  bool cup_displaced = false;
   Eigen::Vector3d cup_position = Eigen::Vector3d::Zero();  ///< world frame, metres
   double cup_tilt_deg = 0.0;  ///< angle between the cup axis and the vertical, degrees
 };
 
 /// The binary labels an abstraction can be matched against, by name, in a fixed order.
-inline constexpr std::array<std::string_view, 6> kLabelNames = {"cup_toppled",  "cup_grasped",
-                                                                "hand_closed",  "interactor_active",
-                                                                "cup_occluded", "cup_on_tray"};
+inline constexpr std::array<std::string_view, 7> kLabelNames = {
+    "cup_toppled",  "cup_grasped", "hand_closed",  "interactor_active",
+    "cup_occluded", "cup_on_tray", "cup_displaced"};
+/// How far (horizontally, metres) an upright cup's centre must be from its home spot to count as
+/// cup_displaced: well above the placement jitter (at most 2 mm per axis), well below one roadmap
+/// cell, so a cup nudged by the arm and one set down in another cell both count.
+inline constexpr double kCupDisplacedMetres = 0.015;
 /// Value of label `i` (index into kLabelNames) in `gt`.
 SKILLAB_EXPORT bool label_value(const GroundTruth& gt, std::size_t i);
 

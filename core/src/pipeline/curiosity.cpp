@@ -447,16 +447,9 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
                   gated ? st.frozen[static_cast<std::size_t>(g.module)].module.id : 0,
                   g.lowest_error, reward);
 
-    FreezeCheck decision =
-        freeze_decision(st.adaptive, st.recent_option, opts.size(), cs, gated, stop_countdown >= 0);
-    if (decision.ok && cs.min_information > 0.0) {
-      // The last guard: the feature must add information to what the robot knows.
-      decision.information = fresh_information(cs, st, opt, st.adaptive);
-      if (decision.information < cs.min_information) {
-        decision.ok = false;
-        decision.refuse = true;
-      }
-    }
+    const FreezeCheck decision =
+        freeze_decision(st.adaptive, st.recent_option, opts.size(), cs, gated, stop_countdown >= 0,
+                        [&] { return fresh_information(cs, st, opt, st.adaptive); });
     if (decision.refuse) {
       spdlog::info(
           "module candidate on '{}' refused after {} samples: its feature adds {:.3f} of its "

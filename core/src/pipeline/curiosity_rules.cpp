@@ -5,12 +5,6 @@
 
 namespace skillab::pipeline {
 
-// The freezing rule's settings (misfa.hpp) of the curiosity section.
-static FreezeRule freeze_rule(const CuriositySettings& cs) {
-  return FreezeRule{cs.delta,        cs.min_samples,   cs.min_share, cs.min_separation,
-                    cs.min_contrast, cs.max_flip_rate, cs.levels};
-}
-
 MainOption main_option(const std::deque<int>& recent_option, std::size_t options) {
   MainOption m;
   if (options == 0) return m;
@@ -25,45 +19,80 @@ MainOption main_option(const std::deque<int>& recent_option, std::size_t options
 
 FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recent_option,
                             std::size_t options, const CuriositySettings& cs, bool gated,
-                            bool stopping) {
-  if (gated || stopping) {
-    FreezeCheck c;
-    c.reason = gated ? "the window was gated: the module did not train"
-                     : "the target is reached: no further module is frozen";
+                            bool stopping, const InformationProbe& information) {
+  FreezeCheck c;
+  auto no = [&c](const char* reason) {
+    c.ok = false;
+    c.reason = reason;
     return c;
+  };
+  // No decision is taken on a window the module did not train on, nor while the run counts down
+  // its extra iterations after reaching its target.
+  if (gated) return no("the window was gated: the module did not train");
+  if (stopping) return no("the target is reached: no further module is frozen");
+
+  // The paper's rule: the module's smoothed estimation error is below δ.
+  if (!adaptive.smoothed_started || !(adaptive.smoothed_error < cs.delta))
+    return no("smoothed error not below delta");
+
+  // The guards, each for a way the error alone misleads.
+  // 1. A young module's error is low before it has learned anything: it must have trained on
+  //    min_samples samples.
+  if (adaptive.trained < cs.min_samples) return no("fewer than min_samples trained samples");
+  // 2. A module whose output is constant has a low error and encodes nothing: its recent outputs
+  //    must show two levels (the clusterer's two main centres, or the best two-group split).
+  Eigen::VectorXd low, high;
+  const FreezeCheck levels = feature_levels(adaptive, cs.levels, low, high);
+  if (!levels.ok) return levels;
+  c = levels;
+  c.ok = false;
+  // 3. Each level must hold min_share of the recent outputs: a rare excursion is not a state.
+  if (std::min(c.low_share, c.high_share) < cs.min_share)
+    return no("the second cluster holds too few recent outputs");
+  // 4. The levels must lie apart in feature units: two ends of one blob are not two states.
+  if (c.separation < cs.min_separation) return no("the two main cluster centres are too close");
+  // 5. A slow feature stays at a level: one that switches on more than max_flip_rate of the steps
+  //    follows something fast (an image detail, the noise).
+  if (c.flip_rate > cs.max_flip_rate)
+    return no("the output switches between the two clusters too often to be a slow feature");
+  // 6. The levels must lie apart against the outputs' spread around them (min_contrast).
+  if (c.contrast < cs.min_contrast)
+    return no("the two main clusters are not separated well enough for their spread");
+  // 7. On a mix of streams the slowest feature can be "which stream" (each visit lasts a whole
+  //    window, so it is slow): min_option_share of the recent outputs must come from one option,
+  //    and, once every recent output has its option, that option's own outputs must show the same
+  //    two levels.
+  if (!recent_option.empty()) {
+    const MainOption top = main_option(recent_option, options);
+    if (top.share < cs.min_option_share)
+      return no("no option gave min_option_share of the recent outputs: a mix of streams");
+    if (recent_option.size() == adaptive.recent.size()) {
+      std::deque<Eigen::VectorXd> own;
+      for (std::size_t t = 0; t < recent_option.size(); ++t)
+        if (recent_option[t] == top.option) own.push_back(adaptive.recent[t]);
+      const FreezeCheck oc = cs.levels == LevelSource::Clusters
+                                 ? two_cluster_structure(*adaptive.clusterer, own)
+                                 : level_structure(own, low, high);
+      if (!oc.ok || oc.low != levels.low || oc.high != levels.high ||
+          std::min(oc.low_share, oc.high_share) < cs.min_share || oc.flip_rate > cs.max_flip_rate)
+        return no(
+            "the main option's own outputs do not show the same two levels: one level per "
+            "stream, a stream-identity feature");
+    }
   }
-  FreezeCheck fc = may_freeze(adaptive, freeze_rule(cs));
-  if (!fc.ok || recent_option.empty()) return fc;
-  const MainOption top = main_option(recent_option, options);
-  if (top.share < cs.min_option_share) {
-    fc.ok = false;
-    fc.reason = "no option gave min_option_share of the recent outputs: a mix of streams";
-    return fc;
+  // 8. Last, as it costs fresh steps of the option: the feature must add information to what the
+  //    robot knows (its own cell and hand command; self_information). A feature of the robot's
+  //    own state passes every test above; it is refused, and the candidate is replaced.
+  if (information && cs.min_information > 0.0) {
+    c.information = information();
+    if (c.information < cs.min_information) {
+      c.refuse = true;
+      return no("the feature adds too little information to what the robot knows");
+    }
   }
-  if (recent_option.size() != adaptive.recent.size()) return fc;
-  // The same two main levels must also be the two main levels of that option's own outputs, each
-  // holding min_share of them: on a mix of a featureless stream (noise) and another, the slowest
-  // feature is "which stream", whose two levels are the two streams (each visit lasts a whole
-  // window, so it is slow).
-  std::deque<Eigen::VectorXd> own;
-  for (std::size_t t = 0; t < recent_option.size(); ++t)
-    if (recent_option[t] == top.option) own.push_back(adaptive.recent[t]);
-  FreezeCheck oc;
-  if (cs.levels == LevelSource::Clusters) {
-    oc = two_cluster_structure(*adaptive.clusterer, own);
-  } else {
-    Eigen::VectorXd low, high;
-    feature_levels(adaptive, cs.levels, low, high);
-    oc = level_structure(own, low, high);
-  }
-  if (!oc.ok || oc.low != fc.low || oc.high != fc.high ||
-      std::min(oc.low_share, oc.high_share) < cs.min_share || oc.flip_rate > cs.max_flip_rate) {
-    fc.ok = false;
-    fc.reason =
-        "the main option's own outputs do not show the same two levels: one level per "
-        "stream, a stream-identity feature";
-  }
-  return fc;
+  c.ok = true;
+  c.reason.clear();
+  return c;
 }
 
 bool option_assigned(int option, const std::vector<int>& frozen_options, bool assign_options) {

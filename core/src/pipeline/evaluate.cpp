@@ -207,9 +207,10 @@ struct EpisodeSetup {
 // matched, the feature state changes) within the horizon, before the skill terminates.
 // `frames`: when given, every frame of the episode (the start's first).
 bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const Start& start,
-                 bool use_skill, int& steps_to_event, bool& feature_changed,
+                 bool use_skill, int& steps_to_event, bool& feature_changed, bool& displaced,
                  std::vector<Eigen::VectorXf>* frames = nullptr) {
   feature_changed = false;
+  displaced = false;
   const Skill& skill = es.k.skill;
   const LabelExpr& label = es.label;
   eval.reset(start.cell, start.hand_closed);
@@ -233,6 +234,7 @@ bool run_episode(ExperimentState& st, World& eval, const EpisodeSetup& es, const
                            eval.hand().closed ? "c" : "o", fs, action_name(a).substr(0, 2));
     eval.step(a);
     ++st.eval_samples;
+    displaced = displaced || eval.truth().cup_displaced;
     if (blind) {
       eval.observe_unseen();
     } else {
@@ -269,16 +271,17 @@ EpisodeStats run_episodes(ExperimentState& st, World& eval, const EpisodeSetup& 
   std::vector<Eigen::VectorXf> frames;
   for (const Start& s : starts) {
     int steps = 0;
-    bool feature_changed = false;
+    bool feature_changed = false, displaced = false;
     ++stats.episodes;
     const bool record = first_success && first_success->empty();
-    if (run_episode(st, eval, es, s, use_skill, steps, feature_changed,
+    if (run_episode(st, eval, es, s, use_skill, steps, feature_changed, displaced,
                     record ? &frames : nullptr)) {
       ++stats.successes;
       steps_sum += steps;
       if (record) *first_success = std::move(frames);
-    } else if (feature_changed) {
-      ++stats.feature_changes_without_event;
+    } else {
+      if (feature_changed) ++stats.feature_changes_without_event;
+      if (displaced) ++stats.failures_cup_displaced;
     }
   }
   stats.mean_steps = stats.successes ? steps_sum / stats.successes : 0.0;
@@ -318,10 +321,11 @@ void evaluate_skill(const RunRequest& req, const PipelineSettings& settings, Exp
   k.evaluated = true;
   spdlog::info(
       "skill {} ('{}'): success {:.0f}% in {:.1f} steps ({} failures ended by a feature change "
-      "without the event); random walk {:.0f}% in {:.1f} steps ({} episodes, horizon {})",
+      "without the event, {} with the cup pushed off its spot); random walk {:.0f}% in {:.1f} "
+      "steps ({} episodes, horizon {})",
       k.skill.id, e.match.name(), 100 * k.stats.success_rate(), k.stats.mean_steps,
-      k.stats.feature_changes_without_event, 100 * k.random_walk.success_rate(),
-      k.random_walk.mean_steps, ev.episodes, horizon);
+      k.stats.feature_changes_without_event, k.stats.failures_cup_displaced,
+      100 * k.random_walk.success_rate(), k.random_walk.mean_steps, ev.episodes, horizon);
 }
 
 }  // namespace

@@ -41,6 +41,8 @@ std::string LabelExpr::words() const {
       {{"cup_toppled", "cup_grasped"}, "cup away from home"},
       {{"cup_toppled", "cup_on_tray"}, "cup lying or on the tray"},
       {{"cup_grasped", "cup_on_tray"}, "cup held or on the tray"},
+      {{"cup_toppled", "cup_displaced"}, "cup lying or pushed off its spot"},
+      {{"cup_grasped", "cup_displaced"}, "cup held or off its spot"},
   };
   if (op == Op::Or) {
     const std::string x(kLabelNames[static_cast<std::size_t>(std::min(a, b))]),

@@ -422,40 +422,4 @@ FreezeCheck feature_levels(const Module& m, LevelSource source, Eigen::VectorXd&
   return level_structure(m.recent, low, high);
 }
 
-FreezeCheck may_freeze(const Module& m, const FreezeRule& rule) {
-  FreezeCheck c;
-  if (!m.smoothed_started || !(m.smoothed_error < rule.delta)) {
-    c.reason = "smoothed error not below delta";
-    return c;
-  }
-  if (m.trained < rule.min_samples) {
-    c.reason = "fewer than min_samples trained samples";
-    return c;
-  }
-  Eigen::VectorXd low, high;
-  c = feature_levels(m, rule.levels, low, high);
-  if (!c.ok) return c;
-  if (std::min(c.low_share, c.high_share) < rule.min_share) {
-    c.ok = false;
-    c.reason = "the second cluster holds too few recent outputs";
-    return c;
-  }
-  if (c.separation < rule.min_separation) {
-    c.ok = false;
-    c.reason = "the two main cluster centres are too close";
-    return c;
-  }
-  if (c.flip_rate > rule.max_flip_rate) {
-    c.ok = false;
-    c.reason = "the output switches between the two clusters too often to be a slow feature";
-    return c;
-  }
-  if (c.contrast < rule.min_contrast) {
-    c.ok = false;
-    c.reason = "the two main clusters are not separated well enough for their spread";
-    return c;
-  }
-  return c;
-}
-
 }  // namespace skillab::pipeline

@@ -137,6 +137,8 @@ void write_outputs(const RunRequest& req, const PipelineSettings& settings, Expe
         {"mean_steps", json(k.evaluated ? k.stats.mean_steps : NAN)},
         {"feature_changes_without_event",
          json(k.evaluated ? json(k.stats.feature_changes_without_event) : json())},
+        {"failures_cup_displaced",
+         json(k.evaluated ? json(k.stats.failures_cup_displaced) : json())},
         {"random_walk_success_rate", json(k.evaluated ? k.random_walk.success_rate() : NAN)},
         {"random_walk_mean_steps", json(k.evaluated ? k.random_walk.mean_steps : NAN)},
     }));

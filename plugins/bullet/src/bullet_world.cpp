@@ -523,6 +523,8 @@ class BulletWorld final : public Simulator {
     g.cup_tilt_deg = std::acos(std::clamp(cp.R(2, 2), -1.0, 1.0)) * 180.0 / kPi;
     g.cup_toppled = toppled(cp);
     g.cup_on_tray = on_tray(cp);
+    g.cup_displaced = !g.cup_toppled && !grasped_ && phase_ != Phase::Carry && !g.cup_on_tray &&
+                      (cp.p.head<2>() - home_.head<2>()).norm() > kCupDisplacedMetres;
     SceneView view;  // how much of the cup the robot's own body hides (for evaluation only)
     scene(view);
     g.cup_occluded_share = cup_occluded_share(view);

@@ -345,10 +345,16 @@ TEST(BulletPhysics, ReleasedCupStandsWhereItWasLeft) {
   World w = make_world("interactor: false");
   Simulator& s = *w.sim;
   s.reset({2, 0});
-  run(s, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
-          Action::HandOpen});
+  EXPECT_FALSE(s.ground_truth().cup_displaced);  // at home, within its placement jitter
+  run(s, {Action::North, Action::North, Action::HandClose, Action::East, Action::East});
+  EXPECT_FALSE(s.ground_truth().cup_displaced);  // held: not standing anywhere
+  run(s, {Action::HandOpen});
   idle(s, 20);
   const GroundTruth g = s.ground_truth();
+  // Two cells east of home, standing: displaced, and the label reads it by name.
+  EXPECT_TRUE(g.cup_displaced);
+  EXPECT_TRUE(label_value(g, 6));
+  EXPECT_EQ(kLabelNames[6], "cup_displaced");
   EXPECT_FALSE(g.cup_grasped);
   EXPECT_FALSE(g.cup_toppled);
   EXPECT_LT(g.cup_tilt_deg, 5.0);

@@ -135,11 +135,13 @@ TEST(GridWorld, GraspCarryRelease) {
   World w = make_world("cup: {grasp_probability: 1}\ninteractor: {delay: [5, 5], arm_steps: 2}", 6,
                        {2, 2});
   Simulator& s = *w.sim;
+  EXPECT_FALSE(s.ground_truth().cup_displaced);  // standing at home
   s.step(Action::HandClose);
   ASSERT_TRUE(s.ground_truth().cup_grasped);
   steps(s, Action::East, 3);  // to (5,2), carrying the cup
   GroundTruth g = s.ground_truth();
   EXPECT_TRUE(g.cup_grasped);
+  EXPECT_FALSE(g.cup_displaced);  // held, not standing
   const Eigen::Vector3d t = w.roadmap.node({5, 2}).target;
   EXPECT_NEAR(g.cup_position.x(), t.x(), 1e-12);
   EXPECT_NEAR(g.cup_position.y(), t.y(), 1e-12);
@@ -153,14 +155,18 @@ TEST(GridWorld, GraspCarryRelease) {
   EXPECT_FALSE(g.hand_closed);
   EXPECT_NEAR(g.cup_position.z(), 0.05, 1e-12);
   EXPECT_NEAR(g.cup_position.x(), t.x(), 1e-12);
+  EXPECT_TRUE(g.cup_displaced);  // standing three cells from home
+  EXPECT_TRUE(label_value(g, 6));
   // The cup now stands at (5,2): leaving and re-entering topples it there.
   s.step(Action::East);
   s.step(Action::West);
   ASSERT_TRUE(s.ground_truth().cup_toppled);
-  s.step(Action::East);  // hand at (6,2): outside the keep-out region
+  EXPECT_FALSE(s.ground_truth().cup_displaced);  // lying is not displaced
+  s.step(Action::East);                          // hand at (6,2): outside the keep-out region
   steps(s, Action::North, 10);
   g = s.ground_truth();
   EXPECT_FALSE(g.cup_toppled);
+  EXPECT_FALSE(g.cup_displaced);
   EXPECT_NEAR(g.cup_position.x(), w.roadmap.node({2, 2}).target.x(), 1e-12);  // back home
 }
 

@@ -1,13 +1,14 @@
 // Two decisions of the curiosity loop as pure functions of their inputs (no world, no random draws,
 // no logging), so that tests can check them on hand-computed cases:
-// - the freezing decision: whether the adaptive module freezes on an iteration (the freezing rule
-//   of misfa.hpp plus the tests on the options its recent outputs came from);
+// - the freezing decision: whether the adaptive module freezes on an iteration (the paper's rule
+//   and its guards, in one function);
 // - the active-option set: which options are the internal agent's states, given Φ, and how that
 //   set changes after a freeze.
 #pragma once
 
 #include <cstddef>
 #include <deque>
+#include <functional>
 #include <vector>
 
 #include "skillab/pipeline/misfa.hpp"
@@ -27,17 +28,27 @@ struct MainOption {
 /// `recent_option[t]`: the option (index < `options`) of recent output t.
 MainOption main_option(const std::deque<int>& recent_option, std::size_t options);
 
-/// Whether the adaptive module freezes on this iteration. Never when the window was `gated` (the
-/// module did not train) or the run is `stopping` (the target is reached and it counts down its
-/// extra iterations). Otherwise the freezing rule (may_freeze) must hold and, when the module has
-/// recent outputs, at least `min_option_share` of them came from one option; and once every
-/// recent output has its option (`recent_option` as long as `adaptive.recent`), that option's own
-/// outputs must show the same two main levels, each holding `min_share` of them and switching at
-/// most `max_flip_rate` of the time (else the feature may be "which stream"). The returned check
-/// is may_freeze's, with ok = false and a reason when a later test fails.
+/// The candidate's information about the world beyond the robot's own state, measured on fresh
+/// steps of its option (self_information; NaN when it cannot be computed). Called only when every
+/// other test has passed.
+using InformationProbe = std::function<double()>;
+
+/// The one freezing rule: whether the adaptive module freezes on this iteration. The paper's rule
+/// (smoothed estimation error below δ) and the guards, in this order, each for a way the error
+/// alone misleads (curiosity_rules.cpp says why for each): at least `min_samples` trained; two
+/// levels in the recent outputs (`levels`); each holding `min_share` of them; `min_separation`
+/// apart; switching on at most `max_flip_rate` of the steps; `min_contrast` times their spread
+/// apart; `min_option_share` of the recent outputs from one option and, once every recent output
+/// has its option (`recent_option` as long as `adaptive.recent`), the same two levels in that
+/// option's own outputs (else the feature may be "which stream"); and last, when `information`
+/// is given and `min_information` > 0, information ≥ `min_information` (else `refuse`: the
+/// candidate is to be replaced). Never on a `gated` window (the module did not train) or while
+/// the run is `stopping` (its target is reached). The check returned holds the levels' structure,
+/// and ok = false with the first failed test's reason.
+/// `recent_option[t]`: the option (index < `options`) of recent output t.
 FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recent_option,
                             std::size_t options, const CuriositySettings& cs, bool gated,
-                            bool stopping);
+                            bool stopping, const InformationProbe& information = {});
 
 // The active-option set ------------------------------------------------------------------------
 

@@ -79,6 +79,9 @@ struct EpisodeStats {
   /// event (the abstraction changed for another reason: the arm hiding the cup, a grasp, ...); the
   /// other failures ran out of time.
   int feature_changes_without_event = 0;
+  /// Failed episodes in which the cup stood displaced (GroundTruth::cup_displaced) at some step:
+  /// pushed off its spot instead of the event.
+  int failures_cup_displaced = 0;
   double success_rate() const { return episodes ? static_cast<double>(successes) / episodes : 0.0; }
 };
 

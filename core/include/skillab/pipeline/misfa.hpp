@@ -141,18 +141,6 @@ enum class LevelSource {
   Split,     ///< the best two-group split of the recent outputs themselves (split_two_groups)
 };
 
-/// The freezing rule's settings: no defaults of their own (the curiosity section's settings fill
-/// them, freeze_rule in curiosity_rules.cpp); every field must be given.
-struct FreezeRule {
-  double delta;              ///< δ: most smoothed estimation error
-  std::int64_t min_samples;  ///< fewest samples the module trained on
-  double min_share;          ///< least share of the recent outputs in each main cluster
-  double min_separation;     ///< least distance of the two main centres (feature units)
-  double min_contrast;       ///< least separation / mean distance of the outputs to their centre
-  double max_flip_rate;      ///< most share of consecutive recent outputs whose cluster differs
-  LevelSource levels;        ///< where the two feature levels come from
-};
-
 /// Why a module may (or may not) be frozen.
 struct FreezeCheck {
   bool ok = false;
@@ -204,11 +192,5 @@ FreezeCheck level_structure(const std::deque<Eigen::VectorXd>& recent, const Eig
 /// two-group split of the recent outputs. Returns the structure around them.
 FreezeCheck feature_levels(const Module& m, LevelSource source, Eigen::VectorXd& low,
                            Eigen::VectorXd& high);
-
-/// The freezing rule: smoothed error below δ, at least min_samples trained, and a two-cluster
-/// structure (each of the two main clusters holds ≥ min_share of the recent outputs, centres ≥
-/// min_separation apart, separation ≥ min_contrast × spread). A module that has learned nothing
-/// (constant output) fails the structure test.
-FreezeCheck may_freeze(const Module& m, const FreezeRule& rule);
 
 }  // namespace skillab::pipeline
