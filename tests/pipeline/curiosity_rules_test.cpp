@@ -114,6 +114,41 @@ TEST(CuriosityRules, BothLevelsWithinTheMainOptionFreeze) {
   EXPECT_FALSE(freeze_decision(m, mixed, 2, settings(), false, false).ok);
 }
 
+// The information probe is the last guard: it is asked only when every other test passed, a
+// value below min_information refuses the candidate (to be replaced), and at or above it the module
+// freezes with the value recorded; min_information 0 never asks.
+TEST(CuriosityRules, InformationProbeIsTheLastGuard) {
+  const Module m = two_level_module();
+  const std::deque<int> one = options_of({{0, 20}});
+  CuriositySettings cs = settings();
+  cs.min_information = 0.1;
+  int asked = 0;
+  auto probe = [&asked](double v) {
+    return [&asked, v] {
+      ++asked;
+      return v;
+    };
+  };
+  FreezeCheck c = freeze_decision(m, one, 2, cs, false, false, probe(0.05));
+  EXPECT_FALSE(c.ok);
+  EXPECT_TRUE(c.refuse);
+  EXPECT_DOUBLE_EQ(c.information, 0.05);
+  EXPECT_NE(c.reason.find("information"), std::string::npos) << c.reason;
+  c = freeze_decision(m, one, 2, cs, false, false, probe(0.1));
+  EXPECT_TRUE(c.ok) << c.reason;
+  EXPECT_FALSE(c.refuse);
+  EXPECT_DOUBLE_EQ(c.information, 0.1);
+  EXPECT_EQ(asked, 2);
+  // Not asked when an earlier test fails (a mix of streams), on a gated window, or at
+  // min_information 0.
+  EXPECT_FALSE(
+      freeze_decision(m, options_of({{0, 10}, {1, 10}}), 2, cs, false, false, probe(1.0)).ok);
+  EXPECT_FALSE(freeze_decision(m, one, 2, cs, true, false, probe(1.0)).ok);
+  cs.min_information = 0.0;
+  EXPECT_TRUE(freeze_decision(m, one, 2, cs, false, false, probe(0.0)).ok);
+  EXPECT_EQ(asked, 2);
+}
+
 // An option joins the internal state set once Φ holds its after_modules modules, and with
 // assign_options leaves it once a module of Φ was learned on it; a loaded module whose option is
 // not in this run (-1) assigns nothing.
