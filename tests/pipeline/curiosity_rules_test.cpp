@@ -3,6 +3,7 @@
 // with the `split` levels the freezing rule reads only the module's recent outputs and bookkeeping.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <deque>
 #include <initializer_list>
 #include <utility>
@@ -116,7 +117,7 @@ TEST(CuriosityRules, BothLevelsWithinTheMainOptionFreeze) {
 
 // The information probe is the last guard: it is asked only when every other test passed, a
 // value below min_information refuses the candidate (to be replaced), and at or above it the module
-// freezes with the value recorded; min_information 0 never asks.
+// freezes with the value recorded; NaN is refused; min_information 0 never asks.
 TEST(CuriosityRules, InformationProbeIsTheLastGuard) {
   const Module m = two_level_module();
   const std::deque<int> one = options_of({{0, 20}});
@@ -139,6 +140,11 @@ TEST(CuriosityRules, InformationProbeIsTheLastGuard) {
   EXPECT_FALSE(c.refuse);
   EXPECT_DOUBLE_EQ(c.information, 0.1);
   EXPECT_EQ(asked, 2);
+  // NaN (constant on the fresh steps) is refused: it tells nothing about the option's stream.
+  c = freeze_decision(m, one, 2, cs, false, false, probe(std::nan("")));
+  EXPECT_TRUE(c.refuse);
+  EXPECT_NE(c.reason.find("constant"), std::string::npos) << c.reason;
+  asked = 2;
   // Not asked when an earlier test fails (a mix of streams), on a gated window, or at
   // min_information 0.
   EXPECT_FALSE(

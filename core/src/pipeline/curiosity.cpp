@@ -452,10 +452,10 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
                         [&] { return fresh_information(cs, st, opt, st.adaptive); });
     if (decision.refuse) {
       spdlog::info(
-          "module candidate on '{}' refused after {} samples: its feature adds {:.3f} of its "
-          "entropy to what the robot knows (its cell and hand command{}; min_information {}): "
-          "replaced by a new one",
-          opt.name, st.adaptive.trained, decision.information,
+          "module candidate on '{}' refused after {} samples: {} ({:.3f} of its entropy beyond "
+          "what the robot knows: its cell and hand command{}; min_information {}): replaced by a "
+          "new one",
+          opt.name, st.adaptive.trained, decision.reason, decision.information,
           cs.information_given_abstractions
               ? " and its " + std::to_string(st.frozen.size()) + " abstractions"
               : std::string(),

@@ -2,6 +2,7 @@
 #include "skillab/pipeline/curiosity_rules.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace skillab::pipeline {
 
@@ -83,11 +84,15 @@ FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recen
   // 8. Last, as it costs fresh steps of the option: the feature must add information to what the
   //    robot knows (its own cell and hand command; self_information). A feature of the robot's
   //    own state passes every test above; it is refused, and the candidate is replaced.
+  //    NaN (the feature is constant on those steps, or shows no two levels there) is refused too:
+  //    on its own option's stream it tells nothing (a "which stream" feature of a shared module).
   if (information && cs.min_information > 0.0) {
     c.information = information();
-    if (c.information < cs.min_information) {
+    if (!(c.information >= cs.min_information)) {
       c.refuse = true;
-      return no("the feature adds too little information to what the robot knows");
+      return no(std::isnan(c.information)
+                    ? "the feature is constant on fresh steps of its option: it adds nothing"
+                    : "the feature adds too little information to what the robot knows");
     }
   }
   c.ok = true;

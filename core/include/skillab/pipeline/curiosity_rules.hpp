@@ -41,11 +41,11 @@ using InformationProbe = std::function<double()>;
 /// apart; `min_option_share` of the recent outputs from one option and, once every recent output
 /// has its option (`recent_option` as long as `adaptive.recent`), the same two levels in that
 /// option's own outputs (else the feature may be "which stream"); and last, when `information`
-/// is given and `min_information` > 0, information ≥ `min_information` (else `refuse`: the
-/// candidate is to be replaced). Never on a `gated` window (the module did not train) or while
-/// the run is `stopping` (its target is reached). The check returned holds the levels' structure,
-/// and ok = false with the first failed test's reason.
-/// `recent_option[t]`: the option (index < `options`) of recent output t.
+/// is given and `min_information` > 0, information ≥ `min_information` (else, NaN included,
+/// `refuse`: the candidate is to be replaced). Never on a `gated` window (the module did not train)
+/// or while the run is `stopping` (its target is reached). The check returned holds the levels'
+/// structure, and ok = false with the first failed test's reason. `recent_option[t]`: the option
+/// (index < `options`) of recent output t.
 FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recent_option,
                             std::size_t options, const CuriositySettings& cs, bool gated,
                             bool stopping, const InformationProbe& information = {});
