@@ -36,7 +36,8 @@ FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recen
   if (!adaptive.smoothed_started || !(adaptive.smoothed_error < cs.delta))
     return no("smoothed error not below delta");
 
-  // The guards, each for a way the error alone misleads.
+  // The guards, each for a way the error alone misleads. Each was run off against the information
+  // test (docs/findings.md, "Freezing guards"): none of them it makes unnecessary.
   // 1. A young module's error is low before it has learned anything: it must have trained on
   //    min_samples samples.
   if (adaptive.trained < cs.min_samples) return no("fewer than min_samples trained samples");
@@ -62,7 +63,8 @@ FreezeCheck freeze_decision(const Module& adaptive, const std::deque<int>& recen
   // 7. On a mix of streams the slowest feature can be "which stream" (each visit lasts a whole
   //    window, so it is slow): min_option_share of the recent outputs must come from one option,
   //    and, once every recent output has its option, that option's own outputs must show the same
-  //    two levels.
+  //    two levels. With `modules: per_stream` a candidate sees one option only and this always
+  //    holds; with `modules: shared` the information test alone does not replace it.
   if (!recent_option.empty()) {
     const MainOption top = main_option(recent_option, options);
     if (top.share < cs.min_option_share)
