@@ -1,0 +1,91 @@
+"""scripts/results_table.py writes the table a sweep's files give, with means and counts computed by
+hand here from a three-run fixture, and every table in docs/results/ is what its own command writes."""
+
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SOURCE = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(SOURCE / "scripts"))
+import results_table  # noqa: E402
+
+FIXTURE = Path(__file__).resolve().parent / "fixture_topple"
+
+
+def test_topple_rows_and_summary_match_hand_computed_values():
+    text = results_table.render(str(FIXTURE), "topple", "Fixture", "", "-j 2", "")
+    lines = text.splitlines()
+    # Rebuilt from the manifest: base relative to the sweep's source tree (its runner's), the common
+    # override, the seed axis as a range; -j 2 as given.
+    assert ("Sweep: `skillab sweep configs/experiment/topple.yaml output.figures=false "
+            "'seed=range(100,103)' -j 2`") in lines
+    rows = [l for l in lines if re.match(r"\| 10\d ", l)]
+    # Seed 100: 0.95 >= 0.9 and 0.95 - 0.70 = 0.25 >= 0.1: good. Seed 101: 0.92 - 0.85 = 0.07 < 0.1:
+    # not good. Seed 102: the module encodes hand_closed, not cup_toppled: not good.
+    assert rows == [
+        "| 100 | cup_toppled | 0.950 | 0.700 | yes | 90 % | 10 % | 60 | 150 |",
+        "| 101 | cup_toppled | 0.920 | 0.850 | no | 80 % | 20 % | 90 | 160 |",
+        "| 102 | hand_closed | 0.600 | 0.700 | no | 45 % | 15 % | 120 | 170 |",
+    ]
+    # Means by hand: skill (0.90 + 0.80 + 0.45) / 3 = 0.717; walk 0.45 / 3 = 0.15;
+    # wall (60.4 + 90 + 119.6) / 3 = 90; memory (150 + 160.2 + 169.8) / 3 = 160.
+    assert "- runs ok: 3 of 3" in lines
+    assert "- good cup_toppled module: 1 of 3" in lines
+    assert "- skill success: 72 % (min 45 %, max 90 %); ≥ 80 % on 2, ≥ 90 % on 1" in lines
+    assert "- random walk from the same starts: 15 % (min 10 %, max 20 %)" in lines
+    assert "- wall time: 90 s (min 60 s, max 120 s)" in lines
+    assert "- peak memory: 160 MB (min 150 MB, max 170 MB)" in lines
+
+
+def test_a_failed_run_is_listed_and_left_out_of_the_means(tmp_path):
+    (tmp_path / "sweep.json").write_text((FIXTURE / "sweep.json").read_text())
+    csv = (FIXTURE / "results.csv").read_text().splitlines()
+    csv[3] = "0002,102,failed,1,3,bad thing,,,,,,,"
+    (tmp_path / "results.csv").write_text("\n".join(csv) + "\n")
+    lines = results_table.render(str(tmp_path), "topple", "", "", "", "").splitlines()
+    assert "| 102 | failed: bad thing | | | | | | | |" in lines
+    assert "- runs ok: 2 of 3" in lines
+    # (0.90 + 0.80) / 2 = 0.85; wall (60.4 + 90) / 2 = 75.2.
+    assert "- skill success: 85 % (min 80 %, max 90 %); ≥ 80 % on 2, ≥ 90 % on 1" in lines
+    assert "- wall time: 75 s (min 60 s, max 90 s)" in lines
+
+
+def test_the_same_files_give_the_same_bytes_and_the_command_says_how():
+    a = results_table.render(str(FIXTURE), "topple", "T", "a note", "", "out.md")
+    b = results_table.render(str(FIXTURE), "topple", "T", "a note", "", "out.md")
+    assert a == b
+    assert ("Table: `python3 scripts/results_table.py " + shlex.quote(str(FIXTURE))
+            + " --layout topple --title T --note 'a note' --out out.md` (written by it; do not edit)"
+            ) in a.splitlines()
+
+
+def test_a_directory_without_results_is_refused_with_its_path(tmp_path):
+    (tmp_path / "sweep.json").write_text((FIXTURE / "sweep.json").read_text())
+    r = subprocess.run([sys.executable, str(SOURCE / "scripts" / "results_table.py"), str(tmp_path),
+                        "--layout", "topple"], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert str(tmp_path / "results.csv") in r.stderr and "missing" in r.stderr
+
+
+def tables_in_docs():
+    return sorted(p for p in (SOURCE / "docs" / "results").glob("*.md") if p.name != "README.md")
+
+
+@pytest.mark.parametrize("page", tables_in_docs(), ids=lambda p: p.name)
+def test_each_table_in_docs_results_is_what_its_command_writes(page, monkeypatch):
+    text = page.read_text()
+    m = re.search(r"^Table: `(python3 scripts/results_table.py [^`]*)`", text, re.M)
+    assert m, f"{page}: no 'Table: `python3 scripts/results_table.py ...`' line"
+    argv = shlex.split(m.group(1))[2:]
+    assert "--out" in argv and argv[argv.index("--out") + 1] == str(page.relative_to(SOURCE))
+    monkeypatch.chdir(SOURCE)
+    ap_args = dict(layout=None, title="", note="", sweep_flags="", out="")
+    it = iter(argv[1:])
+    for flag in it:
+        ap_args[flag[2:].replace("-", "_")] = next(it)
+    assert results_table.render(argv[0], ap_args["layout"], ap_args["title"], ap_args["note"],
+                                ap_args["sweep_flags"], ap_args["out"]) == text
