@@ -5,6 +5,6 @@ plugin: roc
 max_clusters: 3         # N_max (paper: 3), counting the prototype made at the latest input; 2..1000
 amnesic_rate: 0.01      # beta (paper: 0.01), in [0, 1): every weight is multiplied by (1 - beta) per input
 new_weight: 1.0         # weight of the prototype made at the latest input (samples' worth), > 0
-error_nodes: module     # module: the module is one node, total = the latest input's error (default: on the
-                        # bullet world a stale prototype kept the sum above delta for 40,000 samples on seed 0);
-                        # prototypes: each prototype is a node storing its last error, total = their sum
+error_nodes: module     # module: the module is one node, total = the latest input's error (a prototype no longer
+                        # visited keeps no stale error; plugins/roc/README.md); prototypes: each prototype is a
+                        # node storing its last error, total = their sum

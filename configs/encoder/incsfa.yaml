@@ -23,5 +23,5 @@ gamma_factor: 1.2           # automatic γ = gamma_factor × estimated largest e
 sign_convention: positive_sum  # positive_sum: each feature's weights sum to >= 0 (a feature rises with
                             # overall brightness), flipped with a 10 % hysteresis band; none: keep the MCA's sign
 progress_window: 100        # progress() = mean ‖W(t) − W(t−1)‖ over this many most recent samples; >= 1
-precision: float            # internal precision of the I-dimensional state: float (default, about 2x faster)
-                            # or double
+precision: float            # internal precision of the I-dimensional state: float (default, the faster:
+                            # plugins/incsfa/README.md) or double

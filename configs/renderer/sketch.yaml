@@ -10,6 +10,6 @@ ambient: 0.35           # ambient light in [0, 1]: gray = shade * (ambient + dif
 diffuse: 0.65           # intensity of the directional light (SceneView::light_direction), in [0, 1]
 noise_stddev: 0.02      # standard deviation of the pixel noise, gray units of [0, 1]; 0 = none; clamped after
 noise_model: fast       # fast: counter-based hash, Irwin-Hall(4) (exact mean and sd, bounded at 3.46 sd);
-                        # exact: a true Gaussian per pixel from the seeded stream (about 10x slower)
+                        # exact: a true Gaussian per pixel from the seeded stream (slower; plugins/sketch/README.md)
 cylinder_segments: 12   # side faces of a cylinder's polygonal outline (3..64)
 near_clip: 0.01         # near clipping distance, metres
