@@ -2,6 +2,7 @@
 """Turn a sweep directory (what `skillab sweep` writes) into a markdown results table.
 
     python3 scripts/results_table.py SWEEP_DIR --layout topple [--title T] [--note N] [--out FILE.md]
+        [--copy-to docs/results/data/NAME]
 
 Reads SWEEP_DIR/sweep.json (the manifest: base config, overrides, axes, jobs) and SWEEP_DIR/results.csv
 (one row per run), nothing else, so a copy of those two files (docs/results/data/NAME/) gives the same
@@ -131,6 +132,11 @@ def load(sweep_dir: Path) -> tuple[dict, list[dict]]:
     return manifest, rows
 
 
+def cell(text: str) -> str:
+    """A markdown table cell: a label expression's `|` (OR) must not end the cell."""
+    return text.replace("|", "\\|")
+
+
 def pct(x: float | None) -> str:
     return "–" if x is None else f"{round(100 * x):d} %"
 
@@ -181,7 +187,7 @@ def module_cells(row: dict, m: int) -> list[str]:
     enc = row.get(pre + "matched_label", "")
     if enc == "":
         return ["none", "–", "–"]
-    return [enc, fixed(number(row, pre + "agreement"), 3), row.get(pre + "option", "")]
+    return [cell(enc), fixed(number(row, pre + "agreement"), 3), row.get(pre + "option", "")]
 
 
 def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
@@ -205,7 +211,7 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
                 "| "
                 + " | ".join([
                     seed_of(r, manifest),
-                    r.get("abstractions.0.matched_label", "") or "none",
+                    cell(r.get("abstractions.0.matched_label", "") or "none"),
                     fixed(number(r, f"abstractions.0.labels.{label}.agreement"), 3),
                     fixed(number(r, f"abstractions.0.labels.{label}.pose_hand"), 3),
                     "–" if g is None else ("yes" if g else "no"),
@@ -266,11 +272,30 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
     lines.append(f"- 1st module {label}: {sum(1 for r in first if r['abstractions.0.matched_label'] == label)}"
                  f" of {len(ok)} (good: {sum(1 for r in ok if good(r, 0, label))})")
     lines.append(f"- 2nd module frozen: {len(second)} of {len(ok)}"
-                 + (": " + ", ".join(f"{k} on {v}" for k, v in sorted(counts.items())) if counts else ""))
+                 + (": " + ", ".join(f"{cell(k)} on {v}" for k, v in sorted(counts.items())) if counts
+                    else ""))
     lines.append(f"- every unlearnable option under {round(100 * UNLEARNABLE_LIMIT)} % of the iterations "
                  f"after the 1st module: {under} of {len(first)}")
     lines.append(f"- wall time: {spread(wall, lambda x: f'{x:.0f} s')}")
     return lines
+
+
+def copy_sweep(sweep_dir: Path, dest: Path) -> None:
+    """Copies the sweep's sweep.json, results.csv and summary.csv into dest, with the path of the source
+    tree the sweep ran from (its runner's) left out, so the copy names files as the repository does."""
+    manifest, _ = load(sweep_dir)
+    root = source_root(manifest)
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in ("sweep.json", "results.csv", "summary.csv"):
+        src = sweep_dir / name
+        if not src.is_file():
+            if name == "summary.csv":
+                continue
+            raise TableError(f"{src}: missing")
+        text = src.read_text()
+        if root is not None:
+            text = text.replace(str(root) + "/", "")
+        (dest / name).write_text(text)
 
 
 def render(sweep_dir: str, layout: str, title: str, note: str, sweep_flags: str, out: str) -> str:
@@ -292,17 +317,21 @@ def render(sweep_dir: str, layout: str, title: str, note: str, sweep_flags: str,
     text.append("")
     if note:
         text += [note, ""]
-    text.append(
-        f"Good: the module's label is {label}, its agreement with it ≥ {GOOD_AGREEMENT} and ≥ "
-        f"{GOOD_MARGIN} above the best function of the robot's cell and hand command (cell × hand). "
-        "Skill success and the random walk's: the share of the evaluation episodes in which the label "
-        "changed, from the same starts. Wall: the run's process (results.csv `wall_seconds`); peak "
-        "memory: its peak resident set (`totals.peak_rss_mb`)."
-        if layout != "curious" else
-        f"Good: the first module's label is {label}, its agreement with it ≥ {GOOD_AGREEMENT} and ≥ "
-        f"{GOOD_MARGIN} above the best function of the robot's cell and hand command. A share: that "
-        "option's part of the internal agent's iterations after the first module froze."
-    )
+    if layout != "curious":
+        text.append(
+            f"Good: the module encodes {label} (the evaluation's matched label), agrees with it ≥ "
+            f"{GOOD_AGREEMENT} on a fresh random walk, and ≥ {GOOD_MARGIN} above the best any function "
+            "of the robot's cell and hand command can do (cell × hand). Skill success: the share of the "
+            "skill's evaluation episodes in which its label changed; random walk: the random-walk option "
+            "from the same starts for as many steps. Wall: the run's process (`wall_seconds`); peak "
+            "memory: its peak resident set (`totals.peak_rss_mb`).")
+    else:
+        text.append(
+            f"Good: the first module encodes {label}, agrees with it ≥ {GOOD_AGREEMENT} and ≥ "
+            f"{GOOD_MARGIN} above the best any function of the robot's cell and hand command can do. "
+            "Skill N: the success of the skill built on module N. A share: that unlearnable option's "
+            "part of the internal agent's iterations after the first module froze (`options[]."
+            "share_after_first_module`).")
     text.append("")
     text += table(manifest, rows, layout)
     return "\n".join(text) + "\n"
@@ -316,8 +345,14 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--note", default="", help="a sentence written under the commands (conditions)")
     ap.add_argument("--sweep-flags", default="", help="flags of the sweep command not in its manifest (-j 2)")
     ap.add_argument("--out", default="", help="write the table here instead of to stdout")
+    ap.add_argument("--copy-to", default="",
+                    help="first copy the sweep's files here (paths made relative to the source tree), "
+                         "then make the table from the copy; the table's command names the copy")
     a = ap.parse_args(argv)
     try:
+        if a.copy_to:
+            copy_sweep(Path(a.sweep_dir), Path(a.copy_to))
+            a.sweep_dir = a.copy_to
         text = render(a.sweep_dir, a.layout, a.title, a.note, a.sweep_flags, a.out)
     except TableError as e:
         print(f"results_table: {e}", file=sys.stderr)

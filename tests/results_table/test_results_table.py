@@ -71,8 +71,15 @@ def test_a_directory_without_results_is_refused_with_its_path(tmp_path):
     assert str(tmp_path / "results.csv") in r.stderr and "missing" in r.stderr
 
 
+NOT_TABLES = {"README.md", "speed.md"}  # the index, and benchmarks with their own commands
+
+
 def tables_in_docs():
-    return sorted(p for p in (SOURCE / "docs" / "results").glob("*.md") if p.name != "README.md")
+    return sorted(p for p in (SOURCE / "docs" / "results").glob("*.md") if p.name not in NOT_TABLES)
+
+
+def test_docs_results_has_tables():
+    assert len(tables_in_docs()) >= 1
 
 
 @pytest.mark.parametrize("page", tables_in_docs(), ids=lambda p: p.name)
