@@ -96,3 +96,16 @@ def test_each_table_in_docs_results_is_what_its_command_writes(page, monkeypatch
         ap_args[flag[2:].replace("-", "_")] = next(it)
     assert results_table.render(argv[0], ap_args["layout"], ap_args["title"], ap_args["note"],
                                 ap_args["sweep_flags"], ap_args["out"]) == text
+
+
+def test_the_readme_quotes_the_main_job_from_its_results_page():
+    # README.md's lines between the markers are quoted from the page the first marker names, verbatim,
+    # so the main job's figures have one source.
+    readme = (SOURCE / "README.md").read_text()
+    m = re.search(r"<!-- quoted from (docs/results/[\w.]+) -->\n(.*?)\n<!-- end of quote -->", readme, re.S)
+    assert m, "README.md has no quoted block of a results page"
+    page = (SOURCE / m.group(1)).read_text().splitlines()
+    quoted = [l for l in m.group(2).splitlines() if l.strip()]
+    assert quoted
+    for line in quoted:
+        assert line in page, f"README.md quotes {line!r}, which {m.group(1)} does not say"
