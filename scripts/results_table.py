@@ -16,7 +16,8 @@ Layouts (which columns of results.csv make the table):
            against the random walk's from the same starts, wall time and peak memory.
   curious  the first two modules per run, their skills, and the share of the iterations after the first
            module that went to each unlearnable option (kind noise or shuffled_frames).
-  grasp    one module and its skill per run, scored against cup_grasped.
+  grasp    grasp.yaml from nothing: its second module (the first is the topple) and the skill on it,
+           scored against cup_grasped, in the columns of topple.
 """
 
 from __future__ import annotations
@@ -36,9 +37,9 @@ UNLEARNABLE_KINDS = ("noise", "shuffled_frames")
 UNLEARNABLE_LIMIT = 0.1  # an unlearnable option should get less than this share after the first module
 
 LAYOUTS = {
-    "topple": {"label": "cup_toppled", "modules": 1},
-    "grasp": {"label": "cup_grasped", "modules": 1},
-    "curious": {"label": "cup_toppled", "modules": 2},
+    "topple": {"label": "cup_toppled", "module": 0},
+    "grasp": {"label": "cup_grasped", "module": 1},
+    "curious": {"label": "cup_toppled", "module": 0},
 }
 
 
@@ -196,6 +197,7 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
     ok = [r for r in rows if r["status"] == "ok"]
     lines: list[str] = []
     if layout in ("topple", "grasp"):
+        m = spec["module"]
         lines.append(
             f"| seed | module encodes | {label} agreement | cell × hand | good | skill success "
             "| random walk | wall s | peak MB |"
@@ -206,27 +208,27 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
                 lines.append(f"| {seed_of(r, manifest)} | {r['status']}: {r.get('error', '')} "
                              "| | | | | | | |")
                 continue
-            g = good(r, 0, label)
+            g = good(r, m, label)
             lines.append(
                 "| "
                 + " | ".join([
                     seed_of(r, manifest),
-                    cell(r.get("abstractions.0.matched_label", "") or "none"),
-                    fixed(number(r, f"abstractions.0.labels.{label}.agreement"), 3),
-                    fixed(number(r, f"abstractions.0.labels.{label}.pose_hand"), 3),
+                    cell(r.get(f"abstractions.{m}.matched_label", "") or "none"),
+                    fixed(number(r, f"abstractions.{m}.labels.{label}.agreement"), 3),
+                    fixed(number(r, f"abstractions.{m}.labels.{label}.pose_hand"), 3),
                     "–" if g is None else ("yes" if g else "no"),
-                    pct(number(r, "skills.0.success_rate")),
-                    pct(number(r, "skills.0.random_walk_success_rate")),
+                    pct(number(r, f"skills.{m}.success_rate")),
+                    pct(number(r, f"skills.{m}.random_walk_success_rate")),
                     fixed(number(r, "wall_seconds"), 0),
                     fixed(number(r, "totals.peak_rss_mb"), 0),
                 ])
                 + " |"
             )
-        skill = [x for r in ok if (x := number(r, "skills.0.success_rate")) is not None]
-        walk = [x for r in ok if (x := number(r, "skills.0.random_walk_success_rate")) is not None]
+        skill = [x for r in ok if (x := number(r, f"skills.{m}.success_rate")) is not None]
+        walk = [x for r in ok if (x := number(r, f"skills.{m}.random_walk_success_rate")) is not None]
         wall = [x for r in ok if (x := number(r, "wall_seconds")) is not None]
         mem = [x for r in ok if (x := number(r, "totals.peak_rss_mb")) is not None]
-        n_good = sum(1 for r in ok if good(r, 0, label))
+        n_good = sum(1 for r in ok if good(r, m, label))
         lines.append("")
         lines.append(f"- runs ok: {len(ok)} of {len(rows)}")
         lines.append(f"- good {label} module: {n_good} of {len(ok)}")
