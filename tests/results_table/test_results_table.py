@@ -109,3 +109,14 @@ def test_the_readme_quotes_the_main_job_from_its_results_page():
     assert quoted
     for line in quoted:
         assert line in page, f"README.md quotes {line!r}, which {m.group(1)} does not say"
+
+
+def test_a_copy_of_the_sweep_gives_the_same_table_without_the_source_path(tmp_path):
+    # --copy-to strips the source tree the sweep ran from (/src/skillab, its runner's) from the files.
+    results_table.copy_sweep(FIXTURE, tmp_path / "copy")
+    manifest = (tmp_path / "copy" / "sweep.json").read_text()
+    assert "/src/skillab" not in manifest and '"base": "configs/experiment/topple.yaml"' in manifest
+    a = results_table.render(str(FIXTURE), "topple", "T", "", "", "").splitlines()
+    b = results_table.render(str(tmp_path / "copy"), "topple", "T", "", "", "").splitlines()
+    # Everything but the line naming the table's own input is the same.
+    assert [l for l in a if not l.startswith("Table:")] == [l for l in b if not l.startswith("Table:")]
