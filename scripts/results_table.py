@@ -16,6 +16,7 @@ Layouts (which columns of results.csv make the table):
            against the random walk's from the same starts, wall time and peak memory.
   curious  the first two modules per run, their skills, and the share of the iterations after the first
            module that went to each unlearnable option (kind noise or shuffled_frames).
+  continual  the same for the three stages of continual.yaml (no unlearnable options there).
   grasp    grasp.yaml from nothing: its second module (the first is the topple) and the skill on it,
            scored against cup_grasped, in the columns of topple.
 """
@@ -39,7 +40,8 @@ UNLEARNABLE_LIMIT = 0.1  # an unlearnable option should get less than this share
 LAYOUTS = {
     "topple": {"label": "cup_toppled", "module": 0},
     "grasp": {"label": "cup_grasped", "module": 1},
-    "curious": {"label": "cup_toppled", "module": 0},
+    "curious": {"label": "cup_toppled", "stages": 2},
+    "continual": {"label": "cup_toppled", "stages": 3},
 }
 
 
@@ -239,10 +241,13 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
         lines.append(f"- peak memory: {spread(mem, lambda x: f'{x:.0f} MB')}")
         return lines
 
-    # curious
+    # curious, continual: one group of columns per stage (module and its skill)
+    stages = spec["stages"]
+    ordinal = ["1st", "2nd", "3rd", "4th"]
     names = [n for n, _ in unlearnable(rows[0])]
-    head = ["seed", "1st module", "agreement", "option", "good", "skill 1",
-            "2nd module", "agreement", "option", "skill 2"]
+    head = ["seed", "1st module", "agreement", "option", "good", "skill 1"]
+    for k in range(1, stages):
+        head += [f"{ordinal[k]} module", "agreement", "option", f"skill {k + 1}"]
     head += [f"{n} share after 1st" for n in names] + ["wall s"]
     lines.append("| " + " | ".join(head) + " |")
     lines.append("|" + "---|" * len(head))
@@ -254,15 +259,12 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
         g = good(r, 0, label)
         cells = [seed_of(r, manifest)] + module_cells(r, 0)
         cells += ["–" if g is None else ("yes" if g else "no"), pct(number(r, "skills.0.success_rate"))]
-        cells += module_cells(r, 1) + [pct(number(r, "skills.1.success_rate"))]
+        for k in range(1, stages):
+            cells += module_cells(r, k) + [pct(number(r, f"skills.{k}.success_rate"))]
         cells += [pct(s) for _, s in unlearnable(r)]
         cells.append(fixed(number(r, "wall_seconds"), 0))
         lines.append("| " + " | ".join(cells) + " |")
     first = [r for r in ok if r.get("abstractions.0.matched_label", "") != ""]
-    second = [r for r in ok if r.get("abstractions.1.matched_label", "") != ""]
-    counts: dict[str, int] = {}
-    for r in second:
-        counts[r["abstractions.1.matched_label"]] = counts.get(r["abstractions.1.matched_label"], 0) + 1
     under = 0
     for r in first:
         shares = [s for _, s in unlearnable(r)]
@@ -273,11 +275,17 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
     lines.append(f"- runs ok: {len(ok)} of {len(rows)}")
     lines.append(f"- 1st module {label}: {sum(1 for r in first if r['abstractions.0.matched_label'] == label)}"
                  f" of {len(ok)} (good: {sum(1 for r in ok if good(r, 0, label))})")
-    lines.append(f"- 2nd module frozen: {len(second)} of {len(ok)}"
-                 + (": " + ", ".join(f"{cell(k)} on {v}" for k, v in sorted(counts.items())) if counts
-                    else ""))
-    lines.append(f"- every unlearnable option under {round(100 * UNLEARNABLE_LIMIT)} % of the iterations "
-                 f"after the 1st module: {under} of {len(first)}")
+    for k in range(1, stages):
+        frozen = [r for r in ok if r.get(f"abstractions.{k}.matched_label", "") != ""]
+        counts: dict[str, int] = {}
+        for r in frozen:
+            counts[r[f"abstractions.{k}.matched_label"]] = counts.get(r[f"abstractions.{k}.matched_label"], 0) + 1
+        lines.append(f"- {ordinal[k]} module frozen: {len(frozen)} of {len(ok)}"
+                     + (": " + ", ".join(f"{cell(c)} on {v}" for c, v in sorted(counts.items())) if counts
+                        else ""))
+    if names:
+        lines.append(f"- every unlearnable option under {round(100 * UNLEARNABLE_LIMIT)} % of the "
+                     f"iterations after the 1st module: {under} of {len(first)}")
     lines.append(f"- wall time: {spread(wall, lambda x: f'{x:.0f} s')}")
     return lines
 
@@ -319,7 +327,7 @@ def render(sweep_dir: str, layout: str, title: str, note: str, sweep_flags: str,
     text.append("")
     if note:
         text += [note, ""]
-    if layout != "curious":
+    if layout not in ("curious", "continual"):
         text.append(
             f"Good: the module encodes {label} (the evaluation's matched label), agrees with it ≥ "
             f"{GOOD_AGREEMENT} on a fresh random walk, and ≥ {GOOD_MARGIN} above the best any function "
@@ -331,9 +339,9 @@ def render(sweep_dir: str, layout: str, title: str, note: str, sweep_flags: str,
         text.append(
             f"Good: the first module encodes {label}, agrees with it ≥ {GOOD_AGREEMENT} and ≥ "
             f"{GOOD_MARGIN} above the best any function of the robot's cell and hand command can do. "
-            "Skill N: the success of the skill built on module N. A share: that unlearnable option's "
-            "part of the internal agent's iterations after the first module froze (`options[]."
-            "share_after_first_module`).")
+            "Skill N: the success of the skill built on module N."
+            + (" A share: that unlearnable option's part of the internal agent's iterations after the "
+               "first module froze (`options[].share_after_first_module`)." if layout == "curious" else ""))
     text.append("")
     text += table(manifest, rows, layout)
     return "\n".join(text) + "\n"
