@@ -120,3 +120,21 @@ def test_a_copy_of_the_sweep_gives_the_same_table_without_the_source_path(tmp_pa
     b = results_table.render(str(tmp_path / "copy"), "topple", "T", "", "", "").splitlines()
     # Everything but the line naming the table's own input is the same.
     assert [l for l in a if not l.startswith("Table:")] == [l for l in b if not l.startswith("Table:")]
+
+
+def test_curious_rows_and_counts_match_hand_computed_values():
+    # Two runs with one unlearnable option (static, kind noise): seed 0 has both modules and static at
+    # 5 % (< 10 %); seed 5 has one module, 0.95 - 0.90 = 0.05 < 0.1 above cell x hand (not good) and
+    # static at 20 %.
+    lines = results_table.render(str(Path(__file__).resolve().parent / "fixture_curious"), "curious",
+                                 "", "", "", "").splitlines()
+    assert ("Sweep: `skillab sweep configs/experiment/curious.yaml simulator=grid seed=0,5`") in lines
+    assert ("| seed | 1st module | agreement | option | good | skill 1 | 2nd module | agreement | option "
+            "| skill 2 | static share after 1st | wall s |") in lines
+    assert ("| 0 | cup_toppled | 0.970 | random_walk | yes | 100 % | cup_toppled\\|cup_grasped | 0.990 "
+            "| explore_cup | 50 % | 5 % | 20 |") in lines
+    assert "| 5 | cup_toppled | 0.950 | random_walk | no | 90 % | none | – | – | – | 20 % | 40 |" in lines
+    assert "- 1st module cup_toppled: 2 of 2 (good: 1)" in lines
+    assert "- 2nd module frozen: 1 of 2: cup_toppled\\|cup_grasped on 1" in lines
+    assert "- every unlearnable option under 10 % of the iterations after the 1st module: 1 of 2" in lines
+    assert "- wall time: 30 s (min 20 s, max 40 s)" in lines
