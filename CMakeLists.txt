@@ -77,6 +77,10 @@ include(SkillabPlugin)
 
 if(SKILLAB_BUILD_TESTS)
   enable_testing()
+  # The test binaries labelled `threads` (tests of code that runs threads: the render thread, the
+  # run's signal watcher, run_capture), so that a ThreadSanitizer build needs only these
+  # (scripts/sanitize.sh --lane tsan).
+  add_custom_target(threaded_tests)
   find_package(GTest REQUIRED)
   include(GoogleTest)
 endif()

@@ -36,7 +36,9 @@ endfunction()
 # A GoogleTest executable registered with CTest (only inside the skillab tree). LABELS defaults to
 # `unit` (in-process, seconds). Tests that run the `skillab` program say `command` and also
 # `integration` (single commands) or `e2e` (whole experiments); binaries whose tests take over about
-# 10 s each add `slow`. `ctest -L unit` runs the fast ones only; `ctest -LE slow` skips the slow ones.
+# 10 s each add `slow`; binaries whose tests run threads add `threads` (and join the threaded_tests
+# target, what the ThreadSanitizer lane builds). `ctest -L unit` runs the fast ones only; `ctest -LE
+# slow` skips the slow ones.
 function(skillab_add_test target)
   cmake_parse_arguments(T "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
   if(NOT T_LABELS)
@@ -49,6 +51,9 @@ function(skillab_add_test target)
   target_link_libraries(${target} PRIVATE skillab_core skillab_test_support GTest::gtest
     GTest::gtest_main ${T_LIBRARIES})
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if("threads" IN_LIST T_LABELS AND TARGET threaded_tests)
+    add_dependencies(threaded_tests ${target})
+  endif()
   # The labels are set by a script CTest reads after the discovered tests (gtest_discover_tests'
   # PROPERTIES would split a list of several labels into separate properties).
   set(_script ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)

@@ -17,6 +17,8 @@ extern "C" int fuzz_entry_config(const std::uint8_t*, std::size_t);
 extern "C" int fuzz_entry_npy(const std::uint8_t*, std::size_t);
 extern "C" int fuzz_entry_store(const std::uint8_t*, std::size_t);
 extern "C" int fuzz_entry_sweep(const std::uint8_t*, std::size_t);
+extern "C" int fuzz_entry_state(const std::uint8_t*, std::size_t);
+extern "C" int fuzz_entry_apply(const std::uint8_t*, std::size_t);
 
 namespace fs = std::filesystem;
 
@@ -53,3 +55,9 @@ TEST(FuzzCorpus, Store) { EXPECT_GT(run_corpus("store", fuzz_entry_store), 0u); 
 
 // The sweep spec reader and grid expansion survive every sweep corpus file.
 TEST(FuzzCorpus, Sweep) { EXPECT_GT(run_corpus("sweep", fuzz_entry_sweep), 0u); }
+
+// The encoder and clusterer plugins' state readers survive every state corpus file.
+TEST(FuzzCorpus, State) { EXPECT_GT(run_corpus("state", fuzz_entry_state), 0u); }
+
+// `skillab apply`'s handling of its input survives every apply corpus file.
+TEST(FuzzCorpus, Apply) { EXPECT_GT(run_corpus("apply", fuzz_entry_apply), 0u); }

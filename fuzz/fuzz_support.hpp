@@ -6,7 +6,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -77,6 +79,12 @@ inline void write_or_remove(const std::filesystem::path& file, bool present,
     std::error_code ec;
     std::filesystem::remove(file, ec);
   }
+}
+
+/// With FUZZ_VERBOSE set, prints why an input was refused (to see how far a seed gets).
+inline void refused(const std::exception& e) {
+  static const bool verbose = std::getenv("FUZZ_VERBOSE") != nullptr;
+  if (verbose) std::fprintf(stderr, "refused: %s\n", e.what());
 }
 
 }  // namespace skillab::fuzz

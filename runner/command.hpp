@@ -19,16 +19,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include "usage_error.hpp"
+
 namespace skillab::cli {
 
 using Handler = std::function<int()>;
 using Setup = std::function<Handler(CLI::App&)>;
-
-/// Bad command-line usage found after parsing (exit code 2).
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct Command {
   /// `order` sorts the commands in --help.

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "skillab/io.hpp"
 #include "skillab/rng.hpp"
 
 namespace skillab {
@@ -247,6 +248,12 @@ void EncoderChain::load(std::istream& in) {
     if (!(in >> plugin >> bytes) || in.get() != '\n')
       throw std::runtime_error("encoder chain state: corrupt header of stage " +
                                std::to_string(i + 1));
+    // A stage claiming more bytes than are left is refused before they are allocated.
+    if (bytes > remaining_bytes(in))
+      throw std::runtime_error("encoder chain state: stage " + std::to_string(i + 1) + " claims " +
+                               std::to_string(bytes) + " bytes, but only " +
+                               std::to_string(remaining_bytes(in)) +
+                               " are left (corrupt or truncated)");
     std::string blob(bytes, '\0');
     if (!in.read(blob.data(), static_cast<std::streamsize>(bytes)) || in.get() != '\n')
       throw std::runtime_error("encoder chain state: stage " + std::to_string(i + 1) +

@@ -52,6 +52,23 @@ std::string_view plugin_error_name(PluginErrorKind k) {
   return "?";
 }
 
+// How a plugin's library is opened. Under AddressSanitizer it also stays mapped after dlclose
+// (RTLD_NODELETE): the leak check runs at exit, after the plugins are unloaded, and a leak inside a
+// library a plugin pulled in (Debian's libOSMesa never frees part of a context) keeps the frames of
+// that library, which the suppressions in tests/sanitizers/lsan.supp match, only while it is
+// mapped.
+#if defined(__SANITIZE_ADDRESS__)
+#define SKILLAB_KEEP_MAPPED RTLD_NODELETE
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SKILLAB_KEEP_MAPPED RTLD_NODELETE
+#endif
+#endif
+#ifndef SKILLAB_KEEP_MAPPED
+#define SKILLAB_KEEP_MAPPED 0
+#endif
+static constexpr int kDlopenFlags = RTLD_NOW | RTLD_LOCAL | SKILLAB_KEEP_MAPPED;
+
 // File name a plugin is built as: "skillab_<kind>_<name>.so".
 static std::string plugin_file_name(PluginKind kind, std::string_view name) {
   return "skillab_" + std::string(kind_name(kind)) + "_" + std::string(name) + ".so";
@@ -183,7 +200,7 @@ void PluginLoader::scan() {
     for (const auto& f : files) {
       const fs::path canon = fs::weakly_canonical(f, ec);
       if (!seen.insert(canon).second) continue;
-      void* h = ::dlopen(f.c_str(), RTLD_NOW | RTLD_LOCAL);
+      void* h = ::dlopen(f.c_str(), kDlopenFlags);
       if (!h) {
         const char* err = ::dlerror();
         rejected_.push_back({f, std::string("dlopen failed: ") + (err ? err : "?")});
@@ -264,7 +281,7 @@ std::shared_ptr<PluginLoader::Library> PluginLoader::open(PluginKind kind,
   auto lib = std::make_shared<Library>();
   lib->path = resolved;
   ::dlerror();
-  lib->handle = ::dlopen(resolved.c_str(), RTLD_NOW | RTLD_LOCAL);
+  lib->handle = ::dlopen(resolved.c_str(), kDlopenFlags);
   if (!lib->handle) {
     const char* err = ::dlerror();
     throw PluginError(PluginErrorKind::NotSharedObject,
@@ -288,7 +305,7 @@ std::shared_ptr<PluginLoader::Library> PluginLoader::open(PluginKind kind,
 
   // Another candidate with the same name but a different version is a conflict.
   for (std::size_t i = 1; i < candidates.size(); ++i) {
-    void* h = ::dlopen(candidates[i].c_str(), RTLD_NOW | RTLD_LOCAL);
+    void* h = ::dlopen(candidates[i].c_str(), kDlopenFlags);
     if (!h) continue;
     auto f2 = reinterpret_cast<Fn>(::dlsym(h, SKILLAB_PLUGIN_SYMBOL));
     const skillab_plugin* d2 = f2 ? f2() : nullptr;

@@ -38,7 +38,8 @@ endforeach()
 skillab_add_test(occlusion_test SOURCES occlusion_test.cpp)
 # override_list_test reads the pipeline's settings: the test links the pipeline's static archive.
 skillab_add_test(core_test SOURCES config_test.cpp compose_test.cpp loader_test.cpp cli_test.cpp
-  io_test.cpp json_test.cpp run_dir_test.cpp override_list_test.cpp LIBRARIES skillab_pipeline_static)
+  io_test.cpp json_test.cpp run_dir_test.cpp override_list_test.cpp LIBRARIES skillab_pipeline_static
+  LABELS unit threads)
 add_dependencies(core_test ${_targets} skillab)
 target_compile_definitions(core_test PRIVATE
   TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}" TEST_PLUGIN_DIR_B="${TEST_PLUGIN_DIR_B}"

@@ -7,7 +7,7 @@ skillab_add_plugin(skillab_renderer_osmesa KIND renderer NAME osmesa
   SOURCES src/osmesa_renderer.cpp
   LIBRARIES PkgConfig::OSMESA)
 
-skillab_add_test(osmesa_test SOURCES test/osmesa_test.cpp)
+skillab_add_test(osmesa_test SOURCES test/osmesa_test.cpp LABELS unit threads)
 if(TARGET osmesa_test)
   add_dependencies(osmesa_test skillab_renderer_osmesa)
   target_compile_definitions(osmesa_test PRIVATE

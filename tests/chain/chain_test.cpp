@@ -194,6 +194,29 @@ TEST(EncoderChain, LoadRefusesAnotherChainOrStageParameter) {
   EXPECT_NE(load_error(kChain, "encoder: {plugin: incsfa}"), "(loaded)");
 }
 
+TEST(EncoderChain, LoadRefusesAStageSizeItsBytesCannotHold) {
+  // Shows: a stage claiming 10^12 bytes in a state of a few kilobytes is refused, naming the stage
+  // and the sizes, before the bytes are allocated (it used to be std::bad_alloc).
+  Made a = make(kChain);
+  a.encoder->initialize(100);
+  const auto xs = stream(50, 1);
+  for (int t = 0; t < 50; ++t) a.encoder->update(xs[t], t > 0);
+  std::stringstream s;
+  a.encoder->save(s);
+  std::string bytes = s.str();
+  const std::size_t at = bytes.find("\nhistogram ") + std::string("\nhistogram ").size();
+  bytes.replace(at, bytes.find('\n', at) - at, "1000000000000");
+  std::stringstream in(bytes);
+  Made b = make(kChain);
+  try {
+    b.encoder->load(in);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("stage 1 claims 1000000000000 bytes"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(EncoderChain, BadChainConfigNamesFileLineAndColumn) {
   // Shows: each malformed chain section is a ConfigError at the offending place.
   auto expect_error = [](const std::string& yaml, const std::string& where,

@@ -2,11 +2,12 @@
 # experiments on the grid world through the skillab program.
 skillab_add_test(pipeline_unit_test SOURCES misfa_test.cpp curiosity_rules_test.cpp information_test.cpp LIBRARIES skillab_pipeline_static)
 skillab_add_test(skill_options_test SOURCES skill_options_test.cpp LIBRARIES skillab_pipeline_static)
-skillab_add_test(world_test SOURCES world_test.cpp LIBRARIES skillab_pipeline_static)
+skillab_add_test(world_test SOURCES world_test.cpp LIBRARIES skillab_pipeline_static
+                 LABELS unit threads)
 skillab_add_test(default_groups_test SOURCES default_groups_test.cpp LIBRARIES skillab_pipeline_static)
 target_compile_definitions(default_groups_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 skillab_add_test(render_thread_stress_test SOURCES render_thread_stress_test.cpp
-                 LIBRARIES skillab_pipeline_static LABELS unit slow)
+                 LIBRARIES skillab_pipeline_static LABELS unit slow threads)
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/plugins/grid/CMakeLists.txt AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e_test.cpp)
   skillab_add_test(pipeline_e2e_test SOURCES e2e_test.cpp LABELS command e2e slow)

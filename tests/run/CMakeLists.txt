@@ -4,7 +4,7 @@
 # experiment file validating (shipped_configs_test.cpp).
 skillab_add_test(run_command_test SOURCES run_command_test.cpp unreachable_option_test.cpp
   shipped_configs_test.cpp
-  LABELS command integration)
+  LABELS command integration threads)
 if(TARGET run_command_test)
   target_compile_definitions(run_command_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   foreach(_dep skillab skillab_simulator_grid skillab_renderer_sketch skillab_roadmap_grid_trm

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <istream>
+#include <limits>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -225,11 +226,14 @@ class BatchSfa final : public Encoder {
     seen_ = read_u64(in);
     const auto since = read_u64(in);
     fitted_ = read_u64(in) != 0;
-    whitening_dim_ = static_cast<int>(read_u64(in));
+    const auto whitening = read_u64(in);
     ring_pos_ = read_u64(in);
     ring_fill_ = read_u64(in);
-    if (head >= cap || size > cap || ring_pos_ >= ring_.size() || ring_fill_ > ring_.size())
+    // Every counter is range-checked as a u64, before it is converted to the int it is kept in.
+    if (head >= cap || size > cap || ring_pos_ >= ring_.size() || ring_fill_ > ring_.size() ||
+        whitening > n || since > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
       throw std::runtime_error("batch_sfa state: corrupt counters");
+    whitening_dim_ = static_cast<int>(whitening);
     since_refit_ = static_cast<int>(since);
     read_doubles(in, ring_.data(), ring_.size());
     read_doubles(in, mean_.data(), mean_.size());

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <numbers>
@@ -219,6 +220,34 @@ TEST(BatchSfa, SaveLoadRoundTripIsExact) {
     std::stringstream other(ss.str());
     auto c = make("window: 7\n");
     EXPECT_THROW(c->load(other), std::runtime_error);
+  }
+}
+
+// A counter beyond the int it is kept in (the whitening dimension: 2^32 + 1, which an unchecked
+// conversion would read as 1) is a corrupt state, not a silently different one.
+TEST(BatchSfa, LoadRefusesACounterBeyondItsRange) {
+  const char* yaml = "window: 20\nrefit_every: 10\n";
+  auto a = make(yaml);
+  a->initialize(6);
+  for (int t = 0; t < 30; ++t)
+    a->update(Eigen::VectorXf::LinSpaced(6, 0, 1) * float(std::sin(0.3 * t)), t > 0);
+  std::stringstream ss;
+  a->save(ss);
+  std::string blob = ss.str();
+  // After the header: n, j, window, cap, progress window, head, size, seen, since, fitted, then
+  // the whitening dimension.
+  std::uint64_t tag = 0;
+  for (int i = 0; i < 8; ++i) tag |= std::uint64_t(static_cast<unsigned char>(blob[i])) << (8 * i);
+  const std::size_t at = 8 + tag + 8 + 8 * 10;
+  const std::uint64_t claim = (std::uint64_t{1} << 32) + 1;
+  for (int i = 0; i < 8; ++i) blob[at + i] = static_cast<char>((claim >> (8 * i)) & 0xff);
+  std::stringstream in(blob);
+  try {
+    make(yaml)->load(in);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("batch_sfa state: corrupt counters"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -64,7 +64,9 @@ class HistogramEncoder final : public Encoder {
                                       " is not finite");
         const double u = (v - lo_) * scale;  // in bin units, [0, bins] inside the range
         if (!linear) {
-          const int b = std::clamp(static_cast<int>(std::floor(u)), 0, bins_ - 1);
+          // Clamped as a double: a value far outside the range (u beyond any int) must not be
+          // converted to int before it is put into the edge bin.
+          const int b = static_cast<int>(std::clamp(std::floor(u), 0.0, bins_ - 1.0));
           out[b] += share;
         } else {
           // Linear binning: the value's weight is split between the two nearest bin centres

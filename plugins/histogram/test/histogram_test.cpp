@@ -70,6 +70,16 @@ TEST(Histogram, ValuesOutsideTheRangeGoToTheEdgeBins) {
   expect_near(e->encode(vec({-3.0f, -0.5f, 0.5f, 7.0f})), {0.5, 0.5});
 }
 
+TEST(Histogram, ValuesFarOutsideTheRangeGoToTheEdgeBins) {
+  // Shows: values beyond any int in bin units (1e30 and -1e30 on [0, 1], hard and linear binning)
+  // still go to the top and the bottom bin.
+  for (const char* binning : {"hard", "linear"}) {
+    auto e = make(std::string("bins: 4\nparts: 1\nbinning: ") + binning + "\n");
+    e->initialize(4);
+    expect_near(e->encode(vec({1e30f, 1e30f, 1e30f, -1e30f})), {0.25, 0.0, 0.0, 0.75});
+  }
+}
+
 TEST(Histogram, ShiftingAnImageLeavesItsHistogramUnchanged) {
   // Shows the point of the stage: an image and the same image shifted by two pixels (wrapping) give
   // the same output, while changing one pixel's gray level changes it.

@@ -310,9 +310,12 @@ class EngineT final : public Engine {
     have_prev_ = read_u64(in) != 0;
     ring_pos_ = read_u64(in);
     ring_fill_ = read_u64(in);
-    last_active_k_ = static_cast<int>(read_u64(in));
-    if (ring_pos_ >= ring_.size() || ring_fill_ > ring_.size() || last_active_k_ > k_)
+    // Counters are range-checked as u64s, before they are converted to the ints they are kept in.
+    const auto active_k = read_u64(in);
+    if (ring_pos_ >= ring_.size() || ring_fill_ > ring_.size() ||
+        active_k > static_cast<std::uint64_t>(k_))
       throw std::runtime_error("incsfa state: corrupt counters");
+    last_active_k_ = static_cast<int>(active_k);
     read_doubles(in, count_.data(), count_.size());
     read_doubles(in, vn2_.data(), vn2_.size());
     std::vector<double> act(k_);
@@ -322,9 +325,10 @@ class EngineT final : public Engine {
     read_doubles(in, M_.data(), M_.size());
     read_doubles(in, gv_.data(), gv_.size());
     read_doubles(in, ring_.data(), ring_.size());
-    since_resync_ = static_cast<int>(read_u64(in));
-    if (since_resync_ < 0 || since_resync_ >= kResync)
+    const auto since = read_u64(in);
+    if (since >= static_cast<std::uint64_t>(kResync))
       throw std::runtime_error("incsfa state: corrupt counters");
+    since_resync_ = static_cast<int>(since);
     read_doubles(in, G_.data(), G_.size());
     read_doubles(in, q_.data(), q_.size());
     read_doubles(in, l1_prev_.data(), l1_prev_.size());
@@ -623,12 +627,12 @@ class EngineT final : public Engine {
       SKILLAB_INCSFA_CASE(3)
       SKILLAB_INCSFA_CASE(4)
       SKILLAB_INCSFA_CASE(5)
-      SKILLAB_INCSFA_CASE(6) SKILLAB_INCSFA_CASE(7) SKILLAB_INCSFA_CASE(8) SKILLAB_INCSFA_CASE(9)
-          SKILLAB_INCSFA_CASE(10) SKILLAB_INCSFA_CASE(11) SKILLAB_INCSFA_CASE(12)
-              SKILLAB_INCSFA_CASE(13) SKILLAB_INCSFA_CASE(14) SKILLAB_INCSFA_CASE(15)
-                  SKILLAB_INCSFA_CASE(16)
+      SKILLAB_INCSFA_CASE(6)
+      SKILLAB_INCSFA_CASE(7) SKILLAB_INCSFA_CASE(8) SKILLAB_INCSFA_CASE(9) SKILLAB_INCSFA_CASE(10)
+          SKILLAB_INCSFA_CASE(11) SKILLAB_INCSFA_CASE(12) SKILLAB_INCSFA_CASE(13)
+              SKILLAB_INCSFA_CASE(14) SKILLAB_INCSFA_CASE(15) SKILLAB_INCSFA_CASE(16)
 #undef SKILLAB_INCSFA_CASE
-                      default : pass2<0>(k_);
+                  default : pass2<0>(k_);
     }
     double delta2 = delta2_;
     for (int c = 1; c < j_; ++c) {  // further features: one matrix-vector product each

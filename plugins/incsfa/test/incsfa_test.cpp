@@ -278,6 +278,33 @@ TEST(IncSfa, LoadRefusesAnInputCountItsBytesCannotHold) {
   }
 }
 
+// A counter beyond the int it is kept in (the active whitening dimensions: 2^32 + 1, which an
+// unchecked conversion would read as 1) is a corrupt state, not a silently different one.
+TEST(IncSfa, LoadRefusesACounterBeyondItsRange) {
+  auto a = make("output_dim: 2\n");
+  a->initialize(12);
+  Eigen::VectorXf x = Eigen::VectorXf::LinSpaced(12, 0, 1);
+  for (int t = 0; t < 20; ++t) a->update(x * float(std::sin(t)), true);
+  std::stringstream ss;
+  a->save(ss);
+  std::string blob = ss.str();
+  // After the header: 5 dimension words, 3 doubles, have_prev, ring_pos, ring_fill, then the
+  // active dimensions' count.
+  std::uint64_t tag = 0;
+  for (int i = 0; i < 8; ++i) tag |= std::uint64_t(static_cast<unsigned char>(blob[i])) << (8 * i);
+  const std::size_t at = 8 + tag + 8 + 8 * 11;
+  const std::uint64_t claim = (std::uint64_t{1} << 32) + 1;
+  for (int i = 0; i < 8; ++i) blob[at + i] = static_cast<char>((claim >> (8 * i)) & 0xff);
+  std::stringstream in(blob);
+  try {
+    make("output_dim: 2\n")->load(in);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("incsfa state: corrupt counters"), std::string::npos)
+        << e.what();
+  }
+}
+
 // Constant pixels and duplicated pixels (rank-deficient input) give finite outputs, and a stream
 // restart (continues = false) is accepted at any time.
 TEST(IncSfa, RankDeficientInputStaysFinite) {

@@ -106,8 +106,24 @@ class KurtosisSelect final : public Encoder {
       throw differs("warmup", warmup, static_cast<double>(warmup_));
     if (hysteresis != hysteresis_) throw differs("hysteresis", hysteresis, hysteresis_);
     const double dim = read_f64(in), n = read_f64(in), chosen = read_f64(in);
-    if (!(dim >= 1 && dim < 1e6 && chosen >= 0 && chosen < dim && n >= 0))
-      throw std::runtime_error("kurtosis_select: corrupt state");
+    // The three counts are written as doubles: each must be a whole number in its range before
+    // it is converted (a count of 1e300 does not fit in an integer).
+    auto whole = [](double v, double below) { return v >= 0 && v < below && v == std::floor(v); };
+    if (!whole(dim, 1e6) || dim < 1)
+      throw std::runtime_error("kurtosis_select: corrupt state (input dimension " +
+                               format_number(dim) + ", expected a whole number from 1 to 999999)");
+    if (!whole(chosen, dim))
+      throw std::runtime_error("kurtosis_select: corrupt state (chosen input " +
+                               format_number(chosen) + " of " + format_number(dim) + ")");
+    if (!whole(n, 9007199254740992.0))  // 2^53: every count below is exact in a double
+      throw std::runtime_error("kurtosis_select: corrupt state (sample count " + format_number(n) +
+                               ")");
+    const std::uint64_t need = 4 * static_cast<std::uint64_t>(dim) * 8;
+    if (need > remaining_bytes(in))
+      throw std::runtime_error("kurtosis_select: corrupt state (claims " + format_number(dim) +
+                               " inputs, whose moments need " + std::to_string(need) +
+                               " bytes, but only " + std::to_string(remaining_bytes(in)) +
+                               " are left)");
     std::vector<double> moments(static_cast<std::size_t>(4 * dim));
     for (double& m : moments) m = read_f64(in);
     dim_ = static_cast<int>(dim);

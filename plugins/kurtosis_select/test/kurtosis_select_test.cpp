@@ -2,9 +2,11 @@
 // hand-computed kurtoses.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <tuple>
 
 #include "skillab/config.hpp"
 #include "skillab/encoder.hpp"
@@ -71,6 +73,32 @@ TEST(KurtosisSelect, SaveLoadKeepsTheChoiceAndChecksParameters) {
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("window"), std::string::npos) << e.what();
+  }
+}
+
+TEST(KurtosisSelect, LoadRefusesCountsThatAreNotWholeNumbersInRange) {
+  // Shows: the counts are written as doubles; a sample count of 1e300 (beyond an int64) or a
+  // dimension of 1.5 is a corrupt state named by its field, not a conversion out of range.
+  auto a = make("warmup: 4\n");
+  a->initialize(2);
+  for (int t = 1; t <= 8; ++t) a->update(sample(t), true);
+  std::stringstream s;
+  a->save(s);
+  const std::string good = s.str();
+  // After the header (tag length, tag, version) and window, warmup, hysteresis: dim, n, chosen.
+  const std::size_t dim_at = 8 + std::string("kurtosis_select").size() + 8 + 3 * 8;
+  for (const auto& [at, value, field] :
+       {std::tuple<std::size_t, double, std::string>{dim_at + 8, 1e300, "sample count"},
+        {dim_at, 1.5, "input dimension"}}) {
+    std::string bytes = good;
+    std::memcpy(bytes.data() + at, &value, 8);
+    std::stringstream in(bytes);
+    try {
+      make("warmup: 4\n")->load(in);
+      ADD_FAILURE() << "no exception for " << field;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -141,6 +141,14 @@ class OnlineKMeans final : public skillab::Clusterer {
     const double latest = skillab::read_f64(in);
     const auto n = skillab::read_u64(in);
     if (n > k) throw std::runtime_error("online_kmeans state: more centres than k");
+    // Each centre takes dim + 2 words (the values' count, the values and the error): a state
+    // claiming more than its bytes can hold is refused before anything is allocated.
+    const std::uint64_t need = n * (dim + 2) * 8;
+    if (need > skillab::remaining_bytes(in))
+      throw std::runtime_error("online_kmeans state: claims " + std::to_string(n) + " centres of " +
+                               std::to_string(dim) + " values, which need " + std::to_string(need) +
+                               " bytes, but only " + std::to_string(skillab::remaining_bytes(in)) +
+                               " are left (corrupt or truncated)");
     std::vector<Centre> centres(n);
     for (auto& c : centres) {
       c.v.resize(static_cast<Eigen::Index>(dim));
@@ -164,12 +172,14 @@ class OnlineKMeans final : public skillab::Clusterer {
       throw std::invalid_argument("online_kmeans: input has a NaN or infinite value");
   }
 
+  // Distances that overflow to +inf (finite values near the largest double) tie at +inf, and
+  // the lowest index wins those too: the result is a prototype whenever there is one.
   int nearest(const Eigen::VectorXd& y, double& dist) const {
     int best = -1;
     double best_sq = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < centres_.size(); ++k) {
       const double sq = (centres_[k].v - y).squaredNorm();
-      if (sq < best_sq) {
+      if (best < 0 || sq < best_sq) {
         best_sq = sq;
         best = static_cast<int>(k);
       }

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <sstream>
+#include <string>
 
 #include "skillab/clusterer.hpp"
 #include "skillab/config.hpp"
@@ -12,6 +14,7 @@
 #include "skillab/rng.hpp"
 
 namespace {
+// dim 0: not initialized (as a clusterer that load() prepares).
 std::shared_ptr<skillab::Clusterer> make(const std::string& yaml = "{}", int dim = 2) {
   static skillab::PluginLoader loader;
   const skillab::ConfigNode section = skillab::ConfigNode::parse(yaml, "<test>");
@@ -19,7 +22,7 @@ std::shared_ptr<skillab::Clusterer> make(const std::string& yaml = "{}", int dim
   args.config = &section;
   args.section = "clusterer";
   auto c = loader.create<skillab::Clusterer>("online_kmeans", args);
-  c->initialize(dim);
+  if (dim > 0) c->initialize(dim);
   return c;
 }
 
@@ -116,6 +119,39 @@ TEST(OnlineKMeans, SaveLoadRoundTrip) {
   std::stringstream again;
   a->save(again);
   EXPECT_THROW(make("{k: 4}")->load(again), std::runtime_error);
+}
+
+// Inputs whose distances overflow to +inf (values near the largest double) still have a nearest
+// centre, the first (the ties' rule): the winner is a centre, never index -1.
+TEST(OnlineKMeans, DistancesThatOverflowStillHaveAWinner) {
+  auto km = make("{k: 1}");
+  km->update(Eigen::Vector2d(-1e300, 1e300));
+  const skillab::ClusterStep s = km->update(Eigen::Vector2d(1e300, -1e300));
+  EXPECT_EQ(s.winner, 0);
+  EXPECT_EQ(km->assign(Eigen::Vector2d(1e300, -1e300)), 0);
+}
+
+// A state whose centres' size its bytes cannot hold (a centre of 2^24 values in a state of a few
+// dozen bytes) is refused with the sizes named, before the 128 MB are allocated.
+TEST(OnlineKMeans, LoadRefusesCentresItsBytesCannotHold) {
+  auto a = make();
+  a->update(Eigen::Vector2d(1, 2));
+  std::stringstream blob;
+  a->save(blob);
+  std::string bytes = blob.str();
+  // The tail: dim, latest error, the centre count (1), then the centre: its values' count and 2
+  // values, its error.
+  const std::size_t dim_at = bytes.size() - 8 * (3 + 4);
+  const std::uint64_t huge = std::uint64_t{1} << 24;
+  for (int b = 0; b < 8; ++b) bytes[dim_at + b] = static_cast<char>((huge >> (8 * b)) & 0xff);
+  std::stringstream bad(bytes);
+  try {
+    make("{}", 0)->load(bad);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("claims 1 centres of 16777216 values"), std::string::npos)
+        << e.what();
+  }
 }
 
 // The section is validated.

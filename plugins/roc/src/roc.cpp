@@ -140,6 +140,14 @@ class Roc final : public skillab::Clusterer {
     if (n > static_cast<std::uint64_t>(cfg_.max_clusters))
       throw std::runtime_error("roc state: " + std::to_string(n) +
                                " prototypes, more than max_clusters");
+    // Each prototype takes dim + 3 words (the values' count, the values, weight and error): a
+    // state claiming more than its bytes can hold is refused before anything is allocated.
+    const std::uint64_t need = n * (dim + 3) * 8;
+    if (need > skillab::remaining_bytes(in))
+      throw std::runtime_error("roc state: claims " + std::to_string(n) + " prototypes of " +
+                               std::to_string(dim) + " values, which need " + std::to_string(need) +
+                               " bytes, but only " + std::to_string(skillab::remaining_bytes(in)) +
+                               " are left (corrupt or truncated)");
     std::vector<Prototype> protos(n);
     for (auto& p : protos) {
       p.v.resize(static_cast<Eigen::Index>(dim));
@@ -166,12 +174,14 @@ class Roc final : public skillab::Clusterer {
   }
 
   // Nearest prototype (lowest index on ties) and its distance.
+  // Distances that overflow to +inf (finite values near the largest double) tie at +inf, and
+  // the lowest index wins those too: the result is a prototype whenever there is one.
   int nearest(const Eigen::VectorXd& y, double& dist) const {
     int best = -1;
     double best_sq = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < protos_.size(); ++k) {
       const double sq = (protos_[k].v - y).squaredNorm();
-      if (sq < best_sq) {
+      if (best < 0 || sq < best_sq) {
         best_sq = sq;
         best = static_cast<int>(k);
       }

@@ -3,7 +3,10 @@
 // validation.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <limits>
 #include <sstream>
+#include <string>
 
 #include "skillab/clusterer.hpp"
 #include "skillab/config.hpp"
@@ -14,6 +17,7 @@ namespace {
 
 constexpr double kDelta = 0.3;  // the paper's threshold δ
 
+// dim 0: not initialized (as a clusterer that load() prepares).
 std::shared_ptr<skillab::Clusterer> make(const std::string& yaml = "{}", int dim = 1) {
   static skillab::PluginLoader loader;
   const skillab::ConfigNode section = skillab::ConfigNode::parse(yaml, "<test>");
@@ -21,7 +25,7 @@ std::shared_ptr<skillab::Clusterer> make(const std::string& yaml = "{}", int dim
   args.config = &section;
   args.section = "clusterer";
   auto c = loader.create<skillab::Clusterer>("roc", args);
-  c->initialize(dim);
+  if (dim > 0) c->initialize(dim);
   return c;
 }
 
@@ -183,6 +187,41 @@ TEST(Roc, LoadRejectsIncompatibleOrCorruptState) {
   EXPECT_THROW(make("{}", 2)->load(cut), std::runtime_error);
   std::stringstream wrong_dim(bytes);
   EXPECT_THROW(make("{}", 3)->load(wrong_dim), std::runtime_error);
+}
+
+// A state whose prototypes' size its bytes cannot hold (one prototype of 2^24 values in a state
+// of a few dozen bytes) is refused with the sizes named, before the 128 MB are allocated.
+TEST(Roc, LoadRefusesPrototypesItsBytesCannotHold) {
+  auto a = make("{}", 2);
+  a->update(Eigen::Vector2d(1, 2));
+  std::stringstream blob;
+  a->save(blob);
+  std::string bytes = blob.str();
+  // The tail: dim, steps, latest error, the prototype count (1), then the prototype: its values'
+  // count and 2 values, weight, error.
+  const std::size_t dim_at = bytes.size() - 8 * (4 + 5);
+  const std::uint64_t huge = std::uint64_t{1} << 24;
+  for (int b = 0; b < 8; ++b) bytes[dim_at + b] = static_cast<char>((huge >> (8 * b)) & 0xff);
+  std::stringstream bad(bytes);
+  try {
+    make("{}", 0)->load(bad);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("claims 1 prototypes of 16777216 values"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// Inputs whose distances overflow to +inf (values near the largest double) still have a nearest
+// prototype, the first (the ties' rule): the winner is a prototype, never index -1.
+TEST(Roc, DistancesThatOverflowStillHaveAWinner) {
+  auto c = make("{}", 2);
+  c->update(Eigen::Vector2d(-1e300, 1e300));
+  const skillab::ClusterStep s = c->update(Eigen::Vector2d(1e300, -1e300));
+  EXPECT_EQ(s.winner, 0);
+  EXPECT_EQ(c->assign(Eigen::Vector2d(1e300, -1e300)), 0);
+  EXPECT_EQ(c->distance(Eigen::Vector2d(-1e300, -1e300)), std::numeric_limits<double>::infinity());
 }
 
 // The section is validated: unknown keys and out-of-range values are ConfigErrors naming the key.
