@@ -220,7 +220,8 @@ TEST(Roc, DistancesThatOverflowStillHaveAWinner) {
   c->update(Eigen::Vector2d(-1e300, 1e300));
   const skillab::ClusterStep s = c->update(Eigen::Vector2d(1e300, -1e300));
   EXPECT_EQ(s.winner, 0);
-  EXPECT_EQ(c->assign(Eigen::Vector2d(1e300, -1e300)), 0);
+  // Both prototypes (the first moved half-way, the second at the last input) are out of reach.
+  EXPECT_EQ(c->assign(Eigen::Vector2d(-1e300, -1e300)), 0);
   EXPECT_EQ(c->distance(Eigen::Vector2d(-1e300, -1e300)), std::numeric_limits<double>::infinity());
 }
 
