@@ -26,10 +26,8 @@ defaults:
 seed: 0
 name: continual
 simulator:
-  when:
-    # a tray two cells east of the cup's home (the grasp world's rules come from world: grasp)
-    bullet: {tray_cell: [4, 2]}
-    grid: {tray: {cell: [4, 2]}}
+  tray:
+    cell: [4, 2]         # two cells east of the cup's home, clear of it (the grasp world's rules come from world: grasp)
 
 options:
   - name: random_walk

@@ -28,9 +28,8 @@ defaults:
 seed: 0
 name: topple_moving_head
 simulator:
-  when:                  # each world's own key for a head that moves with the pose
-    bullet: {gaze: follow_pose}        # torso and head joints come from the roadmap's postures
-    grid: {eyes: {gaze: follow_hand}}  # the head pans and tilts with the hand's cell
+  eyes:
+    gaze: follow_pose    # the head moves with the arm's pose (Bullet: the roadmap's torso and head joints)
 
 options:
   - name: random_walk

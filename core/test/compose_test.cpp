@@ -68,10 +68,23 @@ TEST(Compose, WhenAppliesToTheChosenPlugin) {
   }
 }
 
-// A group override on the command line swaps the whole section.
+// A group override on the command line swaps the whole section: every key is the other group
+// file's, read from that file, and nothing of the group the experiment chose is left.
 TEST(Compose, GroupOverrideSwapsSection) {
-  const auto r = resolve_config(kDir + "good.yaml", {"encoder=test_other"});
-  EXPECT_DOUBLE_EQ(r.root.at_path("encoder.gain")->as_double(), 2.0);
+  const auto chosen = resolve_config(kDir + "swap.yaml", {});
+  const skillab::ConfigNode* before = chosen.root.find("encoder");
+  ASSERT_NE(before, nullptr);
+  EXPECT_NE(before->find("offset"), nullptr);  // test_extra.yaml's own key
+  const auto r = resolve_config(kDir + "swap.yaml", {"encoder=test_other"});
+  const skillab::ConfigNode* enc = r.root.find("encoder");
+  ASSERT_NE(enc, nullptr);
+  std::vector<std::string> keys;
+  for (const auto& e : enc->entries()) keys.push_back(e.key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"plugin", "gain"}));
+  EXPECT_EQ(enc->find("plugin")->text(), "test_good");
+  EXPECT_DOUBLE_EQ(enc->find("gain")->as_double(), 2.0);
+  EXPECT_NE(enc->find("gain")->loc().describe().find("test_other.yaml:2"), std::string::npos)
+      << enc->find("gain")->loc().describe();
 }
 
 // key=value, +key=value, ++key=value, ~key and ~key=value each do what Hydra's syntax says.

@@ -42,8 +42,8 @@ PluginLoader test_loader() { return PluginLoader({TEST_PLUGIN_DIR}); }
 
 }  // namespace
 
-// A good plugin loads, validates its section, works, and keeps its library alive after the loader
-// dies.
+// A good plugin loads, works, keeps its library alive after the loader dies, and validates its
+// section.
 TEST(Loader, GoodPluginWorksAndOutlivesLoader) {
   std::shared_ptr<skillab::Encoder> enc;
   {
@@ -55,6 +55,28 @@ TEST(Loader, GoodPluginWorksAndOutlivesLoader) {
   Eigen::VectorXf x(3);
   x << 2.0f, 0.0f, 0.0f;
   EXPECT_DOUBLE_EQ(enc->encode(x)(0), 5.0);  // the code still runs: the library is still loaded
+
+  // Validating its section: a value out of range and an unknown key are config errors that name
+  // the file, line, key and (for the typo) the key meant, raised through the loader as they are.
+  PluginLoader loader = test_loader();
+  const auto config_error = [&](const std::string& yaml) -> std::string {
+    const ConfigNode section = ConfigNode::parse(yaml, "t.yaml");
+    try {
+      loader.create<skillab::Encoder>("test_good", args_for(section));
+    } catch (const skillab::ConfigError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  const std::string range = config_error("gain: -1\n");
+  EXPECT_NE(range.find("t.yaml:1:7"), std::string::npos) << range;
+  EXPECT_NE(range.find("encoder.gain"), std::string::npos) << range;
+  EXPECT_NE(range.find("out of range"), std::string::npos) << range;
+  const std::string typo = config_error("gain: 2\ngian: 3\n");
+  EXPECT_NE(typo.find("t.yaml:2:1"), std::string::npos) << typo;
+  EXPECT_NE(typo.find("unknown key 'gian' in section 'encoder' (did you mean 'gain'?)"),
+            std::string::npos)
+      << typo;
 }
 
 // A plugin built for another ABI version is refused with both versions named.

@@ -235,7 +235,8 @@ TEST(EndToEnd, GraspStartsFromTheToppleRun) {
 }
 
 // Loading the topple abstraction into the topple experiment leaves nothing to explore (its only
-// option is assigned to it): the run explores nothing, and still evaluates and reports it.
+// option is assigned to it): the run explores nothing (no curiosity iteration, metrics.csv holds
+// its header alone), and still evaluates it and reports it in report.html as loaded.
 TEST(EndToEnd, ReloadedAbstractionIsEvaluatedWithoutExploring) {
   const fs::path out = dirs().root / "reload";
   const Result r = run("run " + experiment("topple") + " " + kGrid + " abstractions.load=" +
@@ -243,11 +244,25 @@ TEST(EndToEnd, ReloadedAbstractionIsEvaluatedWithoutExploring) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const skillab::json s = summary(out);
   EXPECT_EQ(num(s.at("totals"), "iterations"), 0);
+  EXPECT_EQ(skillab::test::read_csv(out / "metrics.csv").size(), 1u);  // the header only
   const auto& abs = s.at("abstractions");
   ASSERT_EQ(abs.size(), 1u);
   EXPECT_EQ(str(abs[0], "loaded"), "true");
   EXPECT_EQ(str(abs[0], "matched_label"), "cup_toppled");
   EXPECT_GE(num(abs[0], "agreement"), 0.9);
+  // The report's abstraction row: id 1, what it encodes, its agreement as summary.json has it
+  // (three decimals), and loaded.
+  const std::string html = skillab::test::read_text(out / "report.html");
+  const std::size_t table = html.find("<h2>Abstractions</h2>");
+  ASSERT_NE(table, std::string::npos) << html;
+  const std::size_t row = html.find("<tr><td>1</td>", table);
+  ASSERT_NE(row, std::string::npos) << html.substr(table, 2000);
+  const std::string line = html.substr(row, html.find("</tr>", row) - row);
+  char agreement[16];
+  std::snprintf(agreement, sizeof agreement, "<b>%.3f</b>", num(abs[0], "agreement"));
+  EXPECT_NE(line.find("(cup_toppled)"), std::string::npos) << line;
+  EXPECT_NE(line.find(agreement), std::string::npos) << agreement << " in " << line;
+  EXPECT_EQ(line.substr(line.rfind("<td>")), "<td>true</td>") << line;
 }
 
 // The curious run (three options with the noise stream, from nothing), its first stage: the first
@@ -317,15 +332,31 @@ TEST(EndToEnd, InformationTestRefusesACopyOfAKnownAbstraction) {
   EXPECT_NE(r.output.find("adds"), std::string::npos);
 }
 
-// Each component swaps by one override and the run still completes with one abstraction.
+// Each component swaps by one override and the run still completes with one abstraction and its
+// skill: the run names the swapped plugin as the one it loaded, and the state the swapped encoder
+// or clusterer saved is that plugin's own (its format header names it).
 TEST(EndToEnd, ComponentSwapsComplete) {
-  for (const std::string swap :
-       {"encoder=batch_sfa", "clusterer=online_kmeans", "learner=value_iteration"}) {
-    const fs::path out = dirs().root / ("swap-" + swap.substr(0, swap.find('=')));
-    const Result r = run("run " + experiment("topple") + " " + kGrid + " " + swap +
-                         " output.figures=false output.samples_csv=false --out " + out.string());
-    ASSERT_EQ(r.exit_code, 0) << swap << "\n" << r.output;
-    EXPECT_TRUE(fs::exists(out / "summary.json")) << swap;
+  struct Swap {
+    std::string kind, plugin, state_file, state_tag;
+  };
+  for (const Swap& w : {Swap{"encoder", "batch_sfa", "encoder.bin", "skillab.encoder.batch_sfa"},
+                        Swap{"clusterer", "online_kmeans", "clusterer.bin", "online_kmeans"},
+                        Swap{"learner", "value_iteration", "", ""}}) {
+    SCOPED_TRACE(w.kind + "=" + w.plugin);
+    const fs::path out = dirs().root / ("swap-" + w.kind);
+    const Result r =
+        run("run " + experiment("topple") + " " + kGrid + " " + w.kind + "=" + w.plugin +
+            " output.figures=false output.samples_csv=false --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const skillab::json s = summary(out);
+    EXPECT_EQ(str(s.at("plugins"), w.kind.c_str()), w.plugin);
+    ASSERT_EQ(s.at("abstractions").size(), 1u);
+    EXPECT_EQ(s.at("skills").size(), 1u);
+    if (!w.state_file.empty()) {
+      const std::string state =
+          skillab::test::read_text(out / "abstractions" / "abstraction_1" / w.state_file);
+      EXPECT_NE(state.substr(0, 64).find(w.state_tag), std::string::npos) << w.state_file;
+    }
   }
 }
 

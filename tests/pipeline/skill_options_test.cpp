@@ -109,11 +109,22 @@ TEST(SkillOptions, EarnedRewardOnBothCellsOfATransition) {
   EXPECT_EQ(skill_reward_cell(k), (GridCell{2, 1}));
 }
 
-// A skill whose model earned no reward has no cell to start near, and says so.
+// A skill whose model earned no reward (none at all, or only a penalty) has no cell to start near,
+// and the error names the skill and says why.
 TEST(SkillOptions, NoRewardNoCell) {
-  Skill k = empty_skill();
-  set(k, {1, 1}, false, 0, Action::East, -1.0, 3);
-  EXPECT_THROW(skill_reward_cell(k), std::runtime_error);
+  const auto message = [](const Skill& k) -> std::string {
+    try {
+      const GridCell c = skill_reward_cell(k);
+      return "(no error: cell " + std::to_string(c.x) + ", " + std::to_string(c.y) + ")";
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+  };
+  Skill none = empty_skill();
+  Skill penalty = empty_skill();
+  set(penalty, {1, 1}, false, 0, Action::East, -1.0, 3);
+  for (const Skill* k : {&none, &penalty})
+    EXPECT_EQ(message(*k), "skill 7 earned no reward in its model: no cell to start near");
 }
 
 // Binding gives a skill_biased_explore option the skill's reward cell as its centre; a configured

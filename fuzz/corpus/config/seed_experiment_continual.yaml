@@ -10,9 +10,7 @@
 #   skillab run configs/experiment/continual.yaml                       # the Bullet humanoid
 #   skillab run configs/experiment/continual.yaml simulator=grid renderer=sketch roadmap=grid_trm
 #
-# The curiosity settings are grasp.yaml's (the one-world measurements in core/src/pipeline/README.md,
-# "Known problems", say why they are not yet the code's defaults); the world is grasp.yaml's with a
-# tray. What this run reaches today is in the pipeline README, "Continual run".
+# Curiosity and skills are the code's defaults; the world is the grasp world with a tray.
 defaults:
   simulator: bullet
   renderer: osmesa
@@ -24,16 +22,12 @@ defaults:
   skills: default
   evaluation: default
   output: default
+  world: grasp           # the grasp world (configs/world/grasp.yaml)
 seed: 0
 name: continual
 simulator:
-  when:
-    # grasp.yaml's world (see there why each rule), and a tray two cells east of the cup's home.
-    bullet: {interactor_hand_cells: [0, 0, 9, 4], interactor_delay: [20, 60], interactor_returns: displaced,
-             grasp_hold: upright, release_home: true, interactor_return_radii: 0.15, cup_home_jitter: 0,
-             tray_cell: [4, 2]}
-    grid: {cup: {safe_approach: any}, interactor: {keep_out: [], delay: [20, 60], returns: displaced},
-           tray: {cell: [4, 2]}}
+  tray:
+    cell: [4, 2]         # two cells east of the cup's home, clear of it (the grasp world's rules come from world: grasp)
 
 options:
   - name: random_walk
@@ -50,17 +44,9 @@ options:
     skill: 2             # terminates, then a random walk with whatever the hand holds
     timeout: 20
 
-# Where this experiment departs from the code's defaults: grasp.yaml's curiosity settings (see there).
 curiosity:
-  gate_delta: 0.1
-  min_samples: 20000
-  min_share: 0.03
-  restart_samples: 0
   max_samples: 200000
   target_modules: 3      # toppling, grasping, placing
-
-skills:
-  quantizer: means
 
 abstractions:
   load: null

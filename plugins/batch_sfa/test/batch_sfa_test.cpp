@@ -13,6 +13,7 @@
 
 #include <Eigen/Dense>
 
+#include "plugin_fixture.hpp"
 #include "skillab/config.hpp"
 #include "skillab/encoder.hpp"
 #include "skillab/loader.hpp"
@@ -21,18 +22,10 @@
 namespace skillab {
 namespace {
 
-PluginLoader& loader() {
-  static PluginLoader l;
-  return l;
-}
+PluginLoader& loader() { return test::plugin_loader(); }
 
 std::shared_ptr<Encoder> make(const std::string& yaml) {
-  const ConfigNode cfg = ConfigNode::parse(yaml, "test.yaml");
-  PluginArgs args;
-  args.config = &cfg;
-  args.section = "encoder";
-  args.seed = 1;
-  return loader().create<Encoder>("batch_sfa", args);
+  return test::make_plugin<Encoder>("batch_sfa", yaml, "encoder");
 }
 
 double corr(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {

@@ -24,6 +24,7 @@
 #include "skillab/plugin.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/simulator.hpp"
+#include "skillab/world_knobs.hpp"
 
 namespace skillab::bullet {
 namespace {
@@ -76,11 +77,37 @@ struct Config {
   float tray_shade = 0.7f;
 };
 
+// The Bullet world's defaults and bounds for the knobs every world shares: Config's own
+// (plugins/bullet/README.md). The bounds are the physics': the fingers close on a cup of 2 to 4 cm
+// radius, and a cup must stand 1 cm below the palm.
+WorldKnobDefaults shared_defaults(const Config& c) {
+  const auto& g = c.geometry;
+  WorldKnobDefaults d;
+  d.cup_home = {c.cup_home_cell[0], c.cup_home_cell[1]};
+  d.cup_radius = {c.cup_radius, Bounds::range(0.02, 0.04)};
+  d.cup_height = {c.cup_height, Bounds::range(0.06, g.hand_height - 0.01)};
+  d.cup_lift = {c.grasp_lift, Bounds::range(0, 0.03)};
+  d.cup_shade = c.cup_shade;
+  d.delay_min = c.interactor_delay[0];
+  d.delay_max = c.interactor_delay[1];
+  d.returns_displaced = c.interactor_returns_displaced;
+  d.interactor_shade = c.interactor_shade;
+  d.tray_size = {c.tray_size.x(), c.tray_size.y(), c.tray_size.z()};
+  d.tray_shade = c.tray_shade;
+  d.table_shade = c.table_shade;
+  d.gaze_point.reset();  // derived from the cup's home (read_config)
+  d.baseline = {g.eye_separation, Bounds::range(0.0, 0.15)};
+  d.fov_y_deg = {c.eye_fov_deg, Bounds::open(1, 170)};
+  d.left_hand_radius = g.left_hand_radius;
+  d.background = c.background;
+  return d;
+}
+
 Config read_config(const PluginArgs& args) {
   Config c;
-  ConfigReader r(args.config, args.section);
+  WorldKnobReader w(args, "bullet");
+  ConfigReader& r = w.top();
   auto& g = c.geometry;
-  g.follow_pose = r.text("gaze", "fixed", {"fixed", "follow_pose"}) == "follow_pose";
   c.physics_hz = r.number("physics_hz", c.physics_hz, Bounds::range(60, 2000));
   c.move_substeps =
       static_cast<int>(r.integer("move_substeps", c.move_substeps, Bounds::range(1, 200)));
@@ -101,122 +128,92 @@ Config read_config(const PluginArgs& args) {
   c.inertia_floor = r.number("inertia_floor", c.inertia_floor, Bounds::range(0, 0.1));
   g.hand_height = r.number("hand_height", g.hand_height, Bounds::range(0.11, 0.3));
   g.grip_yaw_deg = r.number("grip_yaw_deg", g.grip_yaw_deg, Bounds::range(-180, 180));
-  g.eye_separation = r.number("eye_separation", g.eye_separation, Bounds::range(0.0, 0.15));
   // Where the eyes are: the robot's seat (pelvis height) and how its trunk is held.
   g.base_position.z() = r.number("seat_height", g.base_position.z(), Bounds::range(0.6, 1.0));
   g.trunk_pitch = r.number("trunk_pitch_deg", 0.0, Bounds::range(-28.0, 11.0)) * kPi / 180.0;
   g.trunk_yaw = r.number("trunk_yaw_deg", 0.0, Bounds::range(-28.0, 28.0)) * kPi / 180.0;
-  g.left_hand_radius = r.number("left_hand_radius", g.left_hand_radius, Bounds::positive());
-  c.eye_fov_deg = r.number("eye_fov_deg", c.eye_fov_deg, Bounds::open(1, 170));
-  c.cup_mass = r.number("cup_mass", c.cup_mass, Bounds::range(0.005, 2.0));
-  c.cup_radius = r.number("cup_radius", c.cup_radius, Bounds::range(0.02, 0.04));
-  c.cup_height = r.number("cup_height", c.cup_height, Bounds::range(0.06, g.hand_height - 0.01));
-  c.cup_friction = r.number("cup_friction", c.cup_friction, Bounds::range(0, 5));
-  c.cup_rolling_friction =
-      r.number("cup_rolling_friction", c.cup_rolling_friction, Bounds::range(0, 1));
-  c.cup_spinning_friction =
-      r.number("cup_spinning_friction", c.cup_spinning_friction, Bounds::range(0, 1));
-  c.cup_damping = r.number("cup_damping", c.cup_damping, Bounds::range(0, 1));
-  c.table_friction = r.number("table_friction", c.table_friction, Bounds::range(0, 5));
-  c.finger_friction = r.number("finger_friction", c.finger_friction, Bounds::range(0, 5));
-  const auto home = r.int_values("cup_home_cell", {2, 2}, 2, Bounds::at_least(0));
-  c.cup_home_cell = {home[0], home[1]};
-  if (c.cup_home_cell[0] >= g.cols || c.cup_home_cell[1] >= g.rows)
-    r.fail("cup_home_cell", "is off the 10 x 5 grid");
+
+  const WorldKnobs k = w.read(shared_defaults(c), g.cols, g.rows);
+  g.follow_pose = k.gaze_follows_pose;
+  g.eye_separation = k.baseline;
+  g.left_hand_radius = k.left_hand_radius;
+  c.eye_fov_deg = k.fov_y_deg;
+  c.cup_radius = k.cup_radius;
+  c.cup_height = k.cup_height;
+  c.grasp_lift = k.cup_lift;
+  c.cup_home_cell = {k.cup_home.x, k.cup_home.y};
+  c.interactor_delay = {k.delay_min, k.delay_max};
+  c.interactor_hand_cells.assign(k.hand_cells.begin(), k.hand_cells.end());
+  c.interactor_returns_displaced = k.returns_displaced;
+  c.tray = k.tray_cell.has_value();
+  if (k.tray_cell) c.tray_cell = {k.tray_cell->x, k.tray_cell->y};
+  c.tray_size = k.tray_size;
+  c.tray_shade = k.tray_shade;
+  c.cup_shade = k.cup_shade;
+  c.table_shade = k.table_shade;
+  c.interactor_shade = k.interactor_shade;
+  c.background = k.background;
   // The gaze follows the cup's home unless it is given: 3 cm east of the home cell's centre, on the
   // table (for the default home (2, 2): [0.07, 0.32, 0.70]), so moving the cup keeps it in view.
-  const ConfigNode* gaze_node = r.section() ? r.section()->find("gaze_target") : nullptr;
-  if (gaze_node && !gaze_node->is_null()) {
-    const auto gaze_target = r.numbers("gaze_target", {}, 3, Bounds::range(-1000, 1000));
-    g.gaze_target = {gaze_target[0], gaze_target[1], gaze_target[2]};
-  } else {
-    r.allow("gaze_target");
+  if (k.gaze_point)
+    g.gaze_target = *k.gaze_point;
+  else
     g.gaze_target = {g.grid_origin.x() + c.cup_home_cell[0] * g.cell + 0.03,
                      g.grid_origin.y() + c.cup_home_cell[1] * g.cell, g.table_top};
-  }
-  c.cup_home_jitter = r.number("cup_home_jitter", c.cup_home_jitter, Bounds::range(0, 0.01));
-  // The tray: a thin box on the table under a cell's hand target (null: none, nothing changes).
-  const auto tray_size = r.numbers("tray_size", {0.08, 0.08, 0.01}, 3, Bounds::positive());
-  c.tray_size = {tray_size[0], tray_size[1], tray_size[2]};
+
+  ConfigReader& q = w.cup();
+  c.cup_mass = q.number("mass", c.cup_mass, Bounds::range(0.005, 2.0));
+  c.cup_friction = q.number("friction", c.cup_friction, Bounds::range(0, 5));
+  c.cup_rolling_friction =
+      q.number("rolling_friction", c.cup_rolling_friction, Bounds::range(0, 1));
+  c.cup_spinning_friction =
+      q.number("spinning_friction", c.cup_spinning_friction, Bounds::range(0, 1));
+  c.cup_damping = q.number("damping", c.cup_damping, Bounds::range(0, 1));
+  c.cup_home_jitter = q.number("home_jitter", c.cup_home_jitter, Bounds::range(0, 0.01));
+  c.topple_deg = q.number("topple_deg", c.topple_deg, Bounds::open(0, 90));
+  c.table_friction = w.table().number("friction", c.table_friction, Bounds::range(0, 5));
+  c.finger_friction = r.number("finger_friction", c.finger_friction, Bounds::range(0, 5));
+
+  // The tray: a thin box on the table under a cell's hand target, clear of the cup at its home.
+  ConfigReader& t = w.tray();
   if (c.tray_size.x() > 0.15 || c.tray_size.y() > 0.15)
-    r.fail("tray_size", "x and y must be at most 0.15 m (the tray must lie on the table)");
+    t.fail("size", "x and y must be at most 0.15 m (the tray must lie on the table)");
   const double max_thickness = g.hand_height - 0.01 - c.cup_height;
   if (c.tray_size.z() > max_thickness)
-    r.fail("tray_size",
+    t.fail("size",
            "is too thick: a cup standing on the tray must stay 1 cm below the palm, so "
-           "the thickness must be at most hand_height - cup_height - 0.01 = " +
+           "the thickness must be at most hand_height - cup.height - 0.01 = " +
                std::to_string(max_thickness) + " m");
-  c.tray_shade = static_cast<float>(r.number("tray_shade", c.tray_shade, Bounds::range(0, 1)));
-  const auto tray_cell = r.int_values("tray_cell", {}, 2);
-  if (!tray_cell.empty()) {
-    if (tray_cell[0] < 0 || tray_cell[1] < 0 || tray_cell[0] >= g.cols || tray_cell[1] >= g.rows)
-      r.fail("tray_cell", "(" + std::to_string(tray_cell[0]) + ", " + std::to_string(tray_cell[1]) +
-                              ") is off the 10 x 5 grid");
-    c.tray = true;
-    c.tray_cell = {tray_cell[0], tray_cell[1]};
-    if (c.tray_cell == c.cup_home_cell)
-      r.fail("tray_cell", "must differ from cup_home_cell (the cup's home is not on the tray)");
-    // The cup at its home (with its placement jitter) must stand clear of the tray's footprint.
+  if (c.tray) {
     const double dx = std::max(
         0.0, std::abs(c.tray_cell[0] - c.cup_home_cell[0]) * g.cell - 0.5 * c.tray_size.x());
     const double dy = std::max(
         0.0, std::abs(c.tray_cell[1] - c.cup_home_cell[1]) * g.cell - 0.5 * c.tray_size.y());
     if (std::hypot(dx, dy) < c.cup_radius + std::sqrt(2.0) * c.cup_home_jitter)
-      r.fail("tray_cell",
-             "the tray (tray_size) would reach under the cup at its home (cup_home_cell): pick a "
+      t.fail("cell",
+             "the tray (tray.size) would reach under the cup at its home (cup.home): pick a "
              "cell farther from it or a smaller tray");
   }
-  c.topple_deg = r.number("topple_deg", c.topple_deg, Bounds::open(0, 90));
+
   c.grasp = r.flag("grasp", c.grasp);
   c.grasp_contact_distance =
       r.number("grasp_contact_distance", c.grasp_contact_distance, Bounds::range(0, 0.02));
   c.grasp_stable_substeps = static_cast<int>(
       r.integer("grasp_stable_substeps", c.grasp_stable_substeps, Bounds::range(1, 100)));
   c.grasp_max_tilt_deg = r.number("grasp_max_tilt_deg", c.grasp_max_tilt_deg, Bounds::range(0, 90));
-  c.grasp_lift = r.number("grasp_lift", c.grasp_lift, Bounds::range(0, 0.03));
-  c.interactor = r.flag("interactor", c.interactor);
-  const auto delay = r.int_values("interactor_delay", {100, 300}, 2, Bounds::at_least(0));
-  if (delay[1] < delay[0]) r.fail("interactor_delay", "needs [min, max] with min <= max");
-  c.interactor_delay = delay;
-  // By default the interactor acts while the hand is in the half of the grid away from the cup's
-  // home (the eastern half for the default home (2, 2)), so its arm and the robot's do not meet.
-  const bool home_west = 2 * c.cup_home_cell[0] < g.cols;
-  const std::vector<int> away_half = home_west
-                                         ? std::vector<int>{g.cols / 2, 0, g.cols - 1, g.rows - 1}
-                                         : std::vector<int>{0, 0, (g.cols + 1) / 2 - 1, g.rows - 1};
-  const ConfigNode* region_node =
-      r.section() ? r.section()->find("interactor_hand_cells") : nullptr;
-  if (!region_node || region_node->is_null()) r.allow("interactor_hand_cells");
-  const auto region = region_node && !region_node->is_null()
-                          ? r.int_values("interactor_hand_cells", away_half, 4, Bounds::at_least(0))
-                          : away_half;
-  if (region[2] < region[0] || region[3] < region[1])
-    r.fail("interactor_hand_cells", "needs [x_min, y_min, x_max, y_max] with min <= max");
-  if (region[2] >= g.cols || region[3] >= g.rows)
-    r.fail("interactor_hand_cells",
-           "cell (" + std::to_string(region[2]) + ", " + std::to_string(region[3]) +
-               ") is off the " + std::to_string(g.cols) + " x " + std::to_string(g.rows) + " grid");
-  c.interactor_hand_cells = region;
   c.grasp_upright = r.text("grasp_hold", "as_touched", {"as_touched", "upright"}) == "upright";
   c.release_home = r.flag("release_home", c.release_home);
   if (c.release_home && !c.grasp_upright)
     r.fail("release_home", "needs grasp_hold: upright (an as_touched release drops the cup)");
+
+  ConfigReader& i = w.interactor();
+  c.interactor = i.flag("enabled", c.interactor);
   c.interactor_return_radii =
-      r.number("interactor_return_radii", c.interactor_return_radii, Bounds::range(0.01, 10));
-  c.interactor_returns_displaced =
-      r.text("interactor_returns", "displaced", {"toppled", "displaced"}) == "displaced";
-  c.interactor_reach_steps =
-      static_cast<int>(r.integer("interactor_reach_steps", 4, Bounds::range(1, 100)));
-  c.interactor_carry_steps =
-      static_cast<int>(r.integer("interactor_carry_steps", 4, Bounds::range(1, 100)));
-  c.interactor_retract_steps =
-      static_cast<int>(r.integer("interactor_retract_steps", 4, Bounds::range(1, 100)));
-  c.cup_shade = static_cast<float>(r.number("cup_shade", c.cup_shade, Bounds::range(0, 1)));
-  c.table_shade = static_cast<float>(r.number("table_shade", c.table_shade, Bounds::range(0, 1)));
-  c.interactor_shade =
-      static_cast<float>(r.number("interactor_shade", c.interactor_shade, Bounds::range(0, 1)));
-  c.background = static_cast<float>(r.number("background", c.background, Bounds::range(0, 1)));
-  r.finish();
+      i.number("return_radii", c.interactor_return_radii, Bounds::range(0.01, 10));
+  c.interactor_reach_steps = i.int_value("reach_steps", 4, Bounds::range(1, 100));
+  c.interactor_carry_steps = i.int_value("carry_steps", 4, Bounds::range(1, 100));
+  c.interactor_retract_steps = i.int_value("retract_steps", 4, Bounds::range(1, 100));
+  w.finish();
   g.table_top = 0.70;
   return c;
 }

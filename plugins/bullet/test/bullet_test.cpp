@@ -11,10 +11,12 @@
 
 #include "dls_ik.hpp"
 #include "humanoid.hpp"
+#include "plugin_fixture.hpp"
 #include "skillab/config.hpp"
 #include "skillab/loader.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/simulator.hpp"
+#include "world_checks.hpp"
 
 namespace skillab {
 namespace {
@@ -26,22 +28,14 @@ struct World {
   Roadmap roadmap;
 };
 
-PluginLoader& loader() {
-  static PluginLoader l;
-  return l;
-}
+PluginLoader& loader() { return test::plugin_loader(); }
 
 // The physics tests script the hand from an open start (reset(start) opens it); a closed start is
 // reset(start, true), see ResetHandClosedTopplesOnFirstEntry.
 World make_world(const std::string& yaml = "", std::uint64_t seed = 1) {
   static std::map<std::string, Roadmap> cache;
-  ConfigNode cfg = ConfigNode::parse(yaml.empty() ? std::string("{}") : yaml, "test");
-  PluginArgs args;
-  args.config = &cfg;
-  args.section = "simulator";
-  args.seed = seed;
   World w;
-  w.sim = loader().create<Simulator>("bullet", args);
+  w.sim = test::make_plugin<Simulator>("bullet", yaml, "simulator", seed);
   const std::string id = w.sim->kinematics().chain_id();
   if (!cache.count(id)) cache[id] = testing::ik_roadmap(w.sim->kinematics());
   w.roadmap = cache[id];
@@ -110,7 +104,7 @@ TEST(BulletKinematics, HandComputedPoses) {
 // and the simulator refuses a roadmap made for another chain.
 TEST(BulletKinematics, ChainIdAndStaleRoadmap) {
   World a = make_world();
-  World b = make_world("gaze: follow_pose");
+  World b = make_world("eyes: {gaze: follow_pose}");
   World c = make_world("hand_height: 0.14");
   EXPECT_NE(a.sim->kinematics().chain_id(), b.sim->kinematics().chain_id());
   EXPECT_NE(a.sim->kinematics().chain_id(), c.sim->kinematics().chain_id());
@@ -124,8 +118,8 @@ TEST(BulletKinematics, ChainIdAndStaleRoadmap) {
 // Configuration errors name the key: an unknown key and an out-of-range value are rejected.
 TEST(BulletConfig, RejectsBadKeys) {
   EXPECT_THROW(make_world("move_substep: 12"), ConfigError);
-  EXPECT_THROW(make_world("cup_mass: -1"), ConfigError);
-  EXPECT_THROW(make_world("gaze: wander"), ConfigError);
+  EXPECT_THROW(make_world("cup: {mass: -1}"), ConfigError);
+  EXPECT_THROW(make_world("eyes: {gaze: wander}"), ConfigError);
 }
 
 // The group file configs/simulator/bullet.yaml names every key the plugin reads (no unknown key)
@@ -194,7 +188,7 @@ TEST(BulletPhysics, ResetHandClosedTopplesOnFirstEntry) {
        {Case{{1, 2}, Action::East, Action::West}, Case{{3, 2}, Action::West, Action::East},
         Case{{2, 1}, Action::North, Action::South}, Case{{2, 3}, Action::South, Action::North}})
     for (std::uint64_t seed : {1u, 2u, 3u}) {
-      World w = make_world("interactor: false", seed);
+      World w = make_world("interactor: {enabled: false}", seed);
       Simulator& s = *w.sim;
       s.reset(c.start, true);
       EXPECT_TRUE(s.ground_truth().hand_closed);
@@ -209,7 +203,7 @@ TEST(BulletPhysics, ResetHandClosedTopplesOnFirstEntry) {
 // Two moves east with the closed hand run the fingers into the cup's upper half: it topples (> 60
 // deg).
 TEST(BulletPhysics, ClosedHandMovedIntoTheCupTopplesIt) {
-  World w = make_world("interactor: false");
+  World w = make_world("interactor: {enabled: false}");
   Simulator& s = *w.sim;
   s.reset({0, 2});
   run(s, {Action::HandClose, Action::East, Action::East});
@@ -232,7 +226,7 @@ TEST(BulletPhysics, ToppleIsRepeatable) {
        {Case{{4, 2}, Action::West}, Case{{2, 4}, Action::South}, Case{{2, 0}, Action::North}}) {
     Eigen::Vector3d first = Eigen::Vector3d::Zero();
     for (std::uint64_t seed : {1u, 2u, 3u}) {
-      World w = make_world("interactor: false", seed);
+      World w = make_world("interactor: {enabled: false}", seed);
       Simulator& s = *w.sim;
       s.reset(c.start);
       run(s, {Action::HandClose, c.a, c.a});
@@ -250,7 +244,7 @@ TEST(BulletPhysics, ToppleIsRepeatable) {
 
 // The open hand passes over the upright cup (the fingers are raised) without toppling it.
 TEST(BulletPhysics, OpenHandPassesOverTheCup) {
-  World w = make_world("interactor: false");
+  World w = make_world("interactor: {enabled: false}");
   Simulator& s = *w.sim;
   s.reset({0, 2});
   run(s, {Action::East, Action::East, Action::East, Action::East});
@@ -265,7 +259,7 @@ TEST(BulletPhysics, OpenHandPassesOverTheCup) {
 TEST(BulletPhysics, GraspHoldsTheCupInNineOfTenSeeds) {
   int held = 0;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    World w = make_world("interactor: false", seed);
+    World w = make_world("interactor: {enabled: false}", seed);
     Simulator& s = *w.sim;
     s.reset({2, 0});
     run(s, {Action::North, Action::North, Action::HandClose});
@@ -289,7 +283,7 @@ TEST(BulletPhysics, GraspHoldsTheCupInNineOfTenSeeds) {
 // grasp_hold: upright: twenty grasp, carry and release cycles at the home cell, entering from all
 // four sides, each grasp the cup, and the cup ends within 1 cm of home, upright.
 TEST(BulletPhysics, UprightHoldKeepsRepeatedGraspsWorking) {
-  World w = make_world("interactor: false\ngrasp_hold: upright");
+  World w = make_world("interactor: {enabled: false}\ngrasp_hold: upright");
   Simulator& s = *w.sim;
   s.reset({2, 0});
   run(s, {Action::HandOpen, Action::North, Action::North});
@@ -317,9 +311,9 @@ TEST(BulletPhysics, UprightHoldKeepsRepeatedGraspsWorking) {
 TEST(BulletPhysics, ReleaseHomePutsTheCupBackOnItsSpot) {
   double drift[2] = {0, 0};
   for (const bool home_release : {false, true}) {
-    World w =
-        make_world(std::string("interactor: false\ngrasp_hold: upright\ncup_home_jitter: 0\n") +
-                   (home_release ? "release_home: true\n" : ""));
+    World w = make_world(
+        std::string("interactor: {enabled: false}\ngrasp_hold: upright\ncup: {home_jitter: 0}\n") +
+        (home_release ? "release_home: true\n" : ""));
     Simulator& s = *w.sim;
     s.reset({2, 0});
     run(s, {Action::HandOpen, Action::North, Action::North});
@@ -342,7 +336,7 @@ TEST(BulletPhysics, ReleaseHomePutsTheCupBackOnItsSpot) {
 
 // Opening the hand lets the carried cup down upright where the hand is.
 TEST(BulletPhysics, ReleasedCupStandsWhereItWasLeft) {
-  World w = make_world("interactor: false");
+  World w = make_world("interactor: {enabled: false}");
   Simulator& s = *w.sim;
   s.reset({2, 0});
   run(s, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
@@ -360,7 +354,7 @@ TEST(BulletPhysics, ReleasedCupStandsWhereItWasLeft) {
 // The interactor waits while the hand is west, acts after its delay once the hand is east, is
 // visible in the scene while it acts, and leaves the cup upright at its home.
 TEST(BulletPhysics, InteractorRestoresTheCup) {
-  World w = make_world("interactor_delay: [30, 60]");
+  World w = make_world("interactor: {delay: [30, 60]}");
   Simulator& s = *w.sim;
   s.reset({0, 2});
   run(s, {Action::HandClose, Action::East, Action::East, Action::West, Action::West});
@@ -393,11 +387,11 @@ TEST(BulletPhysics, InteractorRestoresTheCup) {
   EXPECT_EQ(find(v, "interactor_arm"), nullptr);
 }
 
-// With interactor_returns: displaced a cup put down away from home is brought back, but not while
+// With interactor.returns: displaced a cup put down away from home is brought back, but not while
 // a closed hand is in the home cell (the cup would be set into the fingers); with
-// interactor_returns: toppled it stays.
+// interactor.returns: toppled it stays.
 TEST(BulletPhysics, InteractorReturnsADisplacedCup) {
-  const std::string yaml = "interactor_delay: [5, 10]\ninteractor_hand_cells: [0, 0, 9, 4]\n";
+  const std::string yaml = "interactor:\n  delay: [5, 10]\n  hand_cells: [0, 0, 9, 4]\n";
   auto carry_off = [](Simulator& s) {
     s.reset({2, 0});
     run(s, {Action::North, Action::North, Action::HandClose, Action::North, Action::North,
@@ -405,8 +399,7 @@ TEST(BulletPhysics, InteractorReturnsADisplacedCup) {
   };
   for (const bool displaced : {false, true}) {
     SCOPED_TRACE(displaced ? "displaced" : "toppled");
-    World w = make_world(
-        yaml + (displaced ? "interactor_returns: displaced\n" : "interactor_returns: toppled\n"));
+    World w = make_world(yaml + (displaced ? "  returns: displaced\n" : "  returns: toppled\n"));
     Simulator& s = *w.sim;
     carry_off(s);
     // Back to the home cell with a closed hand: the interactor must wait.
@@ -433,9 +426,9 @@ TEST(BulletPhysics, InteractorReturnsADisplacedCup) {
     const Eigen::Vector3d& where = displaced ? home : away;
     EXPECT_LT(std::hypot(g.cup_position.x() - where.x(), g.cup_position.y() - where.y()), 0.02);
   }
-  // interactor_return_radii: a cup two cells from home is not displaced under a 10-radii (30 cm)
+  // interactor.return_radii: a cup two cells from home is not displaced under a 10-radii (30 cm)
   // tolerance, so it stays where it was put down.
-  World w = make_world(yaml + "interactor_returns: displaced\ninteractor_return_radii: 10\n");
+  World w = make_world(yaml + "  returns: displaced\n  return_radii: 10\n");
   Simulator& s = *w.sim;
   carry_off(s);
   bool active = false;
@@ -502,8 +495,8 @@ std::vector<double> state_bits(const Simulator& s) {
 // the right palm within 0.1 mm, and the three scripted pushes of ToppleIsRepeatable leave the cup
 // where they leave it with the motor-driven arm, within 1 cm.
 TEST(BulletPhysics, KinematicLeftArmMatchesTheMotorDrivenOne) {
-  World kin = make_world("interactor: false"),
-        dyn = make_world("{interactor: false, left_arm: dynamic}");
+  World kin = make_world("interactor: {enabled: false}"),
+        dyn = make_world("{interactor: {enabled: false}, left_arm: dynamic}");
   kin.sim->reset({1, 2});
   dyn.sim->reset({1, 2});
   Rng pick(5);
@@ -548,7 +541,7 @@ TEST(BulletPhysics, KinematicLeftArmMatchesTheMotorDrivenOne) {
 
 TEST(BulletPhysics, SeededAndDeterministic) {
   auto trajectory = [](std::uint64_t seed) {
-    World w = make_world("interactor_delay: [5, 20]", seed);
+    World w = make_world("interactor: {delay: [5, 20]}", seed);
     Rng pick(7);
     std::vector<double> all;
     for (int episode = 0; episode < 2; ++episode) {
@@ -575,7 +568,7 @@ TEST(BulletPhysics, SeededAndDeterministic) {
 // than the table.
 TEST(BulletScene, GazeModesAndCameras) {
   for (const bool follow : {false, true}) {
-    World w = make_world(follow ? "gaze: follow_pose" : "");
+    World w = make_world(follow ? "eyes: {gaze: follow_pose}" : "");
     Simulator& s = *w.sim;
     s.reset({0, 0});
     SceneView v0, v1;
@@ -614,16 +607,8 @@ namespace {
 // The ground truth cup_occluded: with the open hand just south of the upright cup (between the eyes
 // and the cup) the arm hides most of it; with the hand in the far south-east corner, none of it.
 TEST(BulletGroundTruth, CupOccludedByTheArmInFrontOfIt) {
-  World w = make_world("interactor: false");
-  w.sim->reset({2, 1});
-  GroundTruth g = w.sim->ground_truth();
-  EXPECT_FALSE(g.cup_toppled);
-  EXPECT_GT(g.cup_occluded_share, 0.5);
-  EXPECT_TRUE(g.cup_occluded);
-  w.sim->reset({9, 0});
-  g = w.sim->ground_truth();
-  EXPECT_EQ(g.cup_occluded_share, 0.0);
-  EXPECT_FALSE(g.cup_occluded);
+  World w = make_world("interactor: {enabled: false}");
+  test::expect_arm_in_front_occludes_cup(*w.sim);
 }
 
 }  // namespace
@@ -633,13 +618,13 @@ namespace skillab {
 namespace {
 
 // The tray's cell (4, 2): two cells east of the cup's home, clear of the cup standing there.
-const std::string kTray = "tray_cell: [4, 2]\n";
+const std::string kTray = "tray: {cell: [4, 2]}\n";
 
-// Without tray_cell (or with tray_cell: null) there is no tray: no "tray" primitive, cup_on_tray
+// Without tray.cell (or with tray.cell: null) there is no tray: no "tray" primitive, cup_on_tray
 // never set, and the same trajectory bit for bit.
 TEST(BulletTray, NoTrayCellNoTray) {
-  World plain = make_world("interactor_delay: [5, 20]", 4);
-  World null_tray = make_world("interactor_delay: [5, 20]\ntray_cell: null", 4);
+  World plain = make_world("interactor: {delay: [5, 20]}", 4);
+  World null_tray = make_world("interactor: {delay: [5, 20]}\ntray: {cell: null}", 4);
   Rng pick(3);
   SceneView v;
   bool on_tray = false;
@@ -668,7 +653,7 @@ TEST(BulletTray, NoTrayCellNoTray) {
   EXPECT_EQ(find(v, "tray"), nullptr);
 }
 
-// With tray_cell the scene has a "tray" box lying on the table under that cell's hand target,
+// With tray.cell the scene has a "tray" box lying on the table under that cell's hand target,
 // with the configured size and shade (defaults: 8 x 8 x 1 cm, gray 0.7).
 TEST(BulletTray, TrayPrimitiveLiesOnTheTableUnderItsCell) {
   struct Case {
@@ -678,7 +663,7 @@ TEST(BulletTray, TrayPrimitiveLiesOnTheTableUnderItsCell) {
     float shade;
   };
   for (const Case& c : {Case{kTray, {4, 2}, {0.08, 0.08, 0.01}, 0.7f},
-                        Case{"{tray_cell: [7, 0], tray_size: [0.1, 0.06, 0.012], tray_shade: 0.4}",
+                        Case{"tray: {cell: [7, 0], size: [0.1, 0.06, 0.012], shade: 0.4}",
                              {7, 0},
                              {0.1, 0.06, 0.012},
                              0.4f}}) {
@@ -704,7 +689,7 @@ TEST(BulletTray, TrayPrimitiveLiesOnTheTableUnderItsCell) {
 // tray's collision box (1 cm above the table), while the open hand moves away over it. With
 // as_touched it drops from the lift height and lands on the tray by itself.
 TEST(BulletTray, ReleaseOverTheTraySetsTheCupOnIt) {
-  World w = make_world("interactor: false\ngrasp_hold: upright\n" + kTray);
+  World w = make_world("interactor: {enabled: false}\ngrasp_hold: upright\n" + kTray);
   Simulator& s = *w.sim;
   s.reset({2, 0});
   run(s, {Action::North, Action::North, Action::HandClose});
@@ -736,7 +721,7 @@ TEST(BulletTray, ReleaseOverTheTraySetsTheCupOnIt) {
   EXPECT_LT((g.cup_position - released).norm(), 0.001);
 
   // as_touched: the release drops the cup from where it was held; it lands on the tray.
-  World t = make_world("interactor: false\n" + kTray);
+  World t = make_world("interactor: {enabled: false}\n" + kTray);
   t.sim->reset({2, 0});
   run(*t.sim, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
                Action::HandOpen, Action::North, Action::North});
@@ -757,7 +742,8 @@ TEST(BulletTray, ReleaseOverTheTraySetsTheCupOnIt) {
 // tray instead; it stands there, not on the tray.
 TEST(BulletTray, UprightReleaseBesideTheTrayClearsItsEdge) {
   for (const bool north : {false, true}) {
-    World w = make_world("interactor: false\ngrasp_hold: upright\ntray_cell: [6, 2]\n");
+    World w =
+        make_world("interactor: {enabled: false}\ngrasp_hold: upright\ntray: {cell: [6, 2]}\n");
     Simulator& s = *w.sim;
     s.reset({2, 0});
     run(s, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
@@ -778,7 +764,7 @@ TEST(BulletTray, UprightReleaseBesideTheTrayClearsItsEdge) {
   }
 }
 
-// The interactor brings a cup on the tray home after its delay, with interactor_returns: toppled
+// The interactor brings a cup on the tray home after its delay, with interactor.returns: toppled
 // too (a cup on the tray always counts), by the same reach, carry and withdraw; under the default
 // region rule it waits while the hand is in the western half and acts once the hand is east.
 TEST(BulletTray, InteractorBringsTheCupHomeFromTheTray) {
@@ -787,11 +773,10 @@ TEST(BulletTray, InteractorBringsTheCupHomeFromTheTray) {
     run(s, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
             Action::HandOpen});
   };
-  const std::string base = "grasp_hold: upright\ninteractor_delay: [5, 5]\n" + kTray;
+  const std::string base = "grasp_hold: upright\n" + kTray + "interactor:\n  delay: [5, 5]\n";
   for (const char* returns : {"toppled", "displaced"}) {
     SCOPED_TRACE(returns);
-    World w = make_world(
-        base + "interactor_hand_cells: [0, 0, 9, 4]\ninteractor_returns: " + returns + "\n");
+    World w = make_world(base + "  hand_cells: [0, 0, 9, 4]\n  returns: " + returns + "\n");
     Simulator& s = *w.sim;
     to_tray(s);
     ASSERT_TRUE(s.ground_truth().cup_on_tray);
@@ -826,7 +811,7 @@ TEST(BulletTray, InteractorBringsTheCupHomeFromTheTray) {
   }
   // Default region (the eastern half, cells x >= 5): nothing while the hand is over the tray at
   // (4, 2), long past the delay; one move east and it acts.
-  World w = make_world(base + "interactor_returns: toppled\n");
+  World w = make_world(base + "  returns: toppled\n");
   Simulator& s = *w.sim;
   to_tray(s);
   bool active = false;
@@ -860,25 +845,26 @@ static std::string error_of(const std::string& yaml) {
 // config errors that name the key.
 TEST(BulletTray, BadTrayCellIsAClearError) {
   for (const char* yaml :
-       {"tray_cell: [10, 0]", "tray_cell: [0, 5]", "tray_cell: [-1, 2]", "tray_cell: [2, 2]",
-        "{cup_home_cell: [6, 3], tray_cell: [6, 3]}", "tray_cell: [3, 2]", "tray_cell: [3, 3]",
-        "tray_cell: [4]", "tray_cell: 4"}) {
+       {"tray: {cell: [10, 0]}", "tray: {cell: [0, 5]}", "tray: {cell: [-1, 2]}",
+        "tray: {cell: [2, 2]}", "{cup: {home: [6, 3]}, tray: {cell: [6, 3]}}",
+        "tray: {cell: [3, 2]}", "tray: {cell: [3, 3]}", "tray: {cell: [4]}", "tray: {cell: 4}"}) {
     const std::string e = error_of(yaml);
-    EXPECT_NE(e.find("tray_cell"), std::string::npos) << yaml << ": '" << e << "'";
+    EXPECT_NE(e.find("simulator.tray.cell"), std::string::npos) << yaml << ": '" << e << "'";
     std::printf("%-45s -> %s\n", yaml, e.c_str());
   }
-  EXPECT_NE(error_of("{tray_cell: [2, 2]}").find("cup_home_cell"), std::string::npos);
-  EXPECT_NE(error_of("{tray_cell: [10, 0]}").find("off the"), std::string::npos);
-  EXPECT_NE(error_of("{tray_cell: [4, 2], tray_size: [0.08, 0.08, 0.02]}").find("tray_size"),
+  EXPECT_NE(error_of("tray: {cell: [2, 2]}").find("the cup's home cell (2, 2)"), std::string::npos);
+  EXPECT_NE(error_of("tray: {cell: [10, 0]}").find("off the"), std::string::npos);
+  EXPECT_NE(error_of("tray: {cell: [3, 2]}").find("would reach under the cup"), std::string::npos);
+  EXPECT_NE(error_of("tray: {cell: [4, 2], size: [0.08, 0.08, 0.02]}").find("tray.size"),
             std::string::npos);
-  EXPECT_NE(error_of("{tray_cell: [4, 2], tray_size: [0.2, 0.08, 0.01]}").find("tray_size"),
+  EXPECT_NE(error_of("tray: {cell: [4, 2], size: [0.2, 0.08, 0.01]}").find("tray.size"),
             std::string::npos);
-  EXPECT_NE(error_of("tray_shade: 2").find("tray_shade"), std::string::npos);
-  EXPECT_EQ(error_of("tray_cell: [4, 2]"), "");
-  EXPECT_EQ(error_of("tray_cell: [2, 4]"), "");
+  EXPECT_NE(error_of("tray: {shade: 2}").find("tray.shade"), std::string::npos);
+  EXPECT_EQ(error_of("tray: {cell: [4, 2]}"), "");
+  EXPECT_EQ(error_of("tray: {cell: [2, 4]}"), "");
 }
 
-// Cells beyond int range (cup_home_cell, tray_cell, interactor_hand_cells), delays beyond it and
+// Cells beyond int range (cup.home, tray.cell, interactor.hand_cells), delays beyond it and
 // cells off the grid are config errors naming the key, not a cup placed off the table.
 TEST(BulletConfig, CellsBeyondIntRangeOrOffTheGridAreRefused) {
   struct Case {
@@ -886,19 +872,36 @@ TEST(BulletConfig, CellsBeyondIntRangeOrOffTheGridAreRefused) {
     const char* expect;
   };
   for (const Case& c : {
-           Case{"cup_home_cell: [3000000000, 2]",
-                "cup_home_cell: value 3000000000 is out of range"},
-           Case{"cup_home_cell: [4294967298, 2]",
-                "cup_home_cell: value 4294967298 is out of range"},
-           Case{"tray_cell: [4294967300, 0]", "tray_cell: value 4294967300 is out of range"},
-           Case{"interactor_delay: [2147483648, 2147483648]", "interactor_delay: value 2147483648"},
-           Case{"interactor_hand_cells: [0, 0, 4294967305, 4]", "interactor_hand_cells: value"},
-           Case{"interactor_hand_cells: [0, 0, 12, 4]",
-                "interactor_hand_cells: cell (12, 4) is off"},
-           Case{"gaze_target: [0, .inf, 0.7]", "gaze_target: value .inf is not a finite number"},
+           Case{"cup: {home: [3000000000, 2]}", "cup.home: value 3000000000 is out of range"},
+           Case{"cup: {home: [4294967298, 2]}", "cup.home: value 4294967298 is out of range"},
+           Case{"tray: {cell: [4294967300, 0]}", "tray.cell: value 4294967300 is out of range"},
+           Case{"interactor: {delay: [2147483648, 2147483648]}",
+                "interactor.delay: value 2147483648"},
+           Case{"interactor: {hand_cells: [0, 0, 4294967305, 4]}", "interactor.hand_cells: value"},
+           Case{"interactor: {hand_cells: [0, 0, 12, 4]}",
+                "interactor.hand_cells: cell (12, 4) is off"},
+           Case{"eyes: {gaze_point: [0, .inf, 0.7]}",
+                "eyes.gaze_point: value .inf is not a finite number"},
        }) {
     const std::string e = error_of(c.yaml);
     EXPECT_NE(e.find(c.expect), std::string::npos) << c.yaml << " -> '" << e << "'";
+  }
+}
+
+// A knob the grid world has and this one lacks is an error that names this world and the key.
+TEST(BulletConfig, AGridOnlyKnobIsAnErrorNamingTheWorld) {
+  for (const auto& [yaml, expect] : std::initializer_list<std::pair<const char*, const char*>>{
+           {"cup: {safe_approach: any}",
+            "unknown key 'safe_approach' in section 'simulator.cup': the bullet world has no "
+            "such knob"},
+           {"interactor: {arm_steps: 6}",
+            "unknown key 'arm_steps' in section 'simulator.interactor': the bullet world has no "
+            "such knob"},
+           {"cols: 10",
+            "unknown key 'cols' in section 'simulator': the bullet world has no such "
+            "knob"}}) {
+    const std::string e = error_of(yaml);
+    EXPECT_NE(e.find(expect), std::string::npos) << yaml << " -> '" << e << "'";
   }
 }
 

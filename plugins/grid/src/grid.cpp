@@ -5,6 +5,7 @@
 // so a step costs well under a microsecond. The scene is physically laid out (metres, z up, table
 // top at z = 0) so that any renderer can draw it.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -19,6 +20,7 @@
 #include "skillab/plugin.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/simulator.hpp"
+#include "skillab/world_knobs.hpp"
 
 namespace skillab {
 namespace {
@@ -32,7 +34,7 @@ enum class Fall { North, East, South, West, Push };
 // The side from which an open hand may enter the upright cup's cell without toppling it (Any: every
 // side, so only a closed hand topples it, as in the bullet world).
 enum class Side { None, North, East, South, West, Any };
-enum class Gaze { Fixed, FollowHand };
+enum class Gaze { Fixed, FollowPose };
 
 Vector3d to3(const std::vector<double>& v) { return Vector3d(v[0], v[1], v[2]); }
 
@@ -67,7 +69,7 @@ struct GridConfig {
 
   // Interactor.
   int delay_min = 100, delay_max = 300;
-  int keep_out[4] = {0, 4, 0, 4};  // x_min, x_max, y_min, y_max (cells, inclusive)
+  std::array<int, 4> hand_cells{5, 0, 9, 4};  // x_min, y_min, x_max, y_max: where it acts
   int arm_steps = 6;
   bool returns_displaced = false;  // also brings home an upright cup released away from home
   Vector3d interactor_shoulder{-0.05, 0.85, 0.30};
@@ -102,10 +104,34 @@ struct GridConfig {
 // Positions and directions, in metres: finite and within a kilometre of the origin.
 const Bounds kCoord = Bounds::range(-1000, 1000);
 
+// The grid world's defaults for the knobs every world shares: GridConfig's own
+// (plugins/grid/README.md).
+WorldKnobDefaults shared_defaults(const GridConfig& c) {
+  WorldKnobDefaults d;
+  d.cup_home = c.cup_home;
+  d.cup_radius = {c.cup_radius, Bounds::positive()};
+  d.cup_height = {c.cup_height, Bounds::positive()};
+  d.cup_lift = {c.lift, Bounds::at_least(0)};
+  d.cup_shade = c.cup_shade;
+  d.delay_min = c.delay_min;
+  d.delay_max = c.delay_max;
+  d.returns_displaced = c.returns_displaced;
+  d.interactor_shade = c.interactor_shade;
+  d.tray_size = {2 * c.tray_half.x(), 2 * c.tray_half.y(), 2 * c.tray_half.z()};
+  d.tray_shade = c.tray_shade;
+  d.table_shade = c.table_shade;
+  d.gaze_point = c.gaze_point;
+  d.baseline = {c.baseline, Bounds::at_least(0)};
+  d.fov_y_deg = {c.fov_y_deg, Bounds::open(0, 180)};
+  d.left_hand_radius = c.left_hand_radius;
+  d.background = c.background;
+  return d;
+}
+
 GridConfig read_config(const PluginArgs& args) {
   GridConfig c;
-  const std::string& sec = args.section.empty() ? std::string("simulator") : args.section;
-  ConfigReader r(args.config, sec);
+  WorldKnobReader w(args, "grid");
+  ConfigReader& r = w.top();
   c.cols = r.int_value("cols", c.cols, Bounds::range(1, 1000));
   c.rows = r.int_value("rows", c.rows, Bounds::range(1, 1000));
   const auto cell = r.numbers("cell_size", {c.dx, c.dy}, 2, Bounds::positive());
@@ -113,21 +139,34 @@ GridConfig read_config(const PluginArgs& args) {
   c.dy = cell[1];
   c.origin = to3(r.numbers("grid_origin", {c.origin.x(), c.origin.y(), c.origin.z()}, 3, kCoord));
   c.control_period = r.number("control_period_s", c.control_period, Bounds::positive());
-  c.background = static_cast<float>(r.number("background", c.background, Bounds::range(0, 1)));
   c.light_direction = to3(r.numbers("light_direction", {-0.3, -0.2, -1.0}, 3, kCoord));
   if (c.light_direction.norm() == 0.0) r.fail("light_direction", "must not be the zero vector");
 
+  const WorldKnobs k = w.read(shared_defaults(c), c.cols, c.rows);
+  c.background = k.background;
+  c.cup_home = k.cup_home;
+  c.cup_radius = k.cup_radius;
+  c.cup_height = k.cup_height;
+  c.cup_shade = k.cup_shade;
+  c.lift = k.cup_lift;
+  c.delay_min = k.delay_min;
+  c.delay_max = k.delay_max;
+  c.hand_cells = k.hand_cells;
+  c.returns_displaced = k.returns_displaced;
+  c.interactor_shade = k.interactor_shade;
+  c.has_tray = k.tray_cell.has_value();
+  if (k.tray_cell) c.tray_cell = *k.tray_cell;
+  c.tray_half = 0.5 * k.tray_size;
+  c.tray_shade = k.tray_shade;
+  c.table_shade = k.table_shade;
+  c.gaze = k.gaze_follows_pose ? Gaze::FollowPose : Gaze::Fixed;
+  c.gaze_point = *k.gaze_point;
+  c.baseline = k.baseline;
+  c.fov_y_deg = k.fov_y_deg;
+  c.left_hand_radius = k.left_hand_radius;
+
   {
-    ConfigReader q(r.child("cup"), sec + ".cup");
-    const auto home = q.int_values("home", {c.cup_home.x, c.cup_home.y}, 2, Bounds::at_least(0));
-    c.cup_home = {home[0], home[1]};
-    if (c.cup_home.x >= c.cols || c.cup_home.y >= c.rows)
-      q.fail("home", "cell (" + std::to_string(c.cup_home.x) + ", " + std::to_string(c.cup_home.y) +
-                         ") is off the " + std::to_string(c.cols) + " x " + std::to_string(c.rows) +
-                         " grid");
-    c.cup_radius = q.number("radius", c.cup_radius, Bounds::positive());
-    c.cup_height = q.number("height", c.cup_height, Bounds::positive());
-    c.cup_shade = static_cast<float>(q.number("shade", c.cup_shade, Bounds::range(0, 1)));
+    ConfigReader& q = w.cup();
     c.topple_probability =
         q.number("topple_probability", c.topple_probability, Bounds::range(0, 1));
     const std::string fall =
@@ -148,11 +187,9 @@ GridConfig read_config(const PluginArgs& args) {
     c.grasp_probability = q.number("grasp_probability", c.grasp_probability, Bounds::range(0, 1));
     c.failed_grasp_topples = q.flag("failed_grasp_topples", c.failed_grasp_topples);
     c.release_topples = q.text("release", "upright", {"upright", "topple"}) == "topple";
-    c.lift = q.number("lift", c.lift, Bounds::at_least(0));
-    q.finish();
   }
   {
-    ConfigReader q(r.child("hand"), sec + ".hand");
+    ConfigReader q(r.child("hand"), r.path() + ".hand");
     c.hand_open_half = to3(q.numbers("open_half_size", {0.05, 0.04, 0.01}, 3, Bounds::positive()));
     c.hand_closed_half =
         to3(q.numbers("closed_half_size", {0.035, 0.035, 0.028}, 3, Bounds::positive()));
@@ -164,92 +201,27 @@ GridConfig read_config(const PluginArgs& args) {
     q.finish();
   }
   {
-    ConfigReader q(r.child("interactor"), sec + ".interactor");
-    const auto d = q.int_values("delay", {c.delay_min, c.delay_max}, 2, Bounds::at_least(0));
-    c.delay_min = d[0];
-    c.delay_max = d[1];
-    if (c.delay_min > c.delay_max) q.fail("delay", "the range is [min, max] with min <= max");
-    // Default: the half of the grid that holds the cup's home (the west half for (2, 2)).
-    const bool home_west = 2 * c.cup_home.x < c.cols;
-    const std::vector<int> home_half =
-        home_west ? std::vector<int>{0, c.cols / 2 - 1, 0, c.rows - 1}
-                  : std::vector<int>{(c.cols + 1) / 2, c.cols - 1, 0, c.rows - 1};
-    // `keep_out: []`: nowhere (the interactor never waits for the hand).
-    const ConfigNode* ko = q.section() ? q.section()->find("keep_out") : nullptr;
-    if (ko && ko->is_sequence() && ko->items().empty()) {
-      q.allow("keep_out");
-      c.keep_out[0] = 0;
-      c.keep_out[1] = -1;
-      c.keep_out[2] = 0;
-      c.keep_out[3] = -1;
-    } else {
-      const auto k = q.int_values("keep_out", home_half, 4);
-      if (k[1] < k[0] || k[3] < k[2])
-        q.fail("keep_out", "needs [x_min, x_max, y_min, y_max] with min <= max (got [" +
-                               std::to_string(k[0]) + ", " + std::to_string(k[1]) + ", " +
-                               std::to_string(k[2]) + ", " + std::to_string(k[3]) +
-                               "]); [] for nowhere");
-      for (int i = 0; i < 4; ++i) c.keep_out[i] = k[static_cast<std::size_t>(i)];
-    }
+    ConfigReader& q = w.interactor();
     c.arm_steps = q.int_value("arm_steps", c.arm_steps, Bounds::range(1, 1000));
-    c.returns_displaced = q.text("returns", "toppled", {"toppled", "displaced"}) == "displaced";
     c.interactor_shoulder = to3(q.numbers("shoulder", {-0.05, 0.85, 0.30}, 3, kCoord));
-    c.interactor_shade =
-        static_cast<float>(q.number("shade", c.interactor_shade, Bounds::range(0, 1)));
-    q.finish();
   }
   {
-    ConfigReader q(r.child("table"), sec + ".table");
+    ConfigReader& q = w.table();
     const auto ctr = q.numbers("center", {0.0, 0.35}, 2, kCoord);
     const auto size = q.numbers("size", {1.40, 0.80, 0.04}, 3, Bounds::positive());
     c.table_half = 0.5 * to3(size);
     c.table_center = Vector3d(ctr[0], ctr[1], -c.table_half.z());  // top at z = 0
-    c.table_shade = static_cast<float>(q.number("shade", c.table_shade, Bounds::range(0, 1)));
-    q.finish();
   }
   {
-    ConfigReader q(r.child("tray"), sec + ".tray");
-    const ConfigNode* cell = q.section() ? q.section()->find("cell") : nullptr;
-    if (cell && !cell->is_null()) {
-      const auto t = q.int_values("cell", {}, 2, Bounds::at_least(0));
-      c.tray_cell = {t[0], t[1]};
-      if (c.tray_cell.x >= c.cols || c.tray_cell.y >= c.rows)
-        q.fail("cell", "cell (" + std::to_string(c.tray_cell.x) + ", " +
-                           std::to_string(c.tray_cell.y) + ") is off the " +
-                           std::to_string(c.cols) + " x " + std::to_string(c.rows) + " grid");
-      if (c.tray_cell == c.cup_home)
-        q.fail("cell", "the tray cannot lie in the cup's home cell (" +
-                           std::to_string(c.cup_home.x) + ", " + std::to_string(c.cup_home.y) +
-                           ")");
-      c.has_tray = true;
-    } else {
-      q.allow("cell");
-    }
-    c.tray_half = 0.5 * to3(q.numbers("size", {0.08, 0.08, 0.01}, 3, Bounds::positive()));
-    c.tray_shade = static_cast<float>(q.number("shade", c.tray_shade, Bounds::range(0, 1)));
-    q.finish();
-  }
-  {
-    ConfigReader q(r.child("eyes"), sec + ".eyes");
-    c.gaze = q.text("gaze", "fixed", {"fixed", "follow_hand"}) == "fixed" ? Gaze::Fixed
-                                                                          : Gaze::FollowHand;
+    ConfigReader& q = w.eyes();
     c.head = to3(q.numbers("head", {0.0, -0.10, 0.40}, 3, kCoord));
-    c.gaze_point = to3(q.numbers("gaze_point", {0.0, 0.30, 0.0}, 3, kCoord));
     if ((c.gaze_point - c.head).norm() < 1e-6) q.fail("gaze_point", "must differ from the head");
-    c.baseline = q.number("baseline", c.baseline, Bounds::at_least(0));
-    c.fov_y_deg = q.number("fov_y_deg", c.fov_y_deg, Bounds::open(0, 180));
     c.pan_amplitude_deg = q.number("pan_amplitude_deg", c.pan_amplitude_deg, Bounds::range(0, 90));
     c.tilt_amplitude_deg =
         q.number("tilt_amplitude_deg", c.tilt_amplitude_deg, Bounds::range(0, 90));
-    q.finish();
   }
-  {
-    ConfigReader q(r.child("left_hand"), sec + ".left_hand");
-    c.left_hand_center = to3(q.numbers("center", {-0.40, -0.05, 0.10}, 3, kCoord));
-    c.left_hand_radius = q.number("radius", c.left_hand_radius, Bounds::positive());
-    q.finish();
-  }
-  r.finish();
+  c.left_hand_center = to3(w.left_hand().numbers("center", {-0.40, -0.05, 0.10}, 3, kCoord));
+  w.finish();
   return c;
 }
 
@@ -628,19 +600,20 @@ class GridWorld final : public Simulator {
   // A closed hand in the home cell: the interactor would set the cup into it, so it waits.
   bool home_blocked() const { return closed_ && hand_ == c_.cup_home; }
 
-  bool in_keep_out(GridCell h) const {
-    return h.x >= c_.keep_out[0] && h.x <= c_.keep_out[1] && h.y >= c_.keep_out[2] &&
-           h.y <= c_.keep_out[3];
+  bool interactor_acts_at(GridCell h) const {
+    return h.x >= c_.hand_cells[0] && h.y >= c_.hand_cells[1] && h.x <= c_.hand_cells[2] &&
+           h.y <= c_.hand_cells[3];
   }
 
-  // The interactor: waits `delay_` steps after a topple, then (when the hand is out of the keep-out
-  // region) reaches in for arm_steps steps and puts the cup back upright at home half-way through.
+  // The interactor: waits `delay_` steps after a topple, then (when the hand is in
+  // interactor.hand_cells) reaches in for arm_steps steps and puts the cup back upright at home
+  // half-way through.
   void advance_interactor() {
     if (active_) {
       if (++arm_k_ >= c_.arm_steps) active_ = false;
     } else if (needs_return()) {
       ++since_topple_;
-      if (since_topple_ >= delay_ && !in_keep_out(hand_) && !home_blocked()) {
+      if (since_topple_ >= delay_ && interactor_acts_at(hand_) && !home_blocked()) {
         active_ = true;
         arm_k_ = 0;
       }
@@ -655,7 +628,7 @@ class GridWorld final : public Simulator {
     Vector3d fwd = c_.gaze_point - c_.head;
     const double dist = fwd.norm();
     fwd /= dist;
-    if (c_.gaze == Gaze::FollowHand && started_) {
+    if (c_.gaze == Gaze::FollowPose && started_) {
       // The head turns with the hand: pan with its column, tilt with its row, each in [-amp, +amp].
       const double u = cols_ > 1 ? 2.0 * hand_.x / (cols_ - 1) - 1.0 : 0.0;
       const double v = rows_ > 1 ? 2.0 * hand_.y / (rows_ - 1) - 1.0 : 0.0;

@@ -1,6 +1,6 @@
 // Shows that the grid world obeys its rules (topple on entry, grasp probability, the interactor's
-// delay and keep-out region, off-grid moves) and is deterministic for a seed, through the real
-// plugin .so.
+// delay and the cells where it acts, off-grid moves) and is deterministic for a seed, through the
+// real plugin .so.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +13,7 @@
 #include "skillab/rng.hpp"
 #include "skillab/roadmap.hpp"
 #include "skillab/simulator.hpp"
+#include "world_checks.hpp"
 
 namespace skillab {
 namespace {
@@ -157,7 +158,7 @@ TEST(GridWorld, GraspCarryRelease) {
   s.step(Action::East);
   s.step(Action::West);
   ASSERT_TRUE(s.ground_truth().cup_toppled);
-  s.step(Action::East);  // hand at (6,2): outside the keep-out region
+  s.step(Action::East);  // hand at (6,2): in the cells where the interactor acts
   steps(s, Action::North, 10);
   g = s.ground_truth();
   EXPECT_FALSE(g.cup_toppled);
@@ -170,7 +171,7 @@ TEST(GridWorld, GraspCarryRelease) {
 TEST(GridWorld, TrayTakesAReleasedCupAndTheInteractorBringsItHome) {
   World w = make_world(
       "cup: {grasp_probability: 1}\ntray: {cell: [4, 2], size: [0.08, 0.08, 0.01]}\n"
-      "interactor: {delay: [5, 5], arm_steps: 2, keep_out: []}",
+      "interactor: {delay: [5, 5], arm_steps: 2, hand_cells: [0, 0, 9, 4]}",
       6, {2, 2});
   Simulator& s = *w.sim;
   SceneView view;
@@ -236,7 +237,7 @@ TEST(GridWorld, OpenHandEntersAndDisplacedCupReturns) {
   for (const bool displaced : {false, true}) {
     SCOPED_TRACE(displaced ? "displaced" : "toppled");
     World w = make_world(std::string("cup: {grasp_probability: 1, safe_approach: any}\n") +
-                             "interactor: {delay: [3, 3], arm_steps: 2, keep_out: []" +
+                             "interactor: {delay: [3, 3], arm_steps: 2, hand_cells: [0, 0, 9, 4]" +
                              (displaced ? ", returns: displaced}" : "}"),
                          6, {2, 0});
     Simulator& s = *w.sim;
@@ -290,7 +291,8 @@ TEST(GridWorld, InteractorDelay) {
   EXPECT_NEAR(at(60).cup_position.z(), 0.05, 1e-12);
 }
 
-// The interactor waits while the hand is in the keep-out region (the west half by default).
+// The interactor acts only while the hand is in interactor.hand_cells (by default the east half,
+// away from the cup's home).
 TEST(GridWorld, InteractorRegion) {
   World w = make_world("interactor: {delay: [10, 10]}", 8, {3, 2});
   Simulator& s = *w.sim;
@@ -462,6 +464,39 @@ TEST(GridWorld, ConfigErrors) {
   }
 }
 
+// A knob the Bullet world has and this one lacks is an error that names this world and the key;
+// the shared knobs read the same here (interactor.hand_cells off the grid is refused as there).
+TEST(GridWorld, ABulletOnlyKnobIsAnErrorNamingTheWorld) {
+  PluginLoader loader;
+  auto error_of = [&](const std::string& yaml) -> std::string {
+    ConfigNode cfg = ConfigNode::parse(yaml, "bad.yaml");
+    PluginArgs a;
+    a.config = &cfg;
+    a.section = "simulator";
+    try {
+      loader.create<Simulator>("grid", a);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  for (const auto& [yaml, expect] : std::initializer_list<std::pair<const char*, const char*>>{
+           {"cup: {home_jitter: 0}",
+            "bad.yaml:1:8: unknown key 'home_jitter' in section 'simulator.cup': the grid world "
+            "has no such knob"},
+           {"interactor: {return_radii: 0.15}",
+            "unknown key 'return_radii' in section 'simulator.interactor': the grid world has no "
+            "such knob"},
+           {"grasp_hold: upright",
+            "unknown key 'grasp_hold' in section 'simulator': the grid world has no such knob"},
+           {"interactor: {hand_cells: [0, 0, 10, 4]}",
+            "simulator.interactor.hand_cells: cell (10, 4) is off the 10 x 5 grid"},
+       }) {
+    const std::string e = error_of(yaml);
+    EXPECT_NE(e.find(expect), std::string::npos) << yaml << " -> '" << e << "'";
+  }
+}
+
 // Integers beyond int range (cells, delays) and non-finite or huge coordinates are refused where
 // the section is read, naming the file, line, column and key, instead of wrapping.
 TEST(GridWorld, IntegersBeyondIntRangeAreRefusedWhereRead) {
@@ -490,7 +525,8 @@ TEST(GridWorld, IntegersBeyondIntRangeAreRefusedWhereRead) {
            Case{"tray: {cell: [4294967296, 0]}", "simulator.tray.cell: value 4294967296"},
            Case{"interactor: {delay: [2147483648, 2147483648]}",
                 "bad.yaml:1:22: simulator.interactor.delay: value 2147483648"},
-           Case{"interactor: {keep_out: [0, 4294967296, 0, 1]}", "simulator.interactor.keep_out"},
+           Case{"interactor: {hand_cells: [0, 0, 4294967296, 1]}",
+                "simulator.interactor.hand_cells"},
            Case{"eyes: {head: [0, .inf, 0.4]}", "simulator.eyes.head: value .inf is not a finite"},
            Case{"grid_origin: [1e308, 0, 0]", "simulator.grid_origin: value 1e308 is out of range"},
        }) {
@@ -505,7 +541,7 @@ TEST(GridWorld, IntegersBeyondIntRangeAreRefusedWhereRead) {
 // the interactor's arm appears only while it acts; a following gaze moves the eyes' view, a fixed
 // one not.
 TEST(GridWorld, Scene) {
-  World w = make_world("interactor: {delay: [0, 0], keep_out: []}", 1, {3, 2});
+  World w = make_world("interactor: {delay: [0, 0], hand_cells: [0, 0, 9, 4]}", 1, {3, 2});
   Simulator& s = *w.sim;
   SceneView sv;
   s.scene(sv);
@@ -533,7 +569,7 @@ TEST(GridWorld, Scene) {
   ASSERT_TRUE(find("interactor_arm"));
   EXPECT_TRUE((sv.cameras[0].target - fixed_target).norm() < 1e-12);  // fixed gaze
 
-  World f = make_world("eyes: {gaze: follow_hand}", 1, {0, 0});
+  World f = make_world("eyes: {gaze: follow_pose}", 1, {0, 0});
   f.sim->scene(sv);
   const Eigen::Vector3d west = sv.cameras[0].target;
   steps(*f.sim, Action::East, 9);
@@ -550,15 +586,8 @@ namespace {
 // The ground truth cup_occluded: the hand just south of the upright cup, between the eyes and the
 // cup, hides most of it; in the far south-east corner nothing of it.
 TEST(GridWorld, CupOccludedByTheArmInFrontOfIt) {
-  World w = make_world("", 1, {2, 1});
-  GroundTruth g = w.sim->ground_truth();
-  EXPECT_FALSE(g.cup_toppled);
-  EXPECT_GT(g.cup_occluded_share, 0.5);
-  EXPECT_TRUE(g.cup_occluded);
-  w.sim->reset({9, 0});
-  g = w.sim->ground_truth();
-  EXPECT_EQ(g.cup_occluded_share, 0.0);
-  EXPECT_FALSE(g.cup_occluded);
+  World w = make_world("");
+  test::expect_arm_in_front_occludes_cup(*w.sim);
 }
 
 }  // namespace

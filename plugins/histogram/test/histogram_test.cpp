@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "plugin_fixture.hpp"
 #include "skillab/config.hpp"
 #include "skillab/encoder.hpp"
 #include "skillab/loader.hpp"
@@ -13,18 +14,8 @@
 namespace skillab {
 namespace {
 
-PluginLoader& loader() {
-  static PluginLoader l;
-  return l;
-}
-
 std::shared_ptr<Encoder> make(const std::string& yaml) {
-  const ConfigNode cfg = ConfigNode::parse(yaml, "test.yaml");
-  PluginArgs args;
-  args.config = &cfg;
-  args.section = "encoder";
-  args.seed = 1;
-  return loader().create<Encoder>("histogram", args);
+  return test::make_plugin<Encoder>("histogram", yaml, "encoder");
 }
 
 Eigen::VectorXf vec(std::initializer_list<float> v) {

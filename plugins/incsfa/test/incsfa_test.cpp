@@ -16,6 +16,7 @@
 
 #include <Eigen/Dense>
 
+#include "plugin_fixture.hpp"
 #include "skillab/config.hpp"
 #include "skillab/encoder.hpp"
 #include "skillab/loader.hpp"
@@ -24,18 +25,10 @@
 namespace skillab {
 namespace {
 
-PluginLoader& loader() {
-  static PluginLoader l;
-  return l;
-}
+PluginLoader& loader() { return test::plugin_loader(); }
 
 std::shared_ptr<Encoder> make(const std::string& yaml, std::uint64_t seed = 1) {
-  const ConfigNode cfg = ConfigNode::parse(yaml, "test.yaml");
-  PluginArgs args;
-  args.config = &cfg;
-  args.section = "encoder";
-  args.seed = seed;
-  return loader().create<Encoder>("incsfa", args);
+  return test::make_plugin<Encoder>("incsfa", yaml, "encoder", seed);
 }
 
 double corr(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {

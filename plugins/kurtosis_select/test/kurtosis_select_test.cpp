@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "plugin_fixture.hpp"
 #include "skillab/config.hpp"
 #include "skillab/encoder.hpp"
 #include "skillab/loader.hpp"
@@ -13,18 +14,8 @@
 namespace skillab {
 namespace {
 
-PluginLoader& loader() {
-  static PluginLoader l;
-  return l;
-}
-
 std::shared_ptr<Encoder> make(const std::string& yaml) {
-  const ConfigNode cfg = ConfigNode::parse(yaml, "test.yaml");
-  PluginArgs args;
-  args.config = &cfg;
-  args.section = "encoder";
-  args.seed = 1;
-  return loader().create<Encoder>("kurtosis_select", args);
+  return test::make_plugin<Encoder>("kurtosis_select", yaml, "encoder");
 }
 
 // Sample t (from 1): input 0 cycles 0, 1, 2, 3 (excess kurtosis 2.5625 / 1.25² − 3 = −1.36),

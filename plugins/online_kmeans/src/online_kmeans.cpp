@@ -13,6 +13,7 @@
 #include "skillab/clusterer.hpp"
 #include "skillab/config.hpp"
 #include "skillab/io.hpp"
+#include "skillab/prototype_set.hpp"
 
 namespace {
 
@@ -36,86 +37,50 @@ KMeansConfig read_config(const skillab::PluginArgs& args) {
   return c;
 }
 
-struct Centre {
-  Eigen::VectorXd v;
-  double error = 0.0;
-};
-
 class OnlineKMeans final : public skillab::Clusterer {
  public:
   explicit OnlineKMeans(const skillab::PluginArgs& args) : cfg_(read_config(args)) {}
 
-  void initialize(int dim) override {
-    if (dim < 1)
-      throw std::invalid_argument("online_kmeans: input dimension must be at least 1, got " +
-                                  std::to_string(dim));
-    dim_ = dim;
-    centres_.clear();
-    latest_error_ = 0.0;
-  }
+  void initialize(int dim) override { set_.initialize(dim); }
 
   skillab::ClusterStep update(const Eigen::VectorXd& y) override {
-    check_input(y);
+    set_.check_input(y);
+    auto& centres = set_.items;
     skillab::ClusterStep step;
-    if (!centres_.empty()) {
+    if (!centres.empty()) {
       double d = 0.0;
-      const int w = nearest(y, d);
-      Centre& c = centres_[static_cast<std::size_t>(w)];
+      const int w = set_.nearest(y, d);
+      skillab::Prototype& c = centres[static_cast<std::size_t>(w)];
       c.error = d;
       step.winner = w;
       step.error = d;
-      if (static_cast<int>(centres_.size()) < cfg_.k && d > 0.0)
-        centres_.push_back({y, 0.0});  // still seeding: a distinct input becomes a centre
+      if (static_cast<int>(centres.size()) < cfg_.k && d > 0.0)
+        centres.push_back({y, 0.0, 0.0});  // still seeding: a distinct input becomes a centre
       else
         c.v += cfg_.learning_rate * (y - c.v);
     } else {
-      centres_.push_back({y, 0.0});
+      centres.push_back({y, 0.0, 0.0});
     }
-    latest_error_ = step.error;
+    set_.latest_error = step.error;
     step.total_error = total_error();
     return step;
   }
 
-  int assign(const Eigen::VectorXd& y) const override {
-    check_input(y);
-    if (centres_.empty()) return -1;
-    double d;
-    return nearest(y, d);
-  }
-
-  double distance(const Eigen::VectorXd& y) const override {
-    check_input(y);
-    if (centres_.empty()) return std::numeric_limits<double>::infinity();
-    double d;
-    nearest(y, d);
-    return d;
-  }
-
+  int assign(const Eigen::VectorXd& y) const override { return set_.assign(y); }
+  double distance(const Eigen::VectorXd& y) const override { return set_.distance(y); }
   double total_error() const override {
-    if (cfg_.error_nodes == ErrorNodes::Module) return latest_error_;
-    double s = 0.0;
-    for (const auto& c : centres_) s += c.error;
-    return s;
+    return set_.total_error(cfg_.error_nodes == ErrorNodes::Module);
   }
-
-  std::vector<Eigen::VectorXd> centers() const override {
-    std::vector<Eigen::VectorXd> out;
-    for (const auto& c : centres_) out.push_back(c.v);
-    return out;
-  }
+  std::vector<Eigen::VectorXd> centers() const override { return set_.centers(); }
 
   void save(std::ostream& out) const override {
     skillab::write_header(out, "online_kmeans", 1);
     skillab::write_u64(out, static_cast<std::uint64_t>(cfg_.k));
     skillab::write_f64(out, cfg_.learning_rate);
     skillab::write_u64(out, cfg_.error_nodes == ErrorNodes::Module ? 1 : 0);
-    skillab::write_u64(out, static_cast<std::uint64_t>(dim_));
-    skillab::write_f64(out, latest_error_);
-    skillab::write_u64(out, centres_.size());
-    for (const auto& c : centres_) {
-      skillab::write_doubles(out, c.v.data(), static_cast<std::size_t>(dim_));
-      skillab::write_f64(out, c.error);
-    }
+    skillab::write_u64(out, static_cast<std::uint64_t>(set_.dim()));
+    skillab::write_f64(out, set_.latest_error);
+    set_.write(out, false);
   }
 
   void load(std::istream& in) override {
@@ -132,56 +97,14 @@ class OnlineKMeans final : public skillab::Clusterer {
           ", this configuration has " + std::to_string(cfg_.learning_rate));
     if (mode != (cfg_.error_nodes == ErrorNodes::Module ? 1u : 0u))
       throw std::runtime_error("online_kmeans state: written with another error_nodes setting");
-    const auto dim = skillab::read_u64(in);
-    if (dim < 1 || dim > (1u << 24))
-      throw std::runtime_error("online_kmeans state: bad dimension " + std::to_string(dim));
-    if (dim_ > 0 && static_cast<std::uint64_t>(dim_) != dim)
-      throw std::runtime_error("online_kmeans state: written for inputs of " + std::to_string(dim) +
-                               " values, initialized for " + std::to_string(dim_));
+    const auto dim = set_.read_dim(in);
     const double latest = skillab::read_f64(in);
-    const auto n = skillab::read_u64(in);
-    if (n > k) throw std::runtime_error("online_kmeans state: more centres than k");
-    std::vector<Centre> centres(n);
-    for (auto& c : centres) {
-      c.v.resize(static_cast<Eigen::Index>(dim));
-      skillab::read_doubles(in, c.v.data(), dim);
-      c.error = skillab::read_f64(in);
-      if (!c.v.allFinite() || !std::isfinite(c.error))
-        throw std::runtime_error("online_kmeans state: corrupt centre values");
-    }
-    dim_ = static_cast<int>(dim);
-    latest_error_ = latest;
-    centres_ = std::move(centres);
+    set_.commit(dim, latest, set_.read(in, dim, k, false));
   }
 
  private:
-  void check_input(const Eigen::VectorXd& y) const {
-    if (dim_ < 1) throw std::logic_error("online_kmeans: initialize() or load() must come first");
-    if (y.size() != dim_)
-      throw std::invalid_argument("online_kmeans: input has " + std::to_string(y.size()) +
-                                  " values, expected " + std::to_string(dim_));
-    if (!y.allFinite())
-      throw std::invalid_argument("online_kmeans: input has a NaN or infinite value");
-  }
-
-  int nearest(const Eigen::VectorXd& y, double& dist) const {
-    int best = -1;
-    double best_sq = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < centres_.size(); ++k) {
-      const double sq = (centres_[k].v - y).squaredNorm();
-      if (sq < best_sq) {
-        best_sq = sq;
-        best = static_cast<int>(k);
-      }
-    }
-    dist = std::sqrt(best_sq);
-    return best;
-  }
-
   const KMeansConfig cfg_;
-  int dim_ = 0;
-  std::vector<Centre> centres_;
-  double latest_error_ = 0.0;
+  skillab::PrototypeSet set_{"online_kmeans"};
 };
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "skillab/clusterer.hpp"
 #include "skillab/config.hpp"
 #include "skillab/io.hpp"
+#include "skillab/prototype_set.hpp"
 
 namespace {
 
@@ -39,163 +40,86 @@ RocConfig read_config(const skillab::PluginArgs& args) {
   return c;
 }
 
-struct Prototype {
-  Eigen::VectorXd v;
-  double weight = 0.0;
-  double error = 0.0;  // ξ^j: the estimation error stored when this node was last activated
-};
+using skillab::Prototype;
 
 class Roc final : public skillab::Clusterer {
  public:
   explicit Roc(const skillab::PluginArgs& args) : cfg_(read_config(args)) {}
 
   void initialize(int dim) override {
-    if (dim < 1)
-      throw std::invalid_argument("roc: input dimension must be at least 1, got " +
-                                  std::to_string(dim));
-    dim_ = dim;
-    protos_.clear();
-    latest_error_ = 0.0;
+    set_.initialize(dim);
     steps_ = 0;
   }
 
   skillab::ClusterStep update(const Eigen::VectorXd& y) override {
-    check_input(y);
+    set_.check_input(y);
+    auto& protos = set_.items;
     skillab::ClusterStep step;
     const double keep = 1.0 - cfg_.amnesic_rate;
-    for (auto& p : protos_) p.weight *= keep;
-    if (!protos_.empty()) {
+    for (auto& p : protos) p.weight *= keep;
+    if (!protos.empty()) {
       double d = 0.0;
-      const int w = nearest(y, d);
-      Prototype& p = protos_[static_cast<std::size_t>(w)];
+      const int w = set_.nearest(y, d);
+      Prototype& p = protos[static_cast<std::size_t>(w)];
       p.error = d;
       p.weight += 1.0;
       p.v += (y - p.v) / p.weight;
       step.winner = w;
       step.error = d;
     }
-    latest_error_ = step.error;
-    if (static_cast<int>(protos_.size()) >= cfg_.max_clusters) merge_closest();
-    protos_.push_back({y, cfg_.new_weight, 0.0});
+    set_.latest_error = step.error;
+    if (static_cast<int>(protos.size()) >= cfg_.max_clusters) merge_closest();
+    protos.push_back({y, cfg_.new_weight, 0.0});
     ++steps_;
     step.total_error = total_error();
     return step;
   }
 
-  int assign(const Eigen::VectorXd& y) const override {
-    check_input(y);
-    if (protos_.empty()) return -1;
-    double d;
-    return nearest(y, d);
-  }
-
-  double distance(const Eigen::VectorXd& y) const override {
-    check_input(y);
-    if (protos_.empty()) return std::numeric_limits<double>::infinity();
-    double d;
-    nearest(y, d);
-    return d;
-  }
-
+  int assign(const Eigen::VectorXd& y) const override { return set_.assign(y); }
+  double distance(const Eigen::VectorXd& y) const override { return set_.distance(y); }
   double total_error() const override {
-    if (cfg_.error_nodes == ErrorNodes::Module) return latest_error_;
-    double s = 0.0;
-    for (const auto& p : protos_) s += p.error;
-    return s;
+    return set_.total_error(cfg_.error_nodes == ErrorNodes::Module);
   }
-
-  std::vector<Eigen::VectorXd> centers() const override {
-    std::vector<Eigen::VectorXd> out;
-    out.reserve(protos_.size());
-    for (const auto& p : protos_) out.push_back(p.v);
-    return out;
-  }
+  std::vector<Eigen::VectorXd> centers() const override { return set_.centers(); }
 
   void save(std::ostream& out) const override {
     skillab::write_header(out, "roc", 1);
     write_config(out);
-    skillab::write_u64(out, static_cast<std::uint64_t>(dim_));
+    skillab::write_u64(out, static_cast<std::uint64_t>(set_.dim()));
     skillab::write_u64(out, steps_);
-    skillab::write_f64(out, latest_error_);
-    skillab::write_u64(out, protos_.size());
-    for (const auto& p : protos_) {
-      skillab::write_doubles(out, p.v.data(), static_cast<std::size_t>(dim_));
-      skillab::write_f64(out, p.weight);
-      skillab::write_f64(out, p.error);
-    }
+    skillab::write_f64(out, set_.latest_error);
+    set_.write(out, true);
   }
 
   void load(std::istream& in) override {
     skillab::read_header(in, "roc", 1);
     check_config(in);
-    const std::uint64_t dim = skillab::read_u64(in);
-    if (dim < 1 || dim > (1u << 24))
-      throw std::runtime_error("roc state: bad dimension " + std::to_string(dim));
-    if (dim_ > 0 && static_cast<std::uint64_t>(dim_) != dim)
-      throw std::runtime_error("roc state: written for inputs of " + std::to_string(dim) +
-                               " values, initialized for " + std::to_string(dim_));
+    const std::uint64_t dim = set_.read_dim(in);
     const std::uint64_t steps = skillab::read_u64(in);
     const double latest = skillab::read_f64(in);
-    const std::uint64_t n = skillab::read_u64(in);
-    if (n > static_cast<std::uint64_t>(cfg_.max_clusters))
-      throw std::runtime_error("roc state: " + std::to_string(n) +
-                               " prototypes, more than max_clusters");
-    std::vector<Prototype> protos(n);
-    for (auto& p : protos) {
-      p.v.resize(static_cast<Eigen::Index>(dim));
-      skillab::read_doubles(in, p.v.data(), dim);
-      p.weight = skillab::read_f64(in);
-      p.error = skillab::read_f64(in);
-      if (!p.v.allFinite() || !std::isfinite(p.weight) || !std::isfinite(p.error) || p.weight < 0 ||
-          p.error < 0)
-        throw std::runtime_error("roc state: corrupt prototype values");
-    }
-    dim_ = static_cast<int>(dim);
+    auto protos = set_.read(in, dim, static_cast<std::uint64_t>(cfg_.max_clusters), true);
     steps_ = steps;
-    latest_error_ = latest;
-    protos_ = std::move(protos);
+    set_.commit(dim, latest, std::move(protos));
   }
 
  private:
-  void check_input(const Eigen::VectorXd& y) const {
-    if (dim_ < 1) throw std::logic_error("roc: initialize() or load() must come first");
-    if (y.size() != dim_)
-      throw std::invalid_argument("roc: input has " + std::to_string(y.size()) +
-                                  " values, expected " + std::to_string(dim_));
-    if (!y.allFinite()) throw std::invalid_argument("roc: input has a NaN or infinite value");
-  }
-
-  // Nearest prototype (lowest index on ties) and its distance.
-  int nearest(const Eigen::VectorXd& y, double& dist) const {
-    int best = -1;
-    double best_sq = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < protos_.size(); ++k) {
-      const double sq = (protos_[k].v - y).squaredNorm();
-      if (sq < best_sq) {
-        best_sq = sq;
-        best = static_cast<int>(k);
-      }
-    }
-    dist = std::sqrt(best_sq);
-    return best;
-  }
-
   // Merges the two closest prototypes into their weighted mean (weights summed, errors averaged by
   // weight), keeping the lower index.
   void merge_closest() {
+    auto& protos = set_.items;
     std::size_t bi = 0, bj = 1;
     double best = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < protos_.size(); ++i)
-      for (std::size_t j = i + 1; j < protos_.size(); ++j) {
-        const double sq = (protos_[i].v - protos_[j].v).squaredNorm();
+    for (std::size_t i = 0; i < protos.size(); ++i)
+      for (std::size_t j = i + 1; j < protos.size(); ++j) {
+        const double sq = (protos[i].v - protos[j].v).squaredNorm();
         if (sq < best) {
           best = sq;
           bi = i;
           bj = j;
         }
       }
-    Prototype& a = protos_[bi];
-    const Prototype& b = protos_[bj];
+    Prototype& a = protos[bi];
+    const Prototype& b = protos[bj];
     const double w = a.weight + b.weight;
     if (w > 0) {
       a.v = (a.weight * a.v + b.weight * b.v) / w;
@@ -205,7 +129,7 @@ class Roc final : public skillab::Clusterer {
       a.error = 0.5 * (a.error + b.error);
     }
     a.weight = w;
-    protos_.erase(protos_.begin() + static_cast<std::ptrdiff_t>(bj));
+    protos.erase(protos.begin() + static_cast<std::ptrdiff_t>(bj));
   }
 
   void write_config(std::ostream& out) const {
@@ -235,9 +159,7 @@ class Roc final : public skillab::Clusterer {
   }
 
   const RocConfig cfg_;
-  int dim_ = 0;
-  std::vector<Prototype> protos_;
-  double latest_error_ = 0.0;
+  skillab::PrototypeSet set_{"roc"};
   std::uint64_t steps_ = 0;
 };
 
