@@ -482,7 +482,7 @@ TEST(GridWorld, ABulletOnlyKnobIsAnErrorNamingTheWorld) {
   };
   for (const auto& [yaml, expect] : std::initializer_list<std::pair<const char*, const char*>>{
            {"cup: {home_jitter: 0}",
-            "bad.yaml:1:8: unknown key 'home_jitter' in section 'simulator.cup': the grid world "
+            "bad.yaml:1:7: unknown key 'home_jitter' in section 'simulator.cup': the grid world "
             "has no such knob"},
            {"interactor: {return_radii: 0.15}",
             "unknown key 'return_radii' in section 'simulator.interactor': the grid world has no "
