@@ -38,6 +38,7 @@ constexpr int kGroupInteractor = 1 << 9;
 /// Everything the config sets; immutable after construction.
 struct Config {
   HumanoidGeometry geometry;
+  WorldKnobs w;  ///< the knobs every world shares (skillab/world_knobs.hpp)
   double physics_hz = 240.0;
   int move_substeps = 16;
   int hand_substeps = 10;
@@ -49,64 +50,52 @@ struct Config {
   bool joint_limits = true;
   bool left_arm_dynamic = false;  ///< `left_arm`: dynamic (motors) or kinematic (at its targets)
   double inertia_floor = 3e-3;
-  double cup_mass = 0.05, cup_radius = 0.03, cup_height = 0.10;
+  double cup_mass = 0.05;
   double cup_friction = 1.0, cup_rolling_friction = 0.02, cup_spinning_friction = 0.002;
   double cup_damping = 0.3;
   double table_friction = 1.2, finger_friction = 1.0;
-  std::vector<int> cup_home_cell{2, 2};
   double cup_home_jitter = 0.002;
-  bool tray = false;                            ///< `tray_cell` given: a tray lies on the table
-  std::vector<int> tray_cell;                   ///< the cell the tray lies under (with `tray`)
-  Eigen::Vector3d tray_size{0.08, 0.08, 0.01};  ///< full sizes x, y, thickness, metres
   double topple_deg = 60.0;
   bool grasp = true;
   double grasp_contact_distance = 0.002;
   int grasp_stable_substeps = 2;
   double grasp_max_tilt_deg = 30.0;
-  double grasp_lift = 0.015;
   bool interactor = true;
-  std::vector<int> interactor_delay{100, 300};
-  std::vector<int> interactor_hand_cells{5, 0, 9, 4};
-  bool interactor_returns_displaced = true;  // also a standing cup pushed or put away from home
-  bool grasp_upright = false;                // hold a grasped cup upright, set it down upright
+  bool grasp_upright = false;            // hold a grasped cup upright, set it down upright
   bool release_home = false;             // an upright release in the home cell sets the cup at home
   double interactor_return_radii = 0.5;  // displaced: farther than this many cup radii from home
   int interactor_reach_steps = 4, interactor_carry_steps = 4, interactor_retract_steps = 4;
-  double eye_fov_deg = 30.0;
-  float cup_shade = 0.95f, table_shade = 0.55f, interactor_shade = 0.75f, background = 0.55f;
-  float tray_shade = 0.7f;
 };
 
-// The Bullet world's defaults and bounds for the knobs every world shares: Config's own
+// The Bullet world's defaults and bounds for the knobs every world shares
 // (plugins/bullet/README.md). The bounds are the physics': the fingers close on a cup of 2 to 4 cm
 // radius, and a cup must stand 1 cm below the palm.
-WorldKnobDefaults shared_defaults(const Config& c) {
-  const auto& g = c.geometry;
+WorldKnobDefaults bullet_defaults(const HumanoidGeometry& g) {
   WorldKnobDefaults d;
-  d.cup_home = {c.cup_home_cell[0], c.cup_home_cell[1]};
-  d.cup_radius = {c.cup_radius, Bounds::range(0.02, 0.04)};
-  d.cup_height = {c.cup_height, Bounds::range(0.06, g.hand_height - 0.01)};
-  d.cup_lift = {c.grasp_lift, Bounds::range(0, 0.03)};
-  d.cup_shade = c.cup_shade;
-  d.delay_min = c.interactor_delay[0];
-  d.delay_max = c.interactor_delay[1];
-  d.returns_displaced = c.interactor_returns_displaced;
-  d.interactor_shade = c.interactor_shade;
-  d.tray_size = {c.tray_size.x(), c.tray_size.y(), c.tray_size.z()};
-  d.tray_shade = c.tray_shade;
-  d.table_shade = c.table_shade;
+  d.cup_home = {2, 2};
+  d.cup_radius = {0.03, Bounds::range(0.02, 0.04)};
+  d.cup_height = {0.10, Bounds::range(0.06, g.hand_height - 0.01)};
+  d.cup_lift = {0.015, Bounds::range(0, 0.03)};
+  d.cup_shade = 0.95f;
+  d.delay_min = 100;
+  d.delay_max = 300;
+  d.returns_displaced = true;  // also a standing cup pushed or put away from home
+  d.interactor_shade = 0.75f;
+  d.tray_size = {0.08, 0.08, 0.01};
+  d.tray_shade = 0.7f;
+  d.table_shade = 0.55f;
   d.gaze_point.reset();  // derived from the cup's home (read_config)
   d.baseline = {g.eye_separation, Bounds::range(0.0, 0.15)};
-  d.fov_y_deg = {c.eye_fov_deg, Bounds::open(1, 170)};
+  d.fov_y_deg = {30.0, Bounds::open(1, 170)};
   d.left_hand_radius = g.left_hand_radius;
-  d.background = c.background;
+  d.background = 0.55f;
   return d;
 }
 
 Config read_config(const PluginArgs& args) {
   Config c;
-  WorldKnobReader w(args, "bullet");
-  ConfigReader& r = w.top();
+  WorldKnobReader knobs(args, "bullet");
+  ConfigReader& r = knobs.top();
   auto& g = c.geometry;
   c.physics_hz = r.number("physics_hz", c.physics_hz, Bounds::range(60, 2000));
   c.move_substeps =
@@ -133,35 +122,20 @@ Config read_config(const PluginArgs& args) {
   g.trunk_pitch = r.number("trunk_pitch_deg", 0.0, Bounds::range(-28.0, 11.0)) * kPi / 180.0;
   g.trunk_yaw = r.number("trunk_yaw_deg", 0.0, Bounds::range(-28.0, 28.0)) * kPi / 180.0;
 
-  const WorldKnobs k = w.read(shared_defaults(c), g.cols, g.rows);
+  c.w = knobs.read(bullet_defaults(g), g.cols, g.rows);
+  const WorldKnobs& k = c.w;
   g.follow_pose = k.gaze_follows_pose;
   g.eye_separation = k.baseline;
   g.left_hand_radius = k.left_hand_radius;
-  c.eye_fov_deg = k.fov_y_deg;
-  c.cup_radius = k.cup_radius;
-  c.cup_height = k.cup_height;
-  c.grasp_lift = k.cup_lift;
-  c.cup_home_cell = {k.cup_home.x, k.cup_home.y};
-  c.interactor_delay = {k.delay_min, k.delay_max};
-  c.interactor_hand_cells.assign(k.hand_cells.begin(), k.hand_cells.end());
-  c.interactor_returns_displaced = k.returns_displaced;
-  c.tray = k.tray_cell.has_value();
-  if (k.tray_cell) c.tray_cell = {k.tray_cell->x, k.tray_cell->y};
-  c.tray_size = k.tray_size;
-  c.tray_shade = k.tray_shade;
-  c.cup_shade = k.cup_shade;
-  c.table_shade = k.table_shade;
-  c.interactor_shade = k.interactor_shade;
-  c.background = k.background;
   // The gaze follows the cup's home unless it is given: 3 cm east of the home cell's centre, on the
   // table (for the default home (2, 2): [0.07, 0.32, 0.70]), so moving the cup keeps it in view.
   if (k.gaze_point)
     g.gaze_target = *k.gaze_point;
   else
-    g.gaze_target = {g.grid_origin.x() + c.cup_home_cell[0] * g.cell + 0.03,
-                     g.grid_origin.y() + c.cup_home_cell[1] * g.cell, g.table_top};
+    g.gaze_target = {g.grid_origin.x() + k.cup_home.x * g.cell + 0.03,
+                     g.grid_origin.y() + k.cup_home.y * g.cell, g.table_top};
 
-  ConfigReader& q = w.cup();
+  ConfigReader& q = knobs.cup();
   c.cup_mass = q.number("mass", c.cup_mass, Bounds::range(0.005, 2.0));
   c.cup_friction = q.number("friction", c.cup_friction, Bounds::range(0, 5));
   c.cup_rolling_friction =
@@ -171,25 +145,25 @@ Config read_config(const PluginArgs& args) {
   c.cup_damping = q.number("damping", c.cup_damping, Bounds::range(0, 1));
   c.cup_home_jitter = q.number("home_jitter", c.cup_home_jitter, Bounds::range(0, 0.01));
   c.topple_deg = q.number("topple_deg", c.topple_deg, Bounds::open(0, 90));
-  c.table_friction = w.table().number("friction", c.table_friction, Bounds::range(0, 5));
+  c.table_friction = knobs.table().number("friction", c.table_friction, Bounds::range(0, 5));
   c.finger_friction = r.number("finger_friction", c.finger_friction, Bounds::range(0, 5));
 
   // The tray: a thin box on the table under a cell's hand target, clear of the cup at its home.
-  ConfigReader& t = w.tray();
-  if (c.tray_size.x() > 0.15 || c.tray_size.y() > 0.15)
+  ConfigReader& t = knobs.tray();
+  if (k.tray_size.x() > 0.15 || k.tray_size.y() > 0.15)
     t.fail("size", "x and y must be at most 0.15 m (the tray must lie on the table)");
-  const double max_thickness = g.hand_height - 0.01 - c.cup_height;
-  if (c.tray_size.z() > max_thickness)
+  const double max_thickness = g.hand_height - 0.01 - k.cup_height;
+  if (k.tray_size.z() > max_thickness)
     t.fail("size",
            "is too thick: a cup standing on the tray must stay 1 cm below the palm, so "
            "the thickness must be at most hand_height - cup.height - 0.01 = " +
                std::to_string(max_thickness) + " m");
-  if (c.tray) {
-    const double dx = std::max(
-        0.0, std::abs(c.tray_cell[0] - c.cup_home_cell[0]) * g.cell - 0.5 * c.tray_size.x());
-    const double dy = std::max(
-        0.0, std::abs(c.tray_cell[1] - c.cup_home_cell[1]) * g.cell - 0.5 * c.tray_size.y());
-    if (std::hypot(dx, dy) < c.cup_radius + std::sqrt(2.0) * c.cup_home_jitter)
+  if (k.tray_cell) {
+    const double dx =
+        std::max(0.0, std::abs(k.tray_cell->x - k.cup_home.x) * g.cell - 0.5 * k.tray_size.x());
+    const double dy =
+        std::max(0.0, std::abs(k.tray_cell->y - k.cup_home.y) * g.cell - 0.5 * k.tray_size.y());
+    if (std::hypot(dx, dy) < k.cup_radius + std::sqrt(2.0) * c.cup_home_jitter)
       t.fail("cell",
              "the tray (tray.size) would reach under the cup at its home (cup.home): pick a "
              "cell farther from it or a smaller tray");
@@ -206,14 +180,14 @@ Config read_config(const PluginArgs& args) {
   if (c.release_home && !c.grasp_upright)
     r.fail("release_home", "needs grasp_hold: upright (an as_touched release drops the cup)");
 
-  ConfigReader& i = w.interactor();
+  ConfigReader& i = knobs.interactor();
   c.interactor = i.flag("enabled", c.interactor);
   c.interactor_return_radii =
       i.number("return_radii", c.interactor_return_radii, Bounds::range(0.01, 10));
   c.interactor_reach_steps = i.int_value("reach_steps", 4, Bounds::range(1, 100));
   c.interactor_carry_steps = i.int_value("carry_steps", 4, Bounds::range(1, 100));
   c.interactor_retract_steps = i.int_value("retract_steps", 4, Bounds::range(1, 100));
-  w.finish();
+  knobs.finish();
   g.table_top = 0.70;
   return c;
 }
@@ -299,11 +273,11 @@ class BulletWorld final : public Simulator {
         rng_(derive_seed(args.seed, "bullet.world")) {
     dt_ = 1.0 / cfg_.physics_hz;
     const RoadmapTask t = model_.task();
-    home_ = t.target({cfg_.cup_home_cell[0], cfg_.cup_home_cell[1]});
-    home_.z() = cfg_.geometry.table_top + 0.5 * cfg_.cup_height;
-    if (cfg_.tray) {
-      tray_center_ = t.target({cfg_.tray_cell[0], cfg_.tray_cell[1]});
-      tray_center_.z() = cfg_.geometry.table_top + 0.5 * cfg_.tray_size.z();
+    home_ = t.target({cfg_.w.cup_home.x, cfg_.w.cup_home.y});
+    home_.z() = cfg_.geometry.table_top + 0.5 * cfg_.w.cup_height;
+    if (cfg_.w.tray_cell.has_value()) {
+      tray_center_ = t.target({cfg_.w.tray_cell->x, cfg_.w.tray_cell->y});
+      tray_center_.z() = cfg_.geometry.table_top + 0.5 * cfg_.w.tray_size.z();
     }
   }
 
@@ -347,7 +321,7 @@ class BulletWorld final : public Simulator {
     // first control step.
     hand_closed_ = hand_closed;
     finger_target_ = hand_closed_ ? cfg_.geometry.finger_travel : 0.0;
-    const bool in_cup_cell = start.x == cfg_.cup_home_cell[0] && start.y == cfg_.cup_home_cell[1];
+    const bool in_cup_cell = start.x == cfg_.w.cup_home.x && start.y == cfg_.w.cup_home.y;
     close_on_first_step_ = hand_closed_ && in_cup_cell;
     grasped_ = false;
     restore_cup_mask_ = false;
@@ -455,15 +429,15 @@ class BulletWorld final : public Simulator {
     table.shape = Primitive::Shape::Box;
     table.position = table_center();
     table.size = table_half();
-    table.shade = cfg_.table_shade;
+    table.shade = cfg_.w.table_shade;
     table.name = "table";
     out.primitives.push_back(table);
-    if (cfg_.tray) {
+    if (cfg_.w.tray_cell.has_value()) {
       Primitive tray;
       tray.shape = Primitive::Shape::Box;
       tray.position = tray_center_;
-      tray.size = 0.5 * cfg_.tray_size;
-      tray.shade = cfg_.tray_shade;
+      tray.size = 0.5 * cfg_.w.tray_size;
+      tray.shade = cfg_.w.tray_shade;
       tray.name = "tray";
       out.primitives.push_back(tray);
     }
@@ -472,8 +446,8 @@ class BulletWorld final : public Simulator {
     const Pose cp = cup_pose();
     cup.position = cp.p;
     cup.orientation = Eigen::Quaterniond(cp.R);
-    cup.size = {cfg_.cup_radius, cfg_.cup_radius, 0.5 * cfg_.cup_height};
-    cup.shade = cfg_.cup_shade;
+    cup.size = {cfg_.w.cup_radius, cfg_.w.cup_radius, 0.5 * cfg_.w.cup_height};
+    cup.shade = cfg_.w.cup_shade;
     cup.name = "cup";
     out.primitives.push_back(cup);
     if (interactor_active()) {
@@ -484,7 +458,7 @@ class BulletWorld final : public Simulator {
       arm.orientation =
           Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitY(), (h - s).normalized());
       arm.size = {0.035, 0.5 * (h - s).norm(), 0.035};
-      arm.shade = cfg_.interactor_shade;
+      arm.shade = cfg_.w.interactor_shade;
       arm.name = "interactor_arm";
       out.primitives.push_back(arm);
       Primitive hand = arm;
@@ -501,10 +475,10 @@ class BulletWorld final : public Simulator {
       cam.position = e == 0 ? le : re;
       cam.target = cam.position + fw;
       cam.up = up;
-      cam.fov_y_deg = cfg_.eye_fov_deg;
+      cam.fov_y_deg = cfg_.w.fov_y_deg;
       out.cameras.push_back(cam);
     }
-    out.background = cfg_.background;
+    out.background = cfg_.w.background;
     out.time = time_;
   }
 
@@ -575,18 +549,19 @@ class BulletWorld final : public Simulator {
     return tilt > cfg_.topple_deg || cp.p.z() < cfg_.geometry.table_top - 0.02;
   }
 
-  double tray_top() const { return cfg_.geometry.table_top + cfg_.tray_size.z(); }
+  double tray_top() const { return cfg_.geometry.table_top + cfg_.w.tray_size.z(); }
 
   /// The cup stands on the tray: not toppled, not held (by the hand or the interactor), its centre
   /// within the tray's footprint and its lowest point within 5 mm of the tray's top.
   bool on_tray(const Pose& cp) const {
-    if (!cfg_.tray || grasped_ || phase_ == Phase::Carry || toppled(cp)) return false;
-    if (std::abs(cp.p.x() - tray_center_.x()) > 0.5 * cfg_.tray_size.x() ||
-        std::abs(cp.p.y() - tray_center_.y()) > 0.5 * cfg_.tray_size.y())
+    if (!cfg_.w.tray_cell.has_value() || grasped_ || phase_ == Phase::Carry || toppled(cp))
+      return false;
+    if (std::abs(cp.p.x() - tray_center_.x()) > 0.5 * cfg_.w.tray_size.x() ||
+        std::abs(cp.p.y() - tray_center_.y()) > 0.5 * cfg_.w.tray_size.y())
       return false;
     const double c = std::min(1.0, std::abs(cp.R(2, 2)));
     const double lowest =
-        cp.p.z() - 0.5 * cfg_.cup_height * c - cfg_.cup_radius * std::sqrt(1.0 - c * c);
+        cp.p.z() - 0.5 * cfg_.w.cup_height * c - cfg_.w.cup_radius * std::sqrt(1.0 - c * c);
     return std::abs(lowest - tray_top()) < 0.005;
   }
 
@@ -594,25 +569,26 @@ class BulletWorld final : public Simulator {
   /// centre is over the tray; on the table otherwise, moved out just clear of the tray's edge if
   /// it would stand partly on it (it would tip over the edge, or in Bullet balance on it).
   Eigen::Vector3d set_down(Eigen::Vector3d p) const {
-    p.z() = cfg_.geometry.table_top + 0.5 * cfg_.cup_height;
-    if (!cfg_.tray) return p;
-    const Eigen::Vector2d half = 0.5 * cfg_.tray_size.head<2>();
+    p.z() = cfg_.geometry.table_top + 0.5 * cfg_.w.cup_height;
+    if (!cfg_.w.tray_cell.has_value()) return p;
+    const Eigen::Vector2d half = 0.5 * cfg_.w.tray_size.head<2>();
     const Eigen::Vector2d rel = p.head<2>() - tray_center_.head<2>();
     if (std::abs(rel.x()) <= half.x() && std::abs(rel.y()) <= half.y()) {
-      p.z() = tray_top() + 0.5 * cfg_.cup_height;
+      p.z() = tray_top() + 0.5 * cfg_.w.cup_height;
       return p;
     }
     // Nearest point of the tray's footprint; the cup's disc must clear it (with 1 mm to spare).
     const Eigen::Vector2d nearest = rel.cwiseMax(-half).cwiseMin(half);
     const Eigen::Vector2d out = rel - nearest;
-    const double clear = cfg_.cup_radius + 0.001;
+    const double clear = cfg_.w.cup_radius + 0.001;
     if (out.norm() < clear)
       p.head<2>() = tray_center_.head<2>() + nearest + clear * out.normalized();
     return p;
   }
 
   bool in_tray_cell() const {
-    return cfg_.tray && cell_.x == cfg_.tray_cell[0] && cell_.y == cfg_.tray_cell[1];
+    return cfg_.w.tray_cell.has_value() && cell_.x == cfg_.w.tray_cell->x &&
+           cell_.y == cfg_.w.tray_cell->y;
   }
 
   /// Cup home pose with the placement jitter.
@@ -820,13 +796,15 @@ class BulletWorld final : public Simulator {
     add_static(keep(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0)),
                btVector3(0, 0, 0));
     // The tray (with `tray_cell`): a thin static box on the table, touched only by the cup.
-    if (cfg_.tray)
-      add_static(keep(std::make_unique<btBoxShape>(btv(0.5 * cfg_.tray_size))), btv(tray_center_));
+    if (cfg_.w.tray_cell.has_value())
+      add_static(keep(std::make_unique<btBoxShape>(btv(0.5 * cfg_.w.tray_size))),
+                 btv(tray_center_));
 
     // Cup: a light cylinder standing upright.
     {
-      btCollisionShape* s = keep(std::make_unique<btCylinderShapeZ>(btVector3(
-          btScalar(cfg_.cup_radius), btScalar(cfg_.cup_radius), btScalar(0.5 * cfg_.cup_height))));
+      btCollisionShape* s = keep(std::make_unique<btCylinderShapeZ>(
+          btVector3(btScalar(cfg_.w.cup_radius), btScalar(cfg_.w.cup_radius),
+                    btScalar(0.5 * cfg_.w.cup_height))));
       btVector3 inertia;
       s->calculateLocalInertia(btScalar(cfg_.cup_mass), inertia);
       btRigidBody::btRigidBodyConstructionInfo info(btScalar(cfg_.cup_mass),
@@ -917,7 +895,7 @@ class BulletWorld final : public Simulator {
     const int hand_link = P.local[kRHandRot];
     const btVector3 link_pos = hand->localPosToWorld(hand_link, btVector3(0, 0, 0));
     const btMatrix3x3 link_rot = hand->localFrameToWorld(hand_link, btMatrix3x3::getIdentity());
-    const btVector3 cup_target = btv(cp.p) + btVector3(0, 0, btScalar(cfg_.grasp_lift));
+    const btVector3 cup_target = btv(cp.p) + btVector3(0, 0, btScalar(cfg_.w.cup_lift));
     const btVector3 pivot_in_hand = link_rot.transpose() * (cup_target - link_pos);
     // grasp_hold: upright holds it upright (its yaw kept): a grasp straightens a slightly leaning
     // cup, so repeated grasps and releases do not add up its tilt.
@@ -968,13 +946,13 @@ class BulletWorld final : public Simulator {
   /// more than `interactor_return_radii` cup radii from its home, where a release left it.
   bool needs_return(const Pose& cp) const {
     if (toppled(cp) || on_tray(cp)) return true;
-    if (!cfg_.interactor_returns_displaced) return false;
+    if (!cfg_.w.returns_displaced) return false;
     return (cp.p.head<2>() - home_.head<2>()).norm() >
-           cfg_.interactor_return_radii * cfg_.cup_radius;
+           cfg_.interactor_return_radii * cfg_.w.cup_radius;
   }
 
   bool hand_in_interactor_region() const {
-    const auto& r = cfg_.interactor_hand_cells;
+    const auto& r = cfg_.w.hand_cells;
     return cell_.x >= r[0] && cell_.y >= r[1] && cell_.x <= r[2] && cell_.y <= r[3];
   }
 
@@ -982,9 +960,7 @@ class BulletWorld final : public Simulator {
   /// neither starts nor finishes a return then (an open hand's fingers are above the cup's rim).
   bool home_blocked() const { return hand_closed_ && in_home_cell(); }
 
-  bool in_home_cell() const {
-    return cell_.x == cfg_.cup_home_cell[0] && cell_.y == cfg_.cup_home_cell[1];
-  }
+  bool in_home_cell() const { return cell_.x == cfg_.w.cup_home.x && cell_.y == cfg_.w.cup_home.y; }
 
   void interactor_step() {
     if (!cfg_.interactor) return;
@@ -994,7 +970,7 @@ class BulletWorld final : public Simulator {
       case Phase::Idle:
         if (!grasped_ && needs_return(cp)) {
           phase_ = Phase::Waiting;
-          delay_left_ = rng_.integer(cfg_.interactor_delay[0], cfg_.interactor_delay[1]);
+          delay_left_ = rng_.integer(cfg_.w.delay_min, cfg_.w.delay_max);
         }
         break;
       case Phase::Waiting:

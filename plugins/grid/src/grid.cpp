@@ -34,7 +34,6 @@ enum class Fall { North, East, South, West, Push };
 // The side from which an open hand may enter the upright cup's cell without toppling it (Any: every
 // side, so only a closed hand topples it, as in the bullet world).
 enum class Side { None, North, East, South, West, Any };
-enum class Gaze { Fixed, FollowPose };
 
 Vector3d to3(const std::vector<double>& v) { return Vector3d(v[0], v[1], v[2]); }
 
@@ -45,18 +44,17 @@ struct GridConfig {
   double dx = 0.06, dy = 0.06;
   Vector3d origin{-0.27, 0.18, 0.07};  // hand target of cell (0, 0)
   double control_period = 0.125;       // seconds a control step stands for
+  Vector3d light_direction{-0.3, -0.2, -1.0};
+
+  WorldKnobs w;  // the knobs every world shares (skillab/world_knobs.hpp)
 
   // Cup.
-  GridCell cup_home{2, 2};
-  double cup_radius = 0.03, cup_height = 0.10;
-  float cup_shade = 0.9f;
   double topple_probability = 1.0;
   Fall topple_direction = Fall::West;
   Side safe_approach = Side::None;
   double grasp_probability = 0.8;
   bool failed_grasp_topples = false;  // as in the bullet world (README)
   bool release_topples = false;
-  double lift = 0.02;
 
   // Hand and arm.
   Vector3d hand_open_half{0.05, 0.04, 0.01};
@@ -68,70 +66,51 @@ struct GridConfig {
   float arm_shade = 0.5f;
 
   // Interactor.
-  int delay_min = 100, delay_max = 300;
-  std::array<int, 4> hand_cells{5, 0, 9, 4};  // x_min, y_min, x_max, y_max: where it acts
   int arm_steps = 6;
-  bool returns_displaced = false;  // also brings home an upright cup released away from home
   Vector3d interactor_shoulder{-0.05, 0.85, 0.30};
-  float interactor_shade = 0.8f;
-
-  // Tray (absent unless `tray.cell` is set): a flat box on the table the cup can stand on.
-  bool has_tray = false;
-  GridCell tray_cell{0, 0};
-  Vector3d tray_half{0.04, 0.04, 0.005};
-  float tray_shade = 0.7f;
 
   // Table.
   Vector3d table_center{0.0, 0.35, -0.02};
   Vector3d table_half{0.70, 0.40, 0.02};
-  float table_shade = 0.45f;
 
   // Eyes.
-  Gaze gaze = Gaze::Fixed;
   Vector3d head{0.0, -0.10, 0.40};
-  Vector3d gaze_point{0.0, 0.30, 0.0};
-  double baseline = 0.068;
-  double fov_y_deg = 50.0;
   double pan_amplitude_deg = 8.0;
   double tilt_amplitude_deg = 4.0;
 
   Vector3d left_hand_center{-0.40, -0.05, 0.10};
-  double left_hand_radius = 0.10;
-  float background = 0.2f;
-  Vector3d light_direction{-0.3, -0.2, -1.0};
 };
 
 // Positions and directions, in metres: finite and within a kilometre of the origin.
 const Bounds kCoord = Bounds::range(-1000, 1000);
 
-// The grid world's defaults for the knobs every world shares: GridConfig's own
-// (plugins/grid/README.md).
-WorldKnobDefaults shared_defaults(const GridConfig& c) {
+// The grid world's defaults for the knobs every world shares (plugins/grid/README.md).
+WorldKnobDefaults grid_defaults() {
   WorldKnobDefaults d;
-  d.cup_home = c.cup_home;
-  d.cup_radius = {c.cup_radius, Bounds::positive()};
-  d.cup_height = {c.cup_height, Bounds::positive()};
-  d.cup_lift = {c.lift, Bounds::at_least(0)};
-  d.cup_shade = c.cup_shade;
-  d.delay_min = c.delay_min;
-  d.delay_max = c.delay_max;
-  d.returns_displaced = c.returns_displaced;
-  d.interactor_shade = c.interactor_shade;
-  d.tray_size = {2 * c.tray_half.x(), 2 * c.tray_half.y(), 2 * c.tray_half.z()};
-  d.tray_shade = c.tray_shade;
-  d.table_shade = c.table_shade;
-  d.gaze_point = c.gaze_point;
-  d.baseline = {c.baseline, Bounds::at_least(0)};
-  d.fov_y_deg = {c.fov_y_deg, Bounds::open(0, 180)};
-  d.left_hand_radius = c.left_hand_radius;
-  d.background = c.background;
+  d.cup_home = {2, 2};
+  d.cup_radius = {0.03, Bounds::positive()};
+  d.cup_height = {0.10, Bounds::positive()};
+  d.cup_lift = {0.02, Bounds::at_least(0)};
+  d.cup_shade = 0.9f;
+  d.delay_min = 100;
+  d.delay_max = 300;
+  d.returns_displaced = false;
+  d.interactor_shade = 0.8f;
+  d.tray_size = {0.08, 0.08, 0.01};
+  d.tray_shade = 0.7f;
+  d.table_shade = 0.45f;
+  d.gaze_point = Vector3d(0.0, 0.30, 0.0);
+  d.baseline = {0.068, Bounds::at_least(0)};
+  d.fov_y_deg = {50.0, Bounds::open(0, 180)};
+  d.left_hand_radius = 0.10;
+  d.background = 0.2f;
   return d;
 }
 
 GridConfig read_config(const PluginArgs& args) {
   GridConfig c;
-  WorldKnobReader w(args, "grid");
-  ConfigReader& r = w.top();
+  WorldKnobReader knobs(args, "grid");
+  ConfigReader& r = knobs.top();
   c.cols = r.int_value("cols", c.cols, Bounds::range(1, 1000));
   c.rows = r.int_value("rows", c.rows, Bounds::range(1, 1000));
   const auto cell = r.numbers("cell_size", {c.dx, c.dy}, 2, Bounds::positive());
@@ -142,31 +121,10 @@ GridConfig read_config(const PluginArgs& args) {
   c.light_direction = to3(r.numbers("light_direction", {-0.3, -0.2, -1.0}, 3, kCoord));
   if (c.light_direction.norm() == 0.0) r.fail("light_direction", "must not be the zero vector");
 
-  const WorldKnobs k = w.read(shared_defaults(c), c.cols, c.rows);
-  c.background = k.background;
-  c.cup_home = k.cup_home;
-  c.cup_radius = k.cup_radius;
-  c.cup_height = k.cup_height;
-  c.cup_shade = k.cup_shade;
-  c.lift = k.cup_lift;
-  c.delay_min = k.delay_min;
-  c.delay_max = k.delay_max;
-  c.hand_cells = k.hand_cells;
-  c.returns_displaced = k.returns_displaced;
-  c.interactor_shade = k.interactor_shade;
-  c.has_tray = k.tray_cell.has_value();
-  if (k.tray_cell) c.tray_cell = *k.tray_cell;
-  c.tray_half = 0.5 * k.tray_size;
-  c.tray_shade = k.tray_shade;
-  c.table_shade = k.table_shade;
-  c.gaze = k.gaze_follows_pose ? Gaze::FollowPose : Gaze::Fixed;
-  c.gaze_point = *k.gaze_point;
-  c.baseline = k.baseline;
-  c.fov_y_deg = k.fov_y_deg;
-  c.left_hand_radius = k.left_hand_radius;
+  c.w = knobs.read(grid_defaults(), c.cols, c.rows);
 
   {
-    ConfigReader& q = w.cup();
+    ConfigReader& q = knobs.cup();
     c.topple_probability =
         q.number("topple_probability", c.topple_probability, Bounds::range(0, 1));
     const std::string fall =
@@ -201,27 +159,27 @@ GridConfig read_config(const PluginArgs& args) {
     q.finish();
   }
   {
-    ConfigReader& q = w.interactor();
+    ConfigReader& q = knobs.interactor();
     c.arm_steps = q.int_value("arm_steps", c.arm_steps, Bounds::range(1, 1000));
     c.interactor_shoulder = to3(q.numbers("shoulder", {-0.05, 0.85, 0.30}, 3, kCoord));
   }
   {
-    ConfigReader& q = w.table();
+    ConfigReader& q = knobs.table();
     const auto ctr = q.numbers("center", {0.0, 0.35}, 2, kCoord);
     const auto size = q.numbers("size", {1.40, 0.80, 0.04}, 3, Bounds::positive());
     c.table_half = 0.5 * to3(size);
     c.table_center = Vector3d(ctr[0], ctr[1], -c.table_half.z());  // top at z = 0
   }
   {
-    ConfigReader& q = w.eyes();
+    ConfigReader& q = knobs.eyes();
     c.head = to3(q.numbers("head", {0.0, -0.10, 0.40}, 3, kCoord));
-    if ((c.gaze_point - c.head).norm() < 1e-6) q.fail("gaze_point", "must differ from the head");
+    if ((*c.w.gaze_point - c.head).norm() < 1e-6) q.fail("gaze_point", "must differ from the head");
     c.pan_amplitude_deg = q.number("pan_amplitude_deg", c.pan_amplitude_deg, Bounds::range(0, 90));
     c.tilt_amplitude_deg =
         q.number("tilt_amplitude_deg", c.tilt_amplitude_deg, Bounds::range(0, 90));
   }
-  c.left_hand_center = to3(w.left_hand().numbers("center", {-0.40, -0.05, 0.10}, 3, kCoord));
-  w.finish();
+  c.left_hand_center = to3(knobs.left_hand().numbers("center", {-0.40, -0.05, 0.10}, 3, kCoord));
+  knobs.finish();
   return c;
 }
 
@@ -251,7 +209,7 @@ class GridKinematics final : public KinematicModel {
     f.palm_normal = -Vector3d::UnitZ();
     f.left_hand_position = c_.left_hand_center;
     f.head_position = c_.head;
-    f.gaze_direction = (c_.gaze_point - c_.head).normalized();
+    f.gaze_direction = (*c_.w.gaze_point - c_.head).normalized();
     return f;
   }
   RoadmapTask task() const override {
@@ -262,8 +220,8 @@ class GridKinematics final : public KinematicModel {
     t.dx = c_.dx;
     t.dy = c_.dy;
     t.left_hand_center = c_.left_hand_center;
-    t.left_hand_radius = c_.left_hand_radius;
-    t.gaze_target = c_.gaze_point;
+    t.left_hand_radius = c_.w.left_hand_radius;
+    t.gaze_target = *c_.w.gaze_point;
     return t;
   }
 
@@ -391,7 +349,7 @@ class GridWorld final : public Simulator {
     hand_ = start;
     closed_ = hand_closed;
     cup_ = Cup::Upright;
-    cup_cell_ = c_.cup_home;
+    cup_cell_ = c_.w.cup_home;
     fall_ = Vector2d(0, 1);
     since_topple_ = 0;
     delay_ = 0;
@@ -457,24 +415,24 @@ class GridWorld final : public Simulator {
     out.primitives.clear();
     out.cameras.clear();
     out.light_direction = c_.light_direction;
-    out.background = c_.background;
+    out.background = c_.w.background;
     out.time = static_cast<double>(steps_) * c_.control_period;
 
     Primitive table;
     table.shape = Primitive::Shape::Box;
     table.position = c_.table_center;
     table.size = c_.table_half;
-    table.shade = c_.table_shade;
+    table.shade = c_.w.table_shade;
     table.name = "table";
     out.primitives.push_back(table);
 
-    if (started_ && c_.has_tray) {
-      const Vector3d t = cell_target(c_.tray_cell);
+    if (started_ && c_.w.tray_cell.has_value()) {
+      const Vector3d t = cell_target(*c_.w.tray_cell);
       Primitive tray;
       tray.shape = Primitive::Shape::Box;
-      tray.position = Vector3d(t.x(), t.y(), c_.tray_half.z());
-      tray.size = c_.tray_half;
-      tray.shade = c_.tray_shade;
+      tray.position = Vector3d(t.x(), t.y(), tray_half().z());
+      tray.size = tray_half();
+      tray.shade = c_.w.tray_shade;
       tray.name = "tray";
       out.primitives.push_back(tray);
     }
@@ -485,8 +443,8 @@ class GridWorld final : public Simulator {
       cup.position = cup_position();
       if (cup_ == Cup::Toppled)
         cup.orientation = rotation_between(Vector3d::UnitZ(), Vector3d(fall_.x(), fall_.y(), 0));
-      cup.size = Vector3d(c_.cup_radius, c_.cup_radius, 0.5 * c_.cup_height);
-      cup.shade = c_.cup_shade;
+      cup.size = Vector3d(c_.w.cup_radius, c_.w.cup_radius, 0.5 * c_.w.cup_height);
+      cup.shade = c_.w.cup_shade;
       cup.name = "cup";
       out.primitives.push_back(cup);
 
@@ -509,17 +467,17 @@ class GridWorld final : public Simulator {
       if (active_) {
         // The interactor reaches in from across the table (north) towards the cup's home.
         const double f = std::sin(std::numbers::pi * (arm_k_ + 1) / (c_.arm_steps + 1));
-        const Vector3d home = cell_target(c_.cup_home);
-        const Vector3d grab(home.x(), home.y() + c_.cup_radius + 0.03, c_.cup_height * 0.8);
+        const Vector3d home = cell_target(c_.w.cup_home);
+        const Vector3d grab(home.x(), home.y() + c_.w.cup_radius + 0.03, c_.w.cup_height * 0.8);
         const Vector3d rest = c_.interactor_shoulder + Vector3d(0, -0.12, -0.05);
         const Vector3d wrist = rest + f * (grab - rest);
         out.primitives.push_back(segment_box(c_.interactor_shoulder, wrist, 0.03,
-                                             c_.interactor_shade, "interactor_arm"));
+                                             c_.w.interactor_shade, "interactor_arm"));
         Primitive ih;
         ih.shape = Primitive::Shape::Sphere;
         ih.position = wrist;
         ih.size = Vector3d::Constant(0.035);
-        ih.shade = c_.interactor_shade;
+        ih.shade = c_.w.interactor_shade;
         ih.name = "interactor_hand";
         out.primitives.push_back(ih);
       }
@@ -555,7 +513,7 @@ class GridWorld final : public Simulator {
   Vector3d hand_position() const { return cell_target(hand_); }
 
   Vector3d cup_position() const {
-    const double hh = 0.5 * c_.cup_height;
+    const double hh = 0.5 * c_.w.cup_height;
     switch (cup_) {
       case Cup::Upright: {
         const Vector3d t = cell_target(cup_cell_);
@@ -564,20 +522,21 @@ class GridWorld final : public Simulator {
       case Cup::Toppled: {
         // Lying on its side, pivoted over the rim in the fall direction.
         const Vector3d t = cell_target(cup_cell_);
-        return {t.x() + fall_.x() * hh, t.y() + fall_.y() * hh, base_height() + c_.cup_radius};
+        return {t.x() + fall_.x() * hh, t.y() + fall_.y() * hh, base_height() + c_.w.cup_radius};
       }
       case Cup::Grasped: {
         const Vector3d t = hand_position();
-        return {t.x(), t.y(), hh + c_.lift};
+        return {t.x(), t.y(), hh + c_.w.cup_lift};
       }
     }
     return Vector3d::Zero();
   }
 
   // The cup's cell is the tray's.
-  bool on_tray() const { return c_.has_tray && cup_cell_ == c_.tray_cell; }
+  bool on_tray() const { return c_.w.tray_cell.has_value() && cup_cell_ == *c_.w.tray_cell; }
   // What the cup stands or lies on: the tray's top in its cell, else the table (z = 0).
-  double base_height() const { return on_tray() ? 2.0 * c_.tray_half.z() : 0.0; }
+  double base_height() const { return on_tray() ? 2.0 * tray_half().z() : 0.0; }
+  Vector3d tray_half() const { return 0.5 * c_.w.tray_size; }
 
   void topple(const Vector2d& dir) {
     cup_ = Cup::Toppled;
@@ -587,22 +546,22 @@ class GridWorld final : public Simulator {
 
   void start_wait() {
     since_topple_ = -1;  // 0 at the end of this step
-    delay_ = rng_.integer(c_.delay_min, c_.delay_max);
+    delay_ = rng_.integer(c_.w.delay_min, c_.w.delay_max);
   }
 
   // The cup lies toppled, stands on the tray, or (returns: displaced) stands upright away from
   // home.
   bool needs_return() const {
     return cup_ == Cup::Toppled || (cup_ == Cup::Upright && on_tray()) ||
-           (c_.returns_displaced && cup_ == Cup::Upright && !(cup_cell_ == c_.cup_home));
+           (c_.w.returns_displaced && cup_ == Cup::Upright && !(cup_cell_ == c_.w.cup_home));
   }
 
   // A closed hand in the home cell: the interactor would set the cup into it, so it waits.
-  bool home_blocked() const { return closed_ && hand_ == c_.cup_home; }
+  bool home_blocked() const { return closed_ && hand_ == c_.w.cup_home; }
 
   bool interactor_acts_at(GridCell h) const {
-    return h.x >= c_.hand_cells[0] && h.y >= c_.hand_cells[1] && h.x <= c_.hand_cells[2] &&
-           h.y <= c_.hand_cells[3];
+    return h.x >= c_.w.hand_cells[0] && h.y >= c_.w.hand_cells[1] && h.x <= c_.w.hand_cells[2] &&
+           h.y <= c_.w.hand_cells[3];
   }
 
   // The interactor: waits `delay_` steps after a topple, then (when the hand is in
@@ -620,15 +579,15 @@ class GridWorld final : public Simulator {
     }
     if (active_ && arm_k_ == (c_.arm_steps - 1) / 2 && needs_return() && !home_blocked()) {
       cup_ = Cup::Upright;
-      cup_cell_ = c_.cup_home;
+      cup_cell_ = c_.w.cup_home;
     }
   }
 
   void add_eyes(SceneView& out) const {
-    Vector3d fwd = c_.gaze_point - c_.head;
+    Vector3d fwd = *c_.w.gaze_point - c_.head;
     const double dist = fwd.norm();
     fwd /= dist;
-    if (c_.gaze == Gaze::FollowPose && started_) {
+    if (c_.w.gaze_follows_pose && started_) {
       // The head turns with the hand: pan with its column, tilt with its row, each in [-amp, +amp].
       const double u = cols_ > 1 ? 2.0 * hand_.x / (cols_ - 1) - 1.0 : 0.0;
       const double v = rows_ > 1 ? 2.0 * hand_.y / (rows_ - 1) - 1.0 : 0.0;
@@ -645,13 +604,13 @@ class GridWorld final : public Simulator {
     const Vector3d target = c_.head + dist * fwd;  // both eyes verge on the same point
     Camera left;
     left.name = "left_eye";
-    left.position = c_.head - 0.5 * c_.baseline * right;
+    left.position = c_.head - 0.5 * c_.w.baseline * right;
     left.target = target;
     left.up = Vector3d::UnitZ();
-    left.fov_y_deg = c_.fov_y_deg;
+    left.fov_y_deg = c_.w.fov_y_deg;
     Camera rightc = left;
     rightc.name = "right_eye";
-    rightc.position = c_.head + 0.5 * c_.baseline * right;
+    rightc.position = c_.head + 0.5 * c_.w.baseline * right;
     out.cameras.push_back(left);
     out.cameras.push_back(rightc);
   }

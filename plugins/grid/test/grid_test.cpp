@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "plugin_fixture.hpp"
 #include "skillab/config.hpp"
 #include "skillab/loader.hpp"
 #include "skillab/rng.hpp"
@@ -464,25 +465,23 @@ TEST(GridWorld, ConfigErrors) {
   }
 }
 
+// The message of the config error a grid world with section `yaml` ("test.yaml") raises; "" if
+// none.
+std::string error_of(const std::string& yaml) {
+  try {
+    test::make_plugin<Simulator>("grid", yaml, "simulator");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 // A knob the Bullet world has and this one lacks is an error that names this world and the key;
 // the shared knobs read the same here (interactor.hand_cells off the grid is refused as there).
 TEST(GridWorld, ABulletOnlyKnobIsAnErrorNamingTheWorld) {
-  PluginLoader loader;
-  auto error_of = [&](const std::string& yaml) -> std::string {
-    ConfigNode cfg = ConfigNode::parse(yaml, "bad.yaml");
-    PluginArgs a;
-    a.config = &cfg;
-    a.section = "simulator";
-    try {
-      loader.create<Simulator>("grid", a);
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "";
-  };
   for (const auto& [yaml, expect] : std::initializer_list<std::pair<const char*, const char*>>{
            {"cup: {home_jitter: 0}",
-            "bad.yaml:1:7: unknown key 'home_jitter' in section 'simulator.cup': the grid world "
+            "test.yaml:1:7: unknown key 'home_jitter' in section 'simulator.cup': the grid world "
             "has no such knob"},
            {"interactor: {return_radii: 0.15}",
             "unknown key 'return_radii' in section 'simulator.interactor': the grid world has no "
@@ -500,31 +499,18 @@ TEST(GridWorld, ABulletOnlyKnobIsAnErrorNamingTheWorld) {
 // Integers beyond int range (cells, delays) and non-finite or huge coordinates are refused where
 // the section is read, naming the file, line, column and key, instead of wrapping.
 TEST(GridWorld, IntegersBeyondIntRangeAreRefusedWhereRead) {
-  PluginLoader loader;
-  auto error_of = [&](const std::string& yaml) -> std::string {
-    ConfigNode cfg = ConfigNode::parse(yaml, "bad.yaml");
-    PluginArgs a;
-    a.config = &cfg;
-    a.section = "simulator";
-    try {
-      loader.create<Simulator>("grid", a);
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "";
-  };
   struct Case {
     const char* yaml;
     const char* expect;
   };
   for (const Case& c : {
            Case{"cup: {home: [3000000000, 2]}",
-                "bad.yaml:1:14: simulator.cup.home: value 3000000000"},
+                "test.yaml:1:14: simulator.cup.home: value 3000000000"},
            Case{"tray: {cell: [2147483648, 0]}",
-                "bad.yaml:1:15: simulator.tray.cell: value 2147483648"},
+                "test.yaml:1:15: simulator.tray.cell: value 2147483648"},
            Case{"tray: {cell: [4294967296, 0]}", "simulator.tray.cell: value 4294967296"},
            Case{"interactor: {delay: [2147483648, 2147483648]}",
-                "bad.yaml:1:22: simulator.interactor.delay: value 2147483648"},
+                "test.yaml:1:22: simulator.interactor.delay: value 2147483648"},
            Case{"interactor: {hand_cells: [0, 0, 4294967296, 1]}",
                 "simulator.interactor.hand_cells"},
            Case{"eyes: {head: [0, .inf, 0.4]}", "simulator.eyes.head: value .inf is not a finite"},
