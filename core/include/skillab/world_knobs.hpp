@@ -55,28 +55,29 @@ struct WorldKnobDefaults {
 
 /// The shared knobs as read (units: cells, control steps, metres, degrees, gray levels in [0, 1]).
 struct WorldKnobs {
-  GridCell cup_home;  ///< `cup.home`: the cell the cup stands in at reset and is put back to
-  double cup_radius;  ///< `cup.radius`, m
-  double cup_height;  ///< `cup.height`, m
-  double cup_lift;    ///< `cup.lift`: how far a grasped cup is lifted, m
-  float cup_shade;    ///< `cup.shade`
-  int delay_min;      ///< `interactor.delay` [min, max]: control steps after a topple before it
-  int delay_max;      ///< may act, uniform
+  GridCell cup_home{};  ///< `cup.home`: the cell the cup stands in at reset and is put back to
+  double cup_radius{};  ///< `cup.radius`, m
+  double cup_height{};  ///< `cup.height`, m
+  double cup_lift{};    ///< `cup.lift`: how far a grasped cup is lifted, m
+  float cup_shade{};    ///< `cup.shade`
+  int delay_min{};      ///< `interactor.delay` [min, max]: control steps after a topple before it
+  int delay_max{};      ///< may act, uniform
   /// `interactor.hand_cells` [x_min, y_min, x_max, y_max]: it acts only while the hand is in this
   /// box of cells (inclusive); null: the half of the grid away from the cup's home.
-  std::array<int, 4> hand_cells;
-  bool returns_displaced;                     ///< `interactor.returns: displaced` (else `toppled`)
-  float interactor_shade;                     ///< `interactor.shade`
-  std::optional<GridCell> tray_cell;          ///< `tray.cell`; empty: no tray
-  Eigen::Vector3d tray_size;                  ///< `tray.size` full extents [x, y, thickness], m
-  float tray_shade;                           ///< `tray.shade`
-  float table_shade;                          ///< `table.shade`
-  bool gaze_follows_pose;                     ///< `eyes.gaze: follow_pose` (else `fixed`)
-  std::optional<Eigen::Vector3d> gaze_point;  ///< `eyes.gaze_point`, m; empty: the world's own
-  double baseline;                            ///< `eyes.baseline`: between the two eyes, m
-  double fov_y_deg;                           ///< `eyes.fov_y_deg`: vertical field of view, deg
-  double left_hand_radius;                    ///< `left_hand.radius`, m
-  float background;                           ///< `background`: gray level of empty pixels
+  std::array<int, 4> hand_cells{};
+  bool returns_displaced{};             ///< `interactor.returns: displaced` (else `toppled`)
+  float interactor_shade{};             ///< `interactor.shade`
+  std::optional<GridCell> tray_cell{};  ///< `tray.cell`; empty: no tray
+  Eigen::Vector3d tray_size =
+      Eigen::Vector3d::Zero();                  ///< `tray.size` full extents [x, y, thickness], m
+  float tray_shade{};                           ///< `tray.shade`
+  float table_shade{};                          ///< `table.shade`
+  bool gaze_follows_pose{};                     ///< `eyes.gaze: follow_pose` (else `fixed`)
+  std::optional<Eigen::Vector3d> gaze_point{};  ///< `eyes.gaze_point`, m; empty: the world's own
+  double baseline{};                            ///< `eyes.baseline`: between the two eyes, m
+  double fov_y_deg{};                           ///< `eyes.fov_y_deg`: vertical field of view, deg
+  double left_hand_radius{};                    ///< `left_hand.radius`, m
+  float background{};                           ///< `background`: gray level of empty pixels
 };
 
 /// Reads a simulator's section: the shared knobs with read(), the world's own keys through top()
