@@ -149,7 +149,7 @@ TEST(OnlineKMeans, LoadRefusesCentresItsBytesCannotHold) {
     make("{}", 0)->load(bad);
     FAIL() << "expected an error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("claims 1 centres of 16777216 values"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("claims 1 prototypes of 16777216 values"), std::string::npos)
         << e.what();
   }
 }
