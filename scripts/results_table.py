@@ -37,11 +37,15 @@ GOOD_MARGIN = 0.1  # ... and at least this much better than the best function of
 UNLEARNABLE_KINDS = ("noise", "shuffled_frames")
 UNLEARNABLE_LIMIT = 0.1  # an unlearnable option should get less than this share after the first module
 
+# The topple feature the eyes can make reads a cup pushed off its spot as toppled: a module the
+# evaluation names cup_toppled|cup_displaced ("cup lying or pushed off its spot") is a topple module
+# too, judged on that expression's own agreement and baseline.
+TOPPLE_ALSO = ("cup_toppled|cup_displaced",)
 LAYOUTS = {
-    "topple": {"label": "cup_toppled", "module": 0},
-    "grasp": {"label": "cup_grasped", "module": 1},
-    "curious": {"label": "cup_toppled", "stages": 2},
-    "continual": {"label": "cup_toppled", "stages": 3},
+    "topple": {"label": "cup_toppled", "also": TOPPLE_ALSO, "module": 0},
+    "grasp": {"label": "cup_grasped", "also": (), "module": 1},
+    "curious": {"label": "cup_toppled", "also": TOPPLE_ALSO, "stages": 2},
+    "continual": {"label": "cup_toppled", "also": TOPPLE_ALSO, "stages": 3},
 }
 
 
@@ -148,16 +152,28 @@ def fixed(x: float | None, digits: int) -> str:
     return "–" if x is None else f"{x:.{digits}f}"
 
 
-def good(row: dict, m: int, label: str) -> bool | None:
-    """Whether module m encodes `label` at GOOD_AGREEMENT and GOOD_MARGIN above cell x hand."""
+def good(row: dict, m: int, label: str, also: tuple[str, ...] = ()) -> bool | None:
+    """Whether module m encodes `label` (or one of the expressions `also`) at GOOD_AGREEMENT and
+    GOOD_MARGIN above cell x hand: the label's own scores, or the matched expression's."""
     pre = f"abstractions.{m}."
-    if row.get(pre + "matched_label", "") == "":
+    matched = row.get(pre + "matched_label", "")
+    if matched == "":
         return None
-    a = number(row, pre + f"labels.{label}.agreement")
-    b = number(row, pre + f"labels.{label}.pose_hand")
-    if row[pre + "matched_label"] != label or a is None or b is None:
+    if matched == label:
+        a = number(row, pre + f"labels.{label}.agreement")
+        b = number(row, pre + f"labels.{label}.pose_hand")
+    elif matched in also:
+        a = number(row, pre + "agreement")
+        b = number(row, pre + "pose_hand")
+    else:
+        return False
+    if a is None or b is None:
         return False
     return a >= GOOD_AGREEMENT and a - b >= GOOD_MARGIN
+
+
+def label_name(label: str, also: tuple[str, ...]) -> str:
+    return " or ".join((label,) + tuple(also))
 
 
 def unlearnable(row: dict) -> list[tuple[str, float | None]]:
@@ -196,6 +212,7 @@ def module_cells(row: dict, m: int) -> list[str]:
 def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
     spec = LAYOUTS[layout]
     label = spec["label"]
+    also = spec["also"]
     ok = [r for r in rows if r["status"] == "ok"]
     lines: list[str] = []
     if layout in ("topple", "grasp"):
@@ -210,7 +227,7 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
                 lines.append(f"| {seed_of(r, manifest)} | {r['status']}: {r.get('error', '')} "
                              "| | | | | | | |")
                 continue
-            g = good(r, m, label)
+            g = good(r, m, label, also)
             lines.append(
                 "| "
                 + " | ".join([
@@ -230,10 +247,10 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
         walk = [x for r in ok if (x := number(r, f"skills.{m}.random_walk_success_rate")) is not None]
         wall = [x for r in ok if (x := number(r, "wall_seconds")) is not None]
         mem = [x for r in ok if (x := number(r, "totals.peak_rss_mb")) is not None]
-        n_good = sum(1 for r in ok if good(r, m, label))
+        n_good = sum(1 for r in ok if good(r, m, label, also))
         lines.append("")
         lines.append(f"- runs ok: {len(ok)} of {len(rows)}")
-        lines.append(f"- good {label} module: {n_good} of {len(ok)}")
+        lines.append(f"- good {label_name(label, also)} module: {n_good} of {len(ok)}")
         lines.append(f"- skill success: {spread(skill, pct)}; ≥ 80 % on "
                      f"{sum(1 for x in skill if x >= 0.8)}, ≥ 90 % on {sum(1 for x in skill if x >= 0.9)}")
         lines.append(f"- random walk from the same starts: {spread(walk, pct)}")
@@ -256,7 +273,7 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
             lines.append(f"| {seed_of(r, manifest)} | {r['status']}: {r.get('error', '')} |"
                          + " |" * (len(head) - 2))
             continue
-        g = good(r, 0, label)
+        g = good(r, 0, label, also)
         cells = [seed_of(r, manifest)] + module_cells(r, 0)
         cells += ["–" if g is None else ("yes" if g else "no"), pct(number(r, "skills.0.success_rate"))]
         for k in range(1, stages):
@@ -274,7 +291,10 @@ def table(manifest: dict, rows: list[dict], layout: str) -> list[str]:
     lines.append("")
     lines.append(f"- runs ok: {len(ok)} of {len(rows)}")
     lines.append(f"- 1st module {label}: {sum(1 for r in first if r['abstractions.0.matched_label'] == label)}"
-                 f" of {len(ok)} (good: {sum(1 for r in ok if good(r, 0, label))})")
+                 f" of {len(ok)}"
+                 + "".join(f", {a}: {sum(1 for r in first if r['abstractions.0.matched_label'] == a)}"
+                           for a in also)
+                 + f" (good: {sum(1 for r in ok if good(r, 0, label, also))})")
     for k in range(1, stages):
         frozen = [r for r in ok if r.get(f"abstractions.{k}.matched_label", "") != ""]
         counts: dict[str, int] = {}
@@ -320,6 +340,10 @@ def render(sweep_dir: str, layout: str, title: str, note: str, sweep_flags: str,
     if out:
         cmd += ["--out", out]
     label = LAYOUTS[layout]["label"]
+    also = LAYOUTS[layout]["also"]
+    encodes = label + "".join(f" or {a}" for a in also)
+    displaced = ("; cup_displaced: the cup stands more than 15 mm off its home spot, which the topple "
+                 "feature reads as toppled") if also else ""
     text = [f"# {title or manifest.get('name', 'sweep')}", ""]
     text.append("Sweep: `" + sweep_command(manifest, sweep_flags) + "`")
     text.append("")
@@ -329,7 +353,8 @@ def render(sweep_dir: str, layout: str, title: str, note: str, sweep_flags: str,
         text += [note, ""]
     if layout not in ("curious", "continual"):
         text.append(
-            f"Good: the module encodes {label} (the evaluation's matched label), agrees with it ≥ "
+            f"Good: the module encodes {encodes} (the evaluation's matched label{displaced}), "
+            f"agrees with it ≥ "
             f"{GOOD_AGREEMENT} on a fresh random walk, and ≥ {GOOD_MARGIN} above the best any function "
             "of the robot's cell and hand command can do (cell × hand). Skill success: the share of the "
             "skill's evaluation episodes in which its label changed; random walk: the random-walk option "
@@ -337,7 +362,7 @@ def render(sweep_dir: str, layout: str, title: str, note: str, sweep_flags: str,
             "memory: its peak resident set (`totals.peak_rss_mb`).")
     else:
         text.append(
-            f"Good: the first module encodes {label}, agrees with it ≥ {GOOD_AGREEMENT} and ≥ "
+            f"Good: the first module encodes {encodes}{displaced.replace('; ', ' (', 1) + ')' if displaced else ''}, agrees with it ≥ {GOOD_AGREEMENT} and ≥ "
             f"{GOOD_MARGIN} above the best any function of the robot's cell and hand command can do. "
             "Skill N: the success of the skill built on module N."
             + (" A share: that unlearnable option's part of the internal agent's iterations after the "

@@ -7,7 +7,7 @@
 #   skillab run configs/experiment/topple.yaml simulator=grid renderer=sketch roadmap=grid_trm
 #
 # Everything else is the code's defaults: curiosity, skills and evaluation as `skillab config` prints
-# them, each with its measured reason in core/src/pipeline/README.md ("Defaults and why"); the view and
+# them, each with its reason in core/src/pipeline/README.md ("Defaults and why"); the view and
 # the world's rules are the simulator's group file (configs/simulator/bullet.yaml). The robot starts
 # with its hand open; skills plan on the cell and the hand command, so the topple skill learns to
 # close, then push. The report is <out>/report.html.

@@ -180,10 +180,9 @@ TEST(EndToEnd, NoAbstractionFoundIsReported) {
 
 #ifdef SKILLAB_HAVE_BULLET_WORLD
 // The README's main job: Experiment 1 on the default plugins (Bullet humanoid, OSMesa, xNES
-// roadmap, IncSFA, ROC, LSPI), default seed, learns the topple abstraction and skill within 300 MB.
-// Measured on the development machine: cup_toppled at 0.965 (pose-only 0.706, pose and hand
-// 0.710), skill 91 % from starts with the hand drawn against the random walk's 15 %, 158 MB; the
-// bounds leave room for another CPU's floating point. Run with one and two threads (frames drawn on
+// roadmap, IncSFA, ROC, LSPI), default seed, learns the topple abstraction and skill within 300 MB
+// (its figures: docs/results/topple_bullet_dev.md, seed 0); the bounds leave room for another
+// CPU's floating point. Run with one and two threads (frames drawn on
 // a second thread while the physics steps): the two runs are the same bit for bit.
 TEST(EndToEnd, ToppleOnTheBulletWorld) {
   fs::path out[2];
@@ -267,9 +266,8 @@ TEST(EndToEnd, ReloadedAbstractionIsEvaluatedWithoutExploring) {
 
 // The curious run (three options with the noise stream, from nothing), its first stage: the first
 // module frozen is the topple abstraction, on the random walk, and the noise stream is never
-// frozen. Not checked yet: the noise stream's share after the first module (under 10 % on 2 of 4
-// grid seeds; core/src/pipeline/README.md, "Known problems") and the grasp module.
-// With both unlearnable streams (the noise and the robot's own frames in random order).
+// frozen; then a second module on explore_cup, and neither unlearnable stream (the noise and the
+// robot's own frames in random order) takes a quarter of the iterations after the first freeze.
 TEST(EndToEnd, CuriousLearnsToppleFirstAndNeverFreezesTheNoise) {
   const fs::path out = dirs().root / "curious";
   const Result r = run("run " + experiment("curious") + " " + kGrid +

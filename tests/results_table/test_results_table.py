@@ -34,11 +34,30 @@ def test_topple_rows_and_summary_match_hand_computed_values():
     # Means by hand: skill (0.90 + 0.80 + 0.45) / 3 = 0.717; walk 0.45 / 3 = 0.15;
     # wall (60.4 + 90 + 119.6) / 3 = 90; memory (150 + 160.2 + 169.8) / 3 = 160.
     assert "- runs ok: 3 of 3" in lines
-    assert "- good cup_toppled module: 1 of 3" in lines
+    assert "- good cup_toppled or cup_toppled|cup_displaced module: 1 of 3" in lines
     assert "- skill success: 72 % (min 45 %, max 90 %); ≥ 80 % on 2, ≥ 90 % on 1" in lines
     assert "- random walk from the same starts: 15 % (min 10 %, max 20 %)" in lines
     assert "- wall time: 90 s (min 60 s, max 120 s)" in lines
     assert "- peak memory: 160 MB (min 150 MB, max 170 MB)" in lines
+
+
+def test_a_topple_module_that_also_reads_a_displaced_cup_is_judged_on_its_own_expression(tmp_path):
+    (tmp_path / "sweep.json").write_text((FIXTURE / "sweep.json").read_text())
+    csv = (FIXTURE / "results.csv").read_text().splitlines()
+    head = csv[0] + ",abstractions.0.pose_hand"
+    # Seed 100: cup_toppled|cup_displaced at 0.97, its own cell x hand 0.72: 0.25 above, good (its
+    # cup_toppled columns, 0.95 / 0.70, are shown as they are). Seed 101: the same expression at 0.95
+    # over 0.90: 0.05 above, not good. Seed 102: cup_grasped|cup_displaced is not a topple: not good.
+    rows = [
+        "0000,100,ok,0,60.4,,cup_toppled|cup_displaced,0.97,0.95,0.7,0.9,0.1,150,0.72",
+        "0001,101,ok,0,90,,cup_toppled|cup_displaced,0.95,0.92,0.85,0.8,0.2,160.2,0.90",
+        "0002,102,ok,0,119.6,,cup_grasped|cup_displaced,0.99,0.6,0.7,0.45,0.15,169.8,0.5",
+    ]
+    (tmp_path / "results.csv").write_text("\n".join([head] + rows) + "\n")
+    lines = results_table.render(str(tmp_path), "topple", "", "", "", "").splitlines()
+    assert "| 100 | cup_toppled\\|cup_displaced | 0.950 | 0.700 | yes | 90 % | 10 % | 60 | 150 |" in lines
+    assert "| 101 | cup_toppled\\|cup_displaced | 0.920 | 0.850 | no | 80 % | 20 % | 90 | 160 |" in lines
+    assert "- good cup_toppled or cup_toppled|cup_displaced module: 1 of 3" in lines
 
 
 def test_a_failed_run_is_listed_and_left_out_of_the_means(tmp_path):
@@ -134,7 +153,7 @@ def test_curious_rows_and_counts_match_hand_computed_values():
     assert ("| 0 | cup_toppled | 0.970 | random_walk | yes | 100 % | cup_toppled\\|cup_grasped | 0.990 "
             "| explore_cup | 50 % | 5 % | 20 |") in lines
     assert "| 5 | cup_toppled | 0.950 | random_walk | no | 90 % | none | – | – | – | 20 % | 40 |" in lines
-    assert "- 1st module cup_toppled: 2 of 2 (good: 1)" in lines
+    assert "- 1st module cup_toppled: 2 of 2, cup_toppled|cup_displaced: 0 (good: 1)" in lines
     assert "- 2nd module frozen: 1 of 2: cup_toppled\\|cup_grasped on 1" in lines
     assert "- every unlearnable option under 10 % of the iterations after the 1st module: 1 of 2" in lines
     assert "- wall time: 30 s (min 20 s, max 40 s)" in lines

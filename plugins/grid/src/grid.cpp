@@ -495,7 +495,7 @@ class GridWorld final : public Simulator {
     g.cup_on_tray = cup_ == Cup::Upright && on_tray();
     // Upright in another cell than home (set down there): cells lie well over
     // kCupDisplacedMetres apart, so this is the shared distance rule on the grid's positions.
-    g.cup_displaced = cup_ == Cup::Upright && !g.cup_on_tray && !(cup_cell_ == c_.cup_home);
+    g.cup_displaced = cup_ == Cup::Upright && !g.cup_on_tray && !(cup_cell_ == c_.w.cup_home);
     g.cup_position = started_ ? cup_position() : Vector3d::Zero();
     g.cup_tilt_deg = cup_ == Cup::Toppled ? 90.0 : 0.0;
     if (started_) {
