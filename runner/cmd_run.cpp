@@ -114,13 +114,14 @@ class StopSignals {
       skillab::write_file_atomic(out_dir_ / kIncomplete,
                                  "This run did not complete: it was interrupted by " +
                                      std::string(name) + " at " + now_text() +
-                                     ". Its files are partial; run it again (with --overwrite).\n");
+                                     ". Its files are partial; continue it with `skillab run --resume " +
+                                     out_dir_.string() + "` or run it again (with --overwrite).\n");
     } catch (...) {
     }
     spdlog::error(
-        "run interrupted by {}: the run in {} is incomplete (marked by {}); there is no "
-        "resume, run it again with --overwrite",
-        name, out_dir_.string(), kIncomplete);
+        "run interrupted by {}: the run in {} is incomplete (marked by {}); continue it from its "
+        "last frozen abstraction with `skillab run --resume {}`, or run it again with --overwrite",
+        name, out_dir_.string(), kIncomplete, out_dir_.string());
     spdlog::default_logger()->flush();
     // A plotter drawing the figures ends with the run, not after it (outside its lock).
     skillab::terminate_children(SIGTERM);
@@ -136,36 +137,102 @@ class StopSignals {
 struct RunArgs {
   skillab::cli::ConfigArgs config;
   std::string out;
+  std::string resume;  ///< --resume DIR
   bool overwrite = false;
   bool no_progress = false;
   std::string threads;  ///< --threads: appended as the override threads=<value>
 };
 
+// `--resume DIR`: the run's own config (config.yaml); a CONFIG and overrides given as well must
+// resolve to the same. Everything is checked before anything in DIR changes.
+skillab::ResolvedConfig resume_config(const RunArgs& a, const fs::path& dir) {
+  using skillab::cli::UsageError;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw UsageError("--resume " + dir.string() + ": no such directory");
+  const fs::path saved = dir / "config.yaml";
+  if (!fs::exists(saved, ec))
+    throw UsageError("--resume " + dir.string() + ": holds no run (no config.yaml)");
+  if (!fs::exists(dir / kIncomplete, ec))
+    throw UsageError("--resume " + dir.string() +
+                     ": the run is complete (no INCOMPLETE marker): there is nothing to resume");
+  if (!a.out.empty() && fs::absolute(a.out).lexically_normal() != fs::absolute(dir).lexically_normal())
+    throw UsageError("--resume writes into the run's own directory: --out " + a.out +
+                     " differs from " + dir.string());
+  if (a.overwrite) throw UsageError("--resume and --overwrite exclude each other");
+  skillab::ResolvedConfig own = skillab::resolve_config(saved, {});
+  const std::string own_yaml = skillab::read_file(saved);
+  if (!a.config.config.empty()) {
+    const skillab::ResolvedConfig given = a.config.resolve();
+    if (given.root.to_yaml() != own_yaml)
+      throw UsageError("--resume " + dir.string() + ": " + a.config.config +
+                       " with the overrides given resolves to another config than the run's "
+                       "config.yaml; a run resumes with its own config (give --resume DIR alone)");
+  } else if (!a.config.overrides.empty() || a.config.seed) {
+    throw UsageError("--resume " + dir.string() +
+                     ": overrides or --seed without CONFIG; a run resumes with its own config "
+                     "(give --resume DIR alone)");
+  }
+  if (own.root.to_yaml() != own_yaml)
+    throw UsageError("--resume " + dir.string() +
+                     ": config.yaml does not read back as written (edited?); cannot resume");
+  return own;
+}
+
 int run(const RunArgs& args) {
   RunArgs a = args;
   if (!a.threads.empty()) a.config.overrides.push_back("threads=" + a.threads);
+  if (a.config.config.empty() && a.resume.empty())
+    throw skillab::cli::UsageError("run: CONFIG is required (or --resume DIR)");
   skillab::RunRequest req;
-  req.config = a.config.resolve();
+  const bool resume = !a.resume.empty();
+  std::unique_ptr<skillab::RunDirLock> resume_lock;
+  if (resume) {
+    // The lock first: a run still going in DIR is refused before its files are read.
+    resume_lock = lock_out_dir(a.resume);
+    req.config = resume_config(a, a.resume);
+    a.out = a.resume;
+  } else {
+    req.config = a.config.resolve();
+  }
   // Everything is checked before the output directory is touched.
   skillab::validate_experiment(req.config);
 
   fs::path out = a.out;
   if (out.empty()) out = skillab::default_run_dir(a.config.config);
   // Held until the process ends: a second run into `out` is refused before it changes anything.
-  const std::unique_ptr<skillab::RunDirLock> lock = lock_out_dir(out);
-  prepare_out_dir(out, a.overwrite, skillab::run_inputs(req.config.root));
+  const std::unique_ptr<skillab::RunDirLock> lock =
+      resume ? std::move(resume_lock) : lock_out_dir(out);
   req.out_dir = out;
-  skillab::write_file_atomic(
-      out / kIncomplete, "This run has not completed: `skillab run` started it at " + now_text() +
-                             " (process " + std::to_string(::getpid()) +
-                             "); the file is removed when the run finishes.\n");
-  skillab::write_file_atomic(out / "config.yaml", req.config.root.to_yaml());
-  std::vector<std::string> ovs = a.config.overrides;
-  if (a.config.seed) ovs.push_back("seed=" + std::to_string(*a.config.seed));
-  skillab::write_file_atomic(out / "overrides.yaml", overrides_yaml(ovs));
+  req.resume = resume;
+  if (resume) {
+    try {
+      skillab::check_resumable(out, skillab::read_file(out / "config.yaml"));
+    } catch (const std::exception& e) {
+      throw skillab::cli::UsageError(std::string("--resume: ") + e.what());
+    }
+    skillab::write_file_atomic(out / kIncomplete,
+                               "This run has not completed: `skillab run --resume` resumed it at " +
+                                   now_text() + " (process " + std::to_string(::getpid()) +
+                                   "); the file is removed when the run finishes. If that "
+                                   "process is gone, continue it with `skillab run --resume " +
+                                   out.string() + "`.\n");
+  } else {
+    prepare_out_dir(out, a.overwrite, skillab::run_inputs(req.config.root));
+    skillab::write_file_atomic(
+        out / kIncomplete, "This run has not completed: `skillab run` started it at " + now_text() +
+                               " (process " + std::to_string(::getpid()) +
+                               "); the file is removed when the run finishes. If that process "
+                               "is gone, continue it with `skillab run --resume " +
+                               out.string() + "` (from its last frozen abstraction).\n");
+    skillab::write_file_atomic(out / "config.yaml", req.config.root.to_yaml());
+    std::vector<std::string> ovs = a.config.overrides;
+    if (a.config.seed) ovs.push_back("seed=" + std::to_string(*a.config.seed));
+    skillab::write_file_atomic(out / "overrides.yaml", overrides_yaml(ovs));
+  }
 
+  // A resumed run's log goes on after the killed one's.
   auto file_sink =
-      std::make_shared<spdlog::sinks::basic_file_sink_mt>((out / "run.log").string(), true);
+      std::make_shared<spdlog::sinks::basic_file_sink_mt>((out / "run.log").string(), !resume);
   file_sink->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%l] %v");
   auto logger = spdlog::default_logger();
   logger->sinks().push_back(file_sink);
@@ -210,11 +277,24 @@ skillab::cli::Command reg("run", 10, [](CLI::App& app) -> skillab::cli::Handler 
       "stays there until the run has finished. SIGINT / SIGTERM stop the run (exit 130 / 143)");
   auto a = std::make_shared<RunArgs>();
   a->config.add_to(sub);
+  // Not required with --resume, which takes the run's own config.
+  sub->get_option("config")->required(false);
   sub->add_option("--out", a->out, "Output directory (default: runs/<config>-<date>-<time>)")
       ->check(skillab::cli::non_empty_path());
   sub->add_flag("--overwrite", a->overwrite,
                 "Allow an output directory that already holds a run: its files are removed first "
                 "(refused if the directory holds anything else)");
+  sub->add_option(
+         "--resume", a->resume,
+         "Continue the interrupted run in DIR (INCOMPLETE still there, e.g. after a kill) from its "
+         "last durable point: the last frozen abstraction, or the end of curiosity. Takes DIR's "
+         "own config.yaml (a CONFIG and overrides given too must resolve to it). Grid world: "
+         "every file written after that point is byte-identical to an uninterrupted run's, "
+         "except run.log and the wall times in summary.json / report.html (and figures drawn "
+         "from them); a world whose simulator cannot save its state (bullet) restarts at the "
+         "hand's cell, so what follows differs. See the pipeline README, \"Resuming a run\"")
+      ->type_name("DIR")
+      ->check(skillab::cli::non_empty_path());
   sub->add_flag("--no-progress", a->no_progress, "Do not draw the progress line");
   sub->add_option(
          "--threads", a->threads,

@@ -38,9 +38,12 @@ bool is_run_output(const fs::path& name) {
   static const std::vector<std::string> names = {"config.yaml", "overrides.yaml",  "run.log",
                                                  "metrics.csv", "samples.csv",     "summary.json",
                                                  "report.html", "figures",         "abstractions",
-                                                 "skills",      kIncompleteMarker, kRunLockFile};
+                                                 "skills",      kIncompleteMarker, kRunLockFile,
+                                                 "checkpoint.bin"};
   const std::string n = name.string();
   if (std::find(names.begin(), names.end(), n) != names.end()) return true;
+  // A checkpoint being written when the run was killed (write_file_atomic's temporary).
+  if (n.rfind("checkpoint.bin.tmp.", 0) == 0) return true;
   return name.extension() == ".partial";
 }
 
@@ -91,9 +94,14 @@ bool is_within(const fs::path& p, const fs::path& dir) {
 std::string incomplete_note(const fs::path& out, const RunDirNames& names) {
   std::error_code ec;
   if (!fs::exists(out / kIncompleteMarker, ec)) return "";
+  // The command line can resume it (skillab run --resume); Python's skillab.run cannot.
+  const std::string resume = names.out == "--out" ? "`skillab run --resume " + out.string() +
+                                                        "` continues it from its last durable "
+                                                        "point, or pass "
+                                                  : "there is no resume here: pass ";
   return "; it did not complete (INCOMPLETE is there and no process holds its lock: it was "
-         "interrupted, e.g. killed, or failed; there is no resume): pass " +
-         names.overwrite + " to run it again there";
+         "interrupted, e.g. killed, or failed): " +
+         resume + names.overwrite + " to run it again there";
 }
 
 }  // namespace

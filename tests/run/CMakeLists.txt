@@ -2,7 +2,7 @@
 # executable): --overwrite, the INCOMPLETE marker, run.log flushed as the run goes, SIGINT / SIGTERM, the
 # run directory's lock, options that can never join (unreachable_option_test.cpp), and every shipped
 # experiment file validating (shipped_configs_test.cpp).
-skillab_add_test(run_command_test SOURCES run_command_test.cpp unreachable_option_test.cpp
+skillab_add_test(run_command_test SOURCES run_command_test.cpp unreachable_option_test.cpp resume_test.cpp
   shipped_configs_test.cpp
   LABELS command integration)
 if(TARGET run_command_test)

@@ -1,6 +1,10 @@
 // The renderer interface: turns a SceneView into the observation vector x(t).
 #pragma once
 
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
 #include <Eigen/Core>
 
 #include "skillab/export.hpp"
@@ -34,6 +38,18 @@ class SKILLAB_EXPORT Renderer {
   /// two threads at once, and always on the same thread once that thread exists. A renderer that
   /// needs per-thread state (an OpenGL context) makes it current in render().
   virtual void render(const SceneView& scene, Eigen::Ref<Eigen::VectorXf> out) = 0;
+
+  /// Writes what changes from frame to frame (the pixel noise's random stream), for a checkpoint
+  /// (`skillab run --resume`). Returns false, writing nothing, when the renderer cannot.
+  virtual bool save_state(std::ostream& out) const {
+    (void)out;
+    return false;
+  }
+  /// Reads what save_state() wrote. Throws std::runtime_error on input it did not write.
+  virtual void load_state(std::istream& in) {
+    (void)in;
+    throw std::runtime_error("this renderer cannot restore a saved state");
+  }
 };
 
 template <>

@@ -1,6 +1,10 @@
 // The simulator interface: the robot's world, stepped one action at a time.
 #pragma once
 
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+
 #include "skillab/export.hpp"
 #include "skillab/plugin.hpp"
 #include "skillab/roadmap.hpp"
@@ -46,6 +50,20 @@ class SKILLAB_EXPORT Simulator {
 
   /// Ground truth for evaluation only. The pipeline never feeds it to a learner.
   virtual GroundTruth ground_truth() const = 0;
+
+  /// Writes everything that changes after reset() (poses, the world's random stream), so that a
+  /// checkpointed run goes on exactly where it was (`skillab run --resume`). Returns false, writing
+  /// nothing, when the simulator cannot: a resumed run then restarts it at the hand's cell.
+  virtual bool save_state(std::ostream& out) const {
+    (void)out;
+    return false;
+  }
+  /// Reads what save_state() wrote, into a simulator made with the same config and roadmap. Throws
+  /// std::runtime_error on input it did not write.
+  virtual void load_state(std::istream& in) {
+    (void)in;
+    throw std::runtime_error("this simulator cannot restore a saved state");
+  }
 };
 
 template <>

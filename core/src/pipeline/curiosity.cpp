@@ -16,6 +16,7 @@
 #include "skillab/pipeline/curiosity_rules.hpp"
 #include "skillab/pipeline/option_reach.hpp"
 #include "skillab/pipeline/skill.hpp"
+#include "checkpoint.hpp"
 #include "stages.hpp"
 
 namespace skillab::pipeline {
@@ -35,15 +36,6 @@ Module new_adaptive(const PipelineSettings& settings, ExperimentState& st) {
   st.window_errors.assign(settings.options.size(), {});
   return m;
 }
-
-// The internal agent and where it stands: its states are the options in `active`.
-struct Explorer {
-  std::vector<int> active;
-  std::unique_ptr<InternalAgent> agent;
-  int state = 0;
-  int prev_state = 0;
-  int last_action = kStay;
-};
 
 // Runs `opt` for one window of frames.size() steps of world `w` into `frames` / `records` (after a
 // biased option's unobserved approach, drawn from `rng`): a moving option's steps, or, for a
@@ -355,9 +347,9 @@ bool update_active(const PipelineSettings& settings, ExperimentState& st, Explor
   return true;
 }
 
-}  // namespace
-
-void curiosity(const RunRequest& req, const PipelineSettings& settings, ExperimentState& st) {
+// The loop's start: the records, the internal states and the agent, the robot's start cell.
+// Returns false when there is nothing to explore.
+bool start_curiosity(const PipelineSettings& settings, ExperimentState& st, Explorer& ex) {
   const auto& opts = st.options;
   const auto& cs = settings.curiosity;
   st.chosen.assign(opts.size(), 0);
@@ -368,7 +360,6 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
 
   // Internal states: the options available now (after_modules ≤ |Φ|), in config order, without
   // the options assigned to a frozen module (with assign_options: their stream is encoded).
-  Explorer ex;
   st.bind_skill_options();
   ex.active = wanted_options(opts, st.frozen_options(), cs.assign_options, st.skills.size());
   for (std::size_t i = 0; i < opts.size(); ++i)
@@ -382,7 +373,7 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
     spdlog::warn(
         "every option is assigned to a loaded abstraction: curiosity has nothing to explore "
         "(curiosity.assign_options: false explores them again)");
-    return;
+    return false;
   }
   ex.agent = std::make_unique<InternalAgent>(static_cast<int>(ex.active.size()), cs.eta, cs.gamma);
   ex.agent->solve(*st.learner);
@@ -406,11 +397,30 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
   ex.state = static_cast<int>(st.agent_rng.below(ex.active.size()));
   ex.prev_state = ex.state;
   ex.last_action = kStay;
-  int stop_countdown = -1;  // iterations left once the target is reached (-1: not reached)
-  std::vector<std::vector<Eigen::VectorXd>> gate_outputs;
-  const auto tc = Clock::now();
+  return true;
+}
 
-  for (std::int64_t it = 0;; ++it) {
+}  // namespace
+
+void curiosity(const RunRequest& req, const PipelineSettings& settings, ExperimentState& st) {
+  const auto& opts = st.options;
+  const auto& cs = settings.curiosity;
+  Explorer ex;
+  // A resumed run goes on from its checkpoint (checkpoint.hpp): after a freeze, or after the loop.
+  LoopPoint at;
+  if (req.resume) {
+    at = restore_checkpoint(req, settings, st, ex);
+    if (at.done) return;
+  } else if (!start_curiosity(settings, st, ex)) {
+    write_checkpoint(req, settings, st, nullptr, {0, -1, true, 0.0});
+    return;
+  }
+  int stop_countdown = at.stop_countdown;  // iterations left once the target is reached (-1: not)
+  std::vector<std::vector<Eigen::VectorXd>> gate_outputs;
+  const auto tc = Clock::now() - std::chrono::duration_cast<Clock::duration>(
+                                     std::chrono::duration<double>(at.elapsed));
+
+  for (std::int64_t it = at.next_iteration;; ++it) {
     const int oi = ex.active[static_cast<std::size_t>(ex.state)];
     const OptionSpec& opt = opts[static_cast<std::size_t>(oi)];
     if (cs.per_stream_modules) {
@@ -472,6 +482,7 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
       st.last_trained_option = -1;
       st.last_trained_step = -2;
     }
+    const bool froze = decision.ok;
     if (decision.ok) {
       freeze(req, settings, st, static_cast<int>(it));
       st.frozen.back().information = decision.information;
@@ -517,9 +528,15 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
     ex.prev_state = ex.state;
     ex.last_action = action;
     ex.state = next;
+    // A durable point: everything the next iteration reads is as it will be.
+    if (froze)
+      write_checkpoint(req, settings, st, &ex,
+                       {it + 1, stop_countdown, false,
+                        std::chrono::duration<double>(Clock::now() - tc).count()});
   }
   st.curiosity_seconds =
       std::chrono::duration<double>(Clock::now() - tc).count() - st.skill_seconds;
+  write_checkpoint(req, settings, st, nullptr, {0, -1, true, 0.0});
   if (req.progress) show_progress(st, true);
   spdlog::info(
       "curiosity: {} iterations, {} samples, {} new modules, {:.1f} s ({:.1f} s more building "

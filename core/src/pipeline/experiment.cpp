@@ -9,6 +9,7 @@
 #include "skillab/pipeline/report.hpp"
 #include "skillab/pipeline/settings.hpp"
 #include "skillab/renderer.hpp"
+#include "checkpoint.hpp"
 #include "stages.hpp"
 
 namespace skillab {
@@ -80,8 +81,19 @@ int run_experiment(const RunRequest& request) {
   // The summary's wall time covers learning and evaluation; figures come after it.
   if (settings.output.figures) draw_figures(request.out_dir);
   write_report(request.out_dir);
+  // A complete run needs no durable point (and --resume refuses it); a checkpoint that a kill
+  // left half-written goes too.
+  std::error_code ec;
+  std::filesystem::remove(request.out_dir / kCheckpointFile, ec);
+  for (const auto& e : std::filesystem::directory_iterator(request.out_dir, ec))
+    if (e.path().filename().string().rfind(std::string(kCheckpointFile) + ".tmp.", 0) == 0)
+      std::filesystem::remove(e.path(), ec);
   spdlog::info("report: {}", (request.out_dir / "report.html").string());
   return 0;
+}
+
+void check_resumable(const std::filesystem::path& dir, const std::string& config_yaml) {
+  pipeline::check_checkpoint(dir, config_yaml);
 }
 
 }  // namespace skillab

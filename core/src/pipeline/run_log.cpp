@@ -25,6 +25,34 @@ void CsvFile::open(const fs::path& path, const std::string& header) {
   check("write");
 }
 
+std::uint64_t CsvFile::sync() {
+  flush();
+  out_.flush();
+  check("write");
+  return static_cast<std::uint64_t>(out_.tellp());
+}
+
+void CsvFile::resume(const fs::path& path, std::uint64_t length) {
+  path_ = path;
+  tmp_ = path.string() + ".partial";
+  std::error_code ec;
+  // Killed after the logs were committed (during the figures): they go back under their
+  // temporary names until the run completes again.
+  if (!fs::exists(tmp_, ec) && fs::exists(path_, ec)) fs::rename(path_, tmp_, ec);
+  const std::uintmax_t have = fs::file_size(tmp_, ec);
+  if (ec || have < length)
+    throw std::runtime_error("cannot resume " + path.filename().string() + ": " + tmp_.string() +
+                             (ec ? " is missing (" + ec.message() + ")"
+                                 : " holds " + std::to_string(have) + " bytes, the checkpoint " +
+                                       std::to_string(length)));
+  // The rows written after the checkpoint are written again by the resumed run.
+  fs::resize_file(tmp_, length, ec);
+  if (ec) throw std::runtime_error("cannot cut " + tmp_.string() + " back: " + ec.message());
+  out_.open(tmp_, std::ios::binary | std::ios::app);
+  if (!out_)
+    throw std::runtime_error("cannot write " + tmp_.string() + ": " + std::strerror(errno));
+}
+
 void CsvFile::check(const char* what) {
   if (out_) return;
   const int err = errno;

@@ -41,6 +41,12 @@ class CsvFile {
   /// Writes what is buffered, closes the file and renames it to its final name (no-op if never
   /// opened). Throws std::runtime_error, without renaming, when any write or the close failed.
   void commit();
+  /// Writes what is buffered and returns the file's length, for a checkpoint (also written to the
+  /// OS, so a killed process keeps it).
+  std::uint64_t sync();
+  /// Reopens `<path>.partial` of a checkpointed run, cut back to the `length` sync() returned, to
+  /// write on after it. Throws std::runtime_error when the file is missing or shorter.
+  void resume(const std::filesystem::path& path, std::uint64_t length);
 
  private:
   void check(const char* what);

@@ -165,7 +165,8 @@ void setup(const RunRequest& req, const PipelineSettings& settings, ExperimentSt
     st.skills.push_back(std::move(k));
   }
 
-  open_run_logs(req, settings, st);
+  // A resumed run's logs are reopened where its checkpoint left them (restore_checkpoint).
+  if (!req.resume) open_run_logs(req, settings, st);
 }
 
 }  // namespace skillab::pipeline

@@ -6,11 +6,14 @@
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
+#include <sstream>
 #include <utility>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
 #include "skillab/check.hpp"
+#include "skillab/state_io.hpp"
 
 namespace skillab::pipeline {
 
@@ -139,6 +142,72 @@ void World::observe_into(Eigen::VectorXf& out) {
   render_thread_->wait();
   sim_->scene(scene_);
   render_thread_->start(&scene_, &out);
+}
+
+World::Saved World::save_state(std::ostream& out) {
+  sync();
+  write_header(out, "world-state", 1);
+  const GridCell c = cell();
+  write_u64(out, static_cast<std::uint64_t>(c.x));
+  write_u64(out, static_cast<std::uint64_t>(c.y));
+  write_u64(out, hand_.closed ? 1 : 0);
+  write_u64(out, static_cast<std::uint64_t>(static_cast<std::int64_t>(hand_.closed_at.x)));
+  write_u64(out, static_cast<std::uint64_t>(static_cast<std::int64_t>(hand_.closed_at.y)));
+  write_u64(out, hand_.moved ? 1 : 0);
+  std::vector<double> x(x_.data(), x_.data() + x_.size());
+  write_u64(out, x.size());
+  write_doubles(out, x.data(), x.size());
+  // Each part is written into a string of its own, so a part that cannot be saved leaves a gap
+  // the reader knows about.
+  Saved saved;
+  std::ostringstream ss, rs;
+  saved.simulator = sim_->save_state(ss);
+  saved.renderer = renderer_->save_state(rs);
+  write_u64(out, saved.simulator ? 1 : 0);
+  write_string(out, saved.simulator ? ss.str() : std::string());
+  write_u64(out, saved.renderer ? 1 : 0);
+  write_string(out, saved.renderer ? rs.str() : std::string());
+  return saved;
+}
+
+World::Saved World::load_state(std::istream& in) {
+  sync();
+  read_header(in, "world-state", 1);
+  const auto cx = static_cast<std::int64_t>(read_u64(in));
+  const auto cy = static_cast<std::int64_t>(read_u64(in));
+  const std::uint64_t closed = read_u64(in);
+  const auto ax = static_cast<std::int64_t>(read_u64(in));
+  const auto ay = static_cast<std::int64_t>(read_u64(in));
+  const std::uint64_t moved = read_u64(in);
+  const GridCell c{static_cast<int>(cx), static_cast<int>(cy)};
+  if (cx < 0 || cy < 0 || cx >= cols_ || cy >= rows_ || closed > 1 || moved > 1 || ax < -1 ||
+      ay < -1 || ax >= cols_ || ay >= rows_)
+    throw std::runtime_error("world state: corrupt hand cell or command");
+  const std::uint64_t n = read_u64(in);
+  if (n != 0 && n != static_cast<std::uint64_t>(spec_.size()))
+    throw std::runtime_error("world state: a frame of " + std::to_string(n) + " values, expected " +
+                             std::to_string(spec_.size()));
+  std::vector<double> x(n);
+  read_doubles(in, x.data(), x.size());
+  Saved saved;
+  saved.simulator = read_u64(in) == 1;
+  const std::string ss = read_string(in, 1u << 30);
+  saved.renderer = read_u64(in) == 1;
+  const std::string rs = read_string(in, 1u << 30);
+  if (saved.simulator) {
+    std::istringstream s(ss);
+    sim_->load_state(s);
+  } else {
+    sim_->reset(c, closed == 1);
+  }
+  if (saved.renderer) {
+    std::istringstream s(rs);
+    renderer_->load_state(s);
+  }
+  hand_ = HandCommand{closed == 1, {static_cast<int>(ax), static_cast<int>(ay)}, moved == 1};
+  x_.resize(static_cast<Eigen::Index>(n));
+  for (std::size_t i = 0; i < n; ++i) x_[static_cast<Eigen::Index>(i)] = static_cast<float>(x[i]);
+  return saved;
 }
 
 void World::sync() {

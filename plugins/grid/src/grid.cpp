@@ -19,6 +19,7 @@
 #include "skillab/plugin.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/simulator.hpp"
+#include "skillab/state_io.hpp"
 
 namespace skillab {
 namespace {
@@ -427,6 +428,44 @@ class GridWorld final : public Simulator {
     arm_k_ = 0;
     steps_ = 0;
     started_ = true;
+  }
+
+  bool save_state(std::ostream& out) const override {
+    write_header(out, "grid-state", 1);
+    write_rng(out, rng_);
+    const std::int64_t v[] = {started_, hand_.x,        hand_.y, closed_, static_cast<int>(cup_),
+                              cup_cell_.x, cup_cell_.y, since_topple_, delay_, active_,
+                              arm_k_,   steps_};
+    for (auto x : v) write_u64(out, static_cast<std::uint64_t>(x));
+    write_f64(out, fall_.x());
+    write_f64(out, fall_.y());
+    return true;
+  }
+
+  void load_state(std::istream& in) override {
+    read_header(in, "grid-state", 1);
+    read_rng(in, rng_);
+    std::int64_t v[12];
+    for (auto& x : v) x = static_cast<std::int64_t>(read_u64(in));
+    const double fx = read_f64(in), fy = read_f64(in);
+    const GridCell hand{static_cast<int>(v[1]), static_cast<int>(v[2])};
+    const GridCell cup{static_cast<int>(v[5]), static_cast<int>(v[6])};
+    auto flag = [](std::int64_t x) { return x == 0 || x == 1; };
+    if (!flag(v[0]) || !flag(v[3]) || !flag(v[9]) || v[4] < 0 || v[4] > 2 || !on_grid(hand) ||
+        !on_grid(cup) || v[7] < -1 || v[7] > (1 << 30) || v[8] < 0 || v[8] > (1 << 30) ||
+        v[10] < 0 || v[10] > (1 << 30) || v[11] < 0 || !std::isfinite(fx) || !std::isfinite(fy))
+      throw std::runtime_error("grid state: corrupt values");
+    started_ = v[0] != 0;
+    hand_ = hand;
+    closed_ = v[3] != 0;
+    cup_ = static_cast<Cup>(v[4]);
+    cup_cell_ = cup;
+    since_topple_ = static_cast<int>(v[7]);
+    delay_ = static_cast<int>(v[8]);
+    active_ = v[9] != 0;
+    arm_k_ = static_cast<int>(v[10]);
+    steps_ = static_cast<long>(v[11]);
+    fall_ = Vector2d(fx, fy);
   }
 
   void step(Action action) override {

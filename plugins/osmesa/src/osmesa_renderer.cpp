@@ -28,6 +28,7 @@
 #include "skillab/config.hpp"
 #include "skillab/plugin.hpp"
 #include "skillab/renderer.hpp"
+#include "skillab/state_io.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/scene.hpp"
 
@@ -317,6 +318,17 @@ class OsmesaRenderer final : public Renderer {
   OsmesaRenderer& operator=(const OsmesaRenderer&) = delete;
 
   ImageSpec spec() const override { return spec_; }
+
+  // The pixel noise's stream is all that changes from frame to frame.
+  bool save_state(std::ostream& out) const override {
+    write_header(out, "osmesa-state", 1);
+    write_rng(out, rng_);
+    return true;
+  }
+  void load_state(std::istream& in) override {
+    read_header(in, "osmesa-state", 1);
+    read_rng(in, rng_);
+  }
 
   void render(const SceneView& scene, Eigen::Ref<Eigen::VectorXf> out) override {
     if (static_cast<int>(scene.cameras.size()) != spec_.cameras) {

@@ -26,6 +26,7 @@
 #include "skillab/plugin.hpp"
 #include "skillab/renderer.hpp"
 #include "skillab/rng.hpp"
+#include "skillab/state_io.hpp"
 
 namespace skillab {
 namespace {
@@ -136,6 +137,20 @@ class Sketch final : public Renderer {
   }
 
   ImageSpec spec() const override { return c_.spec; }
+
+  // The pixel noise is all that changes from frame to frame: its stream (normal model) and the
+  // frame counter (fast model); the rest is scratch.
+  bool save_state(std::ostream& out) const override {
+    write_header(out, "sketch-state", 1);
+    write_rng(out, rng_);
+    write_u64(out, frame_);
+    return true;
+  }
+  void load_state(std::istream& in) override {
+    read_header(in, "sketch-state", 1);
+    read_rng(in, rng_);
+    frame_ = read_u64(in);
+  }
 
   void render(const SceneView& scene, Eigen::Ref<Eigen::VectorXf> out) override {
     if (static_cast<int>(scene.cameras.size()) != c_.spec.cameras)

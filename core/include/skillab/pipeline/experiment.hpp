@@ -17,6 +17,9 @@ struct RunRequest {
   std::filesystem::path out_dir;
   /// Draw a progress line on stderr (only when it is a terminal).
   bool progress = false;
+  /// Go on from the checkpoint in out_dir (`skillab run --resume`): its config.yaml is
+  /// `config`'s, and its run logs are kept.
+  bool resume = false;
 };
 
 /// Checks everything a run would use without running it: top-level keys, every plugin section (by
@@ -34,5 +37,11 @@ SKILLAB_PIPELINE_EXPORT std::vector<std::string> missing_sections(const Resolved
 /// Throws ConfigError before anything runs when the config is invalid; PluginError when a plugin
 /// cannot be loaded.
 SKILLAB_PIPELINE_EXPORT int run_experiment(const RunRequest& request);
+
+/// Whether run directory `dir` holds a checkpoint that `skillab run --resume` can go on from,
+/// written under `config_yaml` (the run's config.yaml): throws std::runtime_error saying what is
+/// missing or corrupt. Reads only.
+SKILLAB_PIPELINE_EXPORT void check_resumable(const std::filesystem::path& dir,
+                                             const std::string& config_yaml);
 
 }  // namespace skillab

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <deque>
+#include <stdexcept>
 #include <limits>
 #include <memory>
 #include <string>
@@ -50,6 +51,20 @@ class InternalAgent {
   /// Solves model() with `learner` and keeps the greedy policy.
   void solve(Learner& learner);
   const std::vector<int>& policy() const { return policy_; }
+  /// R^I as stored (index below), for a checkpoint.
+  const std::vector<double>& reward_table() const { return r_; }
+  /// Puts back what reward_table() and policy() returned. Throws std::runtime_error when the sizes
+  /// do not fit this agent's states.
+  void restore(std::vector<double> r, std::vector<int> policy) {
+    const auto n = static_cast<std::size_t>(n_);
+    if (r.size() != 2 * n * n || (!policy.empty() && policy.size() != n))
+      throw std::runtime_error("internal agent state: sizes do not fit " + std::to_string(n_) +
+                               " states");
+    for (int a : policy)
+      if (a != kStay && a != kSwitch) throw std::runtime_error("internal agent state: bad action");
+    r_ = std::move(r);
+    policy_ = std::move(policy);
+  }
 
   /// ε-greedy: a uniformly random action with probability ε, else the policy's.
   int choose(int state, double epsilon, Rng& rng) const;

@@ -7,8 +7,10 @@
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
+#include <istream>
 #include <memory>
 #include <mutex>
+#include <ostream>
 #include <thread>
 #include <vector>
 
@@ -137,6 +139,17 @@ class SKILLAB_PIPELINE_EXPORT World {
   bool contains(GridCell c) const { return c.x >= 0 && c.y >= 0 && c.x < cols_ && c.y < rows_; }
   ImageSpec spec() const { return spec_; }
   Simulator& simulator() { return *sim_; }
+  /// Writes the world's state (the simulator's, the renderer's, the hand command, the last frame)
+  /// for a checkpoint. Returns which of the simulator's and renderer's states could be saved; what
+  /// could not is restarted by load_state (below).
+  struct Saved {
+    bool simulator = false, renderer = false;
+  };
+  Saved save_state(std::ostream& out);
+  /// Reads what save_state() wrote. A simulator whose state was not saved is reset at the saved
+  /// hand cell and command (the cup at home); a renderer's, kept as it is. Throws
+  /// std::runtime_error on corrupt input.
+  Saved load_state(std::istream& in);
 
  private:
   std::shared_ptr<Simulator> sim_;
