@@ -289,9 +289,9 @@ skillab::cli::Command reg("run", 10, [](CLI::App& app) -> skillab::cli::Handler 
          "Continue the interrupted run in DIR (INCOMPLETE still there, e.g. after a kill) from its "
          "last durable point: the last frozen abstraction, or the end of curiosity. Takes DIR's "
          "own config.yaml (a CONFIG and overrides given too must resolve to it). Grid world: "
-         "every file written after that point is byte-identical to an uninterrupted run's, "
-         "except run.log and the wall times in summary.json / report.html (and figures drawn "
-         "from them); a world whose simulator cannot save its state (bullet) restarts at the "
+         "metrics.csv, samples.csv, abstractions/ and skills/ end byte-identical to an "
+         "uninterrupted run's; run.log, summary.json and report.html differ (times, peak memory, "
+         "the config's path); a world whose simulator cannot save its state (bullet) restarts at the "
          "hand's cell, so what follows differs. See the pipeline README, \"Resuming a run\"")
       ->type_name("DIR")
       ->check(skillab::cli::non_empty_path());

@@ -116,9 +116,12 @@ def main():
                 # No durable point yet: what --resume says to do.
                 res = subprocess.run([a.skillab, "run", "--resume", out], env=env, capture_output=True,
                                      text=True)
-                if res.returncode == 0 or "--overwrite" not in res.stderr:
+                if res.returncode != 2:
                     events.append("resume without a checkpoint: exit %d" % res.returncode)
                     break
+                why = re.search(r"(holds no checkpoint|holds no run|no such directory|is complete)",
+                                res.stderr)
+                events.append("refused (%s)" % (why.group(1) if why else res.stderr.strip()[-80:]))
                 args = base + ["--out", out, "--overwrite"]
                 events.append("rerun")
             else:

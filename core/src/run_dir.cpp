@@ -42,8 +42,11 @@ bool is_run_output(const fs::path& name) {
                                                  "checkpoint.bin"};
   const std::string n = name.string();
   if (std::find(names.begin(), names.end(), n) != names.end()) return true;
-  // A checkpoint being written when the run was killed (write_file_atomic's temporary).
-  if (n.rfind("checkpoint.bin.tmp.", 0) == 0) return true;
+  // A run file being written when the run was killed: write_file_atomic's `<name>.tmp.<pid>`.
+  const auto t = n.rfind(".tmp.");
+  if (t != std::string::npos && t + 5 < n.size() &&
+      n.find_first_not_of("0123456789", t + 5) == std::string::npos)
+    return is_run_output(n.substr(0, t));
   return name.extension() == ".partial";
 }
 

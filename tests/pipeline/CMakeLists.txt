@@ -3,6 +3,7 @@
 skillab_add_test(pipeline_unit_test SOURCES misfa_test.cpp curiosity_rules_test.cpp information_test.cpp LIBRARIES skillab_pipeline_static)
 skillab_add_test(skill_options_test SOURCES skill_options_test.cpp LIBRARIES skillab_pipeline_static)
 skillab_add_test(world_test SOURCES world_test.cpp LIBRARIES skillab_pipeline_static)
+skillab_add_test(checkpoint_test SOURCES checkpoint_test.cpp LIBRARIES skillab_pipeline_static)
 skillab_add_test(default_groups_test SOURCES default_groups_test.cpp LIBRARIES skillab_pipeline_static)
 target_compile_definitions(default_groups_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 skillab_add_test(render_thread_stress_test SOURCES render_thread_stress_test.cpp

@@ -172,27 +172,17 @@ TEST_F(Resume, KilledRunsResumeToTheUninterruptedFiles) {
 }
 
 TEST_F(Resume, RefusesWhatItCannotContinue) {
+  // Killed once its second freeze is logged: the first freeze's checkpoint is there.
   const fs::path out = dir_ / "run";
-  // A complete run.
-  ASSERT_EQ(shell(fresh(out)).exit_code, 0);
-  auto r = shell({"--resume", out.string()});
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_TRUE(has(r.output, "the run is complete")) << r.output;
-  EXPECT_FALSE(fs::exists(out / "INCOMPLETE"));
-
-  // Killed after its first durable point.
-  auto tail = fresh(out);
-  tail.emplace_back("--overwrite");
-  ASSERT_TRUE(kill_at(tail, out, "froze module", 2, 0, 0));
+  ASSERT_TRUE(kill_at(fresh(out), out, "froze module", 2, 0, 0));
   ASSERT_TRUE(fs::exists(out / "checkpoint.bin"));
   const auto before = files_of(out);
 
   // Another config, or overrides without one.
-  auto other = fresh(out);
-  other[4] = "seed=1";  // kArgs' seed
-  other.insert(other.begin(), {"--resume", out.string()});
-  other.erase(other.end() - 2, other.end());  // --out
-  r = shell(other);
+  std::vector<std::string> other = {"--resume", out.string(), kContinual};
+  other.insert(other.end(), kArgs.begin(), kArgs.end());
+  other.back() = "seed=1";  // kArgs' seed
+  auto r = shell(other);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_TRUE(has(r.output, "resolves to another config than the run's config.yaml")) << r.output;
   r = shell({"--resume", out.string(), "--seed", "0"});
@@ -200,7 +190,7 @@ TEST_F(Resume, RefusesWhatItCannotContinue) {
   EXPECT_TRUE(has(r.output, "a run resumes with its own config")) << r.output;
   EXPECT_TRUE(files_of(out) == before) << "a refused resume changed the run's files";
 
-  // A truncated and an altered checkpoint: refused before anything changes.
+  // A truncated, an altered and a foreign checkpoint: refused before anything changes.
   const std::string good = read_text(out / "checkpoint.bin");
   for (int kind = 0; kind < 3; ++kind) {
     std::string bad = good;
@@ -217,10 +207,18 @@ TEST_F(Resume, RefusesWhatItCannotContinue) {
         << kind << r.output;
     EXPECT_TRUE(files_of(out) == expect) << kind << ": a refused resume changed the run's files";
   }
-  std::ofstream(out / "checkpoint.bin", std::ios::binary | std::ios::trunc) << good;
-  // No checkpoint at all.
+  // No checkpoint: the run is to be started again.
   fs::remove(out / "checkpoint.bin");
   r = shell({"--resume", out.string()});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_TRUE(has(r.output, "holds no checkpoint") && has(r.output, "--overwrite")) << r.output;
+
+  // The good checkpoint back: the run completes, and a complete run is not resumed.
+  std::ofstream(out / "checkpoint.bin", std::ios::binary | std::ios::trunc) << good;
+  r = shell({"--resume", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "checkpoint.bin"));
+  r = shell({"--resume", out.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "the run is complete")) << r.output;
 }

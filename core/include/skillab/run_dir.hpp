@@ -27,8 +27,8 @@ SKILLAB_EXPORT std::string overrides_yaml(const std::vector<std::string>& overri
 
 /// Whether `name` (a file name inside a run directory) is one that a run writes (and so one that
 /// overwriting may remove): config.yaml, overrides.yaml, run.log, metrics.csv, samples.csv,
-/// summary.json, report.html, figures/, abstractions/, skills/, INCOMPLETE, checkpoint.bin and any
-/// *.partial;
+/// summary.json, report.html, figures/, abstractions/, skills/, INCOMPLETE, checkpoint.bin, any
+/// *.partial and the temporary `<one of these>.tmp.<pid>` a kill left;
 /// also run.lock (RunDirLock), which overwriting keeps.
 SKILLAB_EXPORT bool is_run_output(const std::filesystem::path& name);
 

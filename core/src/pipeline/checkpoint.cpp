@@ -98,6 +98,10 @@ std::size_t get_count(std::istream& in, std::uint64_t item_bytes = 8) {
 
 std::int64_t get_i(std::istream& in) { return static_cast<std::int64_t>(read_u64(in)); }
 
+// A string no longer than what is left (a corrupt length is refused before anything is
+// allocated for it).
+std::string get_str(std::istream& in) { return read_string(in, remaining_bytes(in)); }
+
 int get_int(std::istream& in, std::int64_t lo, std::int64_t hi, const char* what) {
   const std::int64_t v = get_i(in);
   if (v < lo || v > hi)
@@ -131,7 +135,7 @@ Module get_module(std::istream& in, ExperimentState& st) {
   m.id = get_int(in, 1, 1 << 20, "module id");
   m.encoder = st.comps.make<Encoder>("module" + std::to_string(m.id));
   m.clusterer = st.comps.make<Clusterer>("module" + std::to_string(m.id));
-  std::istringstream es(read_string(in, 1u << 31)), cs(read_string(in, 1u << 31));
+  std::istringstream es(get_str(in)), cs(get_str(in));
   m.encoder->load(es);
   m.clusterer->load(cs);
   if (m.encoder->input_dim() != st.spec.size())
@@ -163,7 +167,7 @@ Transition get_transition(std::istream& in, const ExperimentState& st) {
 }
 
 void get_world(std::istream& in, World& w) {
-  std::istringstream s(read_string(in, 1u << 31));
+  std::istringstream s(get_str(in));
   w.load_state(s);
 }
 
@@ -180,7 +184,7 @@ std::string read_payload(const fs::path& dir, const std::string& config_yaml) {
   try {
     read_header(in, kTag, kVersion);
     const std::string config_hash = read_string(in, 64);
-    const std::string payload = read_string(in, 1ull << 40);
+    const std::string payload = get_str(in);
     const std::string payload_hash = read_string(in, 64);
     if (payload_hash != hash_hex(payload))
       throw std::runtime_error("its contents do not match their recorded hash");
@@ -415,8 +419,8 @@ LoopPoint restore_checkpoint(const RunRequest& req, const PipelineSettings& sett
     }
     const std::size_t nr = get_count(in);
     for (std::size_t i = 0; i < nr; ++i) {
-      std::string name = read_string(in);
-      const std::string frames = read_string(in, 1ull << 36);
+      std::string name = get_str(in);
+      const std::string frames = get_str(in);
       st.recordings[name] = std::vector<std::uint8_t>(frames.begin(), frames.end());
     }
     const std::size_t no = st.options.size();

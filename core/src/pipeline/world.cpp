@@ -191,9 +191,9 @@ World::Saved World::load_state(std::istream& in) {
   read_doubles(in, x.data(), x.size());
   Saved saved;
   saved.simulator = read_u64(in) == 1;
-  const std::string ss = read_string(in, 1u << 30);
+  const std::string ss = read_string(in, remaining_bytes(in));
   saved.renderer = read_u64(in) == 1;
-  const std::string rs = read_string(in, 1u << 30);
+  const std::string rs = read_string(in, remaining_bytes(in));
   if (saved.simulator) {
     std::istringstream s(ss);
     sim_->load_state(s);
