@@ -111,11 +111,11 @@ class StopSignals {
     const int sig = b;
     const char* name = sig == SIGINT ? "SIGINT" : (sig == SIGTERM ? "SIGTERM" : "a signal");
     try {
-      skillab::write_file_atomic(out_dir_ / kIncomplete,
-                                 "This run did not complete: it was interrupted by " +
-                                     std::string(name) + " at " + now_text() +
-                                     ". Its files are partial; continue it with `skillab run --resume " +
-                                     out_dir_.string() + "` or run it again (with --overwrite).\n");
+      skillab::write_file_atomic(
+          out_dir_ / kIncomplete,
+          "This run did not complete: it was interrupted by " + std::string(name) + " at " +
+              now_text() + ". Its files are partial; continue it with `skillab run --resume " +
+              out_dir_.string() + "` or run it again (with --overwrite).\n");
     } catch (...) {
     }
     spdlog::error(
@@ -148,14 +148,16 @@ struct RunArgs {
 skillab::ResolvedConfig resume_config(const RunArgs& a, const fs::path& dir) {
   using skillab::cli::UsageError;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw UsageError("--resume " + dir.string() + ": no such directory");
+  if (!fs::is_directory(dir, ec))
+    throw UsageError("--resume " + dir.string() + ": no such directory");
   const fs::path saved = dir / "config.yaml";
   if (!fs::exists(saved, ec))
     throw UsageError("--resume " + dir.string() + ": holds no run (no config.yaml)");
   if (!fs::exists(dir / kIncomplete, ec))
     throw UsageError("--resume " + dir.string() +
                      ": the run is complete (no INCOMPLETE marker): there is nothing to resume");
-  if (!a.out.empty() && fs::absolute(a.out).lexically_normal() != fs::absolute(dir).lexically_normal())
+  if (!a.out.empty() &&
+      fs::absolute(a.out).lexically_normal() != fs::absolute(dir).lexically_normal())
     throw UsageError("--resume writes into the run's own directory: --out " + a.out +
                      " differs from " + dir.string());
   if (a.overwrite) throw UsageError("--resume and --overwrite exclude each other");
@@ -291,7 +293,8 @@ skillab::cli::Command reg("run", 10, [](CLI::App& app) -> skillab::cli::Handler 
          "own config.yaml (a CONFIG and overrides given too must resolve to it). Grid world: "
          "metrics.csv, samples.csv, abstractions/ and skills/ end byte-identical to an "
          "uninterrupted run's; run.log, summary.json and report.html differ (times, peak memory, "
-         "the config's path); a world whose simulator cannot save its state (bullet) restarts at the "
+         "the config's path); a world whose simulator cannot save its state (bullet) restarts at "
+         "the "
          "hand's cell, so what follows differs. See the pipeline README, \"Resuming a run\"")
       ->type_name("DIR")
       ->check(skillab::cli::non_empty_path());

@@ -46,9 +46,11 @@ def stage_of(out):
             log = f.read()
     except OSError:
         return "start"
-    if re.search(r"\] curiosity: \d+ iterations", log.split("resumed from")[-1]):
+    # The curiosity stage's last line follows its final checkpoint.
+    if re.search(r"\] curiosity: \d+ iterations", log):
         return "evaluation"
-    return "after %d freezes" % len(re.findall(r"froze module", log))
+    # A resumed run logs again the freezes after its checkpoint: count the modules, not the lines.
+    return "after %d freezes" % len(set(re.findall(r"froze module (\d+)", log)))
 
 
 def run_cmd(args):

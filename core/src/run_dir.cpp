@@ -35,11 +35,10 @@ std::string overrides_yaml(const std::vector<std::string>& overrides) {
 }
 
 bool is_run_output(const fs::path& name) {
-  static const std::vector<std::string> names = {"config.yaml", "overrides.yaml",  "run.log",
-                                                 "metrics.csv", "samples.csv",     "summary.json",
-                                                 "report.html", "figures",         "abstractions",
-                                                 "skills",      kIncompleteMarker, kRunLockFile,
-                                                 "checkpoint.bin"};
+  static const std::vector<std::string> names = {
+      "config.yaml",     "overrides.yaml", "run.log",       "metrics.csv",  "samples.csv",
+      "summary.json",    "report.html",    "figures",       "abstractions", "skills",
+      kIncompleteMarker, kRunLockFile,     "checkpoint.bin"};
   const std::string n = name.string();
   if (std::find(names.begin(), names.end(), n) != names.end()) return true;
   // A run file being written when the run was killed: write_file_atomic's `<name>.tmp.<pid>`.

@@ -246,11 +246,11 @@ void write_checkpoint(const RunRequest& req, const PipelineSettings& settings, E
     put_i(o, static_cast<std::int64_t>(log.size()));
     for (const auto& t : log) put_transition(o, t);
   }
-  for (std::int64_t v : {std::int64_t{st.next_module_id}, std::int64_t{st.new_modules},
-                         std::int64_t{st.restarts}, st.check_samples, std::int64_t{st.refusals},
-                         std::int64_t{st.last_trained_option}, st.last_trained_step, st.samples,
-                         st.skill_samples, st.eval_samples, st.approach_steps, st.iterations,
-                         st.iterations_after_first, std::int64_t{st.window_continuous}})
+  for (std::int64_t v :
+       {std::int64_t{st.next_module_id}, std::int64_t{st.new_modules}, std::int64_t{st.restarts},
+        st.check_samples, std::int64_t{st.refusals}, std::int64_t{st.last_trained_option},
+        st.last_trained_step, st.samples, st.skill_samples, st.eval_samples, st.approach_steps,
+        st.iterations, st.iterations_after_first, std::int64_t{st.window_continuous}})
     put_i(o, v);
   put_vec(o, st.last_trained_y);
   write_f64(o, st.epsilon);
@@ -312,7 +312,8 @@ LoopPoint restore_checkpoint(const RunRequest& req, const PipelineSettings& sett
       ex.state = get_int(in, 0, n - 1, "internal state");
       ex.prev_state = get_int(in, 0, n - 1, "internal state");
       ex.last_action = get_int(in, kStay, kSwitch, "internal action");
-      ex.agent = std::make_unique<InternalAgent>(n, settings.curiosity.eta, settings.curiosity.gamma);
+      ex.agent =
+          std::make_unique<InternalAgent>(n, settings.curiosity.eta, settings.curiosity.gamma);
       std::vector<double> r = get_doubles(in);
       const auto p = get_ints(in);
       ex.agent->restore(std::move(r), std::vector<int>(p.begin(), p.end()));
@@ -331,7 +332,8 @@ LoopPoint restore_checkpoint(const RunRequest& req, const PipelineSettings& sett
     for (std::size_t i = 0; i < nf; ++i) {
       const bool was_loaded = get_int(in, 0, 1, "flag") == 1;
       const int id = get_int(in, 1, 1 << 20, "module id");
-      const int option = get_int(in, -1, static_cast<std::int64_t>(st.options.size()) - 1, "option");
+      const int option =
+          get_int(in, -1, static_cast<std::int64_t>(st.options.size()) - 1, "option");
       if (was_loaded != (i < loaded))
         throw std::runtime_error("its loaded abstractions differ from the run's abstractions.load");
       if (i >= loaded) {
@@ -368,8 +370,8 @@ LoopPoint restore_checkpoint(const RunRequest& req, const PipelineSettings& sett
         throw std::runtime_error("its loaded skills differ from the run's abstractions.load");
       if (i < loaded_skills) continue;
       SkillInfo k;
-      k.skill = read_skill(req.out_dir / "skills" / ("skill_" + std::to_string(id)), SourceLoc{})
-                    .skill;
+      k.skill =
+          read_skill(req.out_dir / "skills" / ("skill_" + std::to_string(id)), SourceLoc{}).skill;
       k.frozen = fi;
       st.skills.push_back(std::move(k));
     }

@@ -32,7 +32,7 @@ struct Explorer {
 struct LoopPoint {
   std::int64_t next_iteration = 0;
   int stop_countdown = -1;
-  bool done = false;  ///< the curiosity stage has ended: the run resumes with the evaluation
+  bool done = false;     ///< the curiosity stage has ended: the run resumes with the evaluation
   double elapsed = 0.0;  ///< seconds of the curiosity loop so far (skill building included)
 };
 

@@ -11,12 +11,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include "checkpoint.hpp"
 #include "skillab/clusterer.hpp"
 #include "skillab/encoder.hpp"
 #include "skillab/pipeline/curiosity_rules.hpp"
 #include "skillab/pipeline/option_reach.hpp"
 #include "skillab/pipeline/skill.hpp"
-#include "checkpoint.hpp"
 #include "stages.hpp"
 
 namespace skillab::pipeline {

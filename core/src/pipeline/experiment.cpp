@@ -3,13 +3,13 @@
 // evaluation against ground truth, the summary, figures and report. Also `skillab validate`.
 #include <spdlog/spdlog.h>
 
+#include "checkpoint.hpp"
 #include "skillab/components.hpp"
 #include "skillab/pipeline/experiment.hpp"
 #include "skillab/pipeline/option_reach.hpp"
 #include "skillab/pipeline/report.hpp"
 #include "skillab/pipeline/settings.hpp"
 #include "skillab/renderer.hpp"
-#include "checkpoint.hpp"
 #include "stages.hpp"
 
 namespace skillab {

@@ -433,9 +433,10 @@ class GridWorld final : public Simulator {
   bool save_state(std::ostream& out) const override {
     write_header(out, "grid-state", 1);
     write_rng(out, rng_);
-    const std::int64_t v[] = {started_, hand_.x,        hand_.y, closed_, static_cast<int>(cup_),
-                              cup_cell_.x, cup_cell_.y, since_topple_, delay_, active_,
-                              arm_k_,   steps_};
+    const std::int64_t v[] = {
+        started_,    hand_.x,     hand_.y,       closed_, static_cast<int>(cup_),
+        cup_cell_.x, cup_cell_.y, since_topple_, delay_,  active_,
+        arm_k_,      steps_};
     for (auto x : v) write_u64(out, static_cast<std::uint64_t>(x));
     write_f64(out, fall_.x());
     write_f64(out, fall_.y());

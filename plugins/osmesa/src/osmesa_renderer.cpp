@@ -28,9 +28,9 @@
 #include "skillab/config.hpp"
 #include "skillab/plugin.hpp"
 #include "skillab/renderer.hpp"
-#include "skillab/state_io.hpp"
 #include "skillab/rng.hpp"
 #include "skillab/scene.hpp"
+#include "skillab/state_io.hpp"
 
 namespace skillab {
 namespace {

@@ -6,9 +6,9 @@
 #pragma once
 
 #include <deque>
-#include <stdexcept>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
