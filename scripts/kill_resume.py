@@ -4,10 +4,11 @@ compares its files with an uninterrupted run of the same seed.
 
     scripts/kill_resume.py --skillab build/bin/skillab --kills 20 --work /tmp/kr
 
-The kill times are drawn from random.Random(--draw-seed) over the uninterrupted run's wall time, so
-every stage is hit: before the first freeze (no durable point yet: the run is started again with
---overwrite, as `--resume` says), between the freezes, and in the evaluation. A resumed run is
-itself killed again with probability --rekill. Prints one line per kill and a table of the files
+Each kill point is drawn from random.Random(--draw-seed): a stage (0: before the first freeze, 1-3:
+after the k-th freeze's log line, 4: the evaluation, after the curiosity stage's last line) and a
+delay of 0-1 s after that line; a kill before the first checkpoint leaves no durable point, and the
+run is started again with --overwrite, as `--resume` says. A resumed run is itself killed again,
+with probability --rekill, 0.1-3 s after it starts. Prints one line per kill and a table of the files
 that differ; exits 1 when a run did not complete or a file expected to match does not.
 """
 import argparse
@@ -57,6 +58,24 @@ def run_cmd(args):
     return subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
 
+MARKERS = ["joins the internal state set", "froze module 1 ", "froze module 2 ", "froze module 3 ",
+           "] curiosity: "]
+
+
+def kill_at_marker(p, out, stage, delay):
+    """SIGKILL `p` `delay` s after run.log shows stage `stage`'s line; returns its exit code."""
+    log = os.path.join(out, "run.log")
+    while p.poll() is None:
+        try:
+            with open(log, errors="replace") as f:
+                if MARKERS[stage] in f.read():
+                    break
+        except OSError:
+            pass
+        time.sleep(0.005)
+    return kill_after(p, delay)
+
+
 def kill_after(p, seconds):
     """SIGKILL `p` after `seconds` unless it ends first; returns its exit code (-9: killed)."""
     try:
@@ -102,9 +121,11 @@ def main():
         out = os.path.join(a.work, "k%02d" % k)
         if os.path.exists(out):
             shutil.rmtree(out)
-        at = rng.uniform(0.02, 0.98) * t_ref
-        code = kill_after(subprocess.Popen(base + ["--out", out], env=env, stdout=subprocess.DEVNULL,
-                                           stderr=subprocess.PIPE, text=True), at)
+        stage = rng.randrange(len(MARKERS))
+        delay = rng.uniform(0.0, 1.0)
+        code = kill_at_marker(subprocess.Popen(base + ["--out", out], env=env,
+                                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                               text=True), out, stage, delay)
         events = []
         while code != 0:
             if code != -signal.SIGKILL:
@@ -132,7 +153,7 @@ def main():
             p = subprocess.Popen(args, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                  text=True)
             if rng.random() < a.rekill:
-                code = kill_after(p, rng.uniform(0.05, 0.9) * t_ref)
+                code = kill_after(p, rng.uniform(0.1, 3.0))
             else:
                 p.wait()
                 err = p.stderr.read()
@@ -151,8 +172,8 @@ def main():
         unexpected = [n for n in bad if n not in EXPECTED_TO_DIFFER]
         if unexpected:
             failures += 1
-        print("kill %2d at %5.1f s: %s -> %s; %d of %d files identical%s" %
-              (k, at, ", ".join(events) if events else "completed before the kill",
+        print("kill %2d (stage %d + %.2f s): %s -> %s; %d of %d files identical%s" %
+              (k, stage, delay, ", ".join(events) if events else "completed before the kill",
                "complete" if complete else "NOT COMPLETE", len(names) - len(bad), len(names),
                ("; differ: " + ", ".join(unexpected)) if unexpected else ""))
     print("SIGKILLs: %d (%s)" % (total_kills, ", ".join("%s: %d" % kv for kv in sorted(stages.items()))))
