@@ -100,7 +100,16 @@ std::int64_t get_i(std::istream& in) { return static_cast<std::int64_t>(read_u64
 
 // A string no longer than what is left (a corrupt length is refused before anything is
 // allocated for it).
-std::string get_str(std::istream& in) { return read_string(in, remaining_bytes(in)); }
+std::string get_str(std::istream& in) {
+  const std::uint64_t n = read_u64(in);
+  const std::uint64_t left = remaining_bytes(in);
+  if (n > left)
+    throw std::runtime_error("truncated: a block of " + std::to_string(n) + " bytes, " +
+                             std::to_string(left) + " left in the file");
+  std::string b(static_cast<std::size_t>(n), '\0');
+  in.read(b.data(), static_cast<std::streamsize>(n));
+  return b;
+}
 
 int get_int(std::istream& in, std::int64_t lo, std::int64_t hi, const char* what) {
   const std::int64_t v = get_i(in);
