@@ -154,6 +154,11 @@ TEST_F(Resume, KilledRunsResumeToTheUninterruptedFiles) {
           kill_at({"--resume", out.string()}, out, "resumed from", 1, rng.integer(50, 800), skip);
           ++resumes;
         }
+        // What a kill leaves half-written (write_file_atomic's `<name>.tmp.<pid>`, here planted
+        // where a kill during a freeze would leave one) is gone once the run completes.
+        std::ofstream(out / "samples.csv.tmp.4242424") << "half";
+        if (fs::exists(out / "abstractions"))
+          std::ofstream(out / "abstractions" / "encoder.bin.tmp.4242425") << "half";
         const auto res = shell({"--resume", out.string()});
         ASSERT_EQ(res.exit_code, 0) << res.output;
         ++resumes;

@@ -1,6 +1,12 @@
 // The experiment run's driver: checks the config, then runs the stages in order (stages.hpp) on
 // one ExperimentState: setup, Curious Dr. MISFA (building a skill on each frozen abstraction),
 // evaluation against ground truth, the summary, figures and report. Also `skillab validate`.
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
 #include <spdlog/spdlog.h>
 
 #include "checkpoint.hpp"
@@ -81,13 +87,22 @@ int run_experiment(const RunRequest& request) {
   // The summary's wall time covers learning and evaluation; figures come after it.
   if (settings.output.figures) draw_figures(request.out_dir);
   write_report(request.out_dir);
-  // A complete run needs no durable point (and --resume refuses it); a checkpoint that a kill
-  // left half-written goes too.
+  // A complete run needs no durable point (and --resume refuses it); what a killed process left
+  // half-written goes too: write_file_atomic's `<name>.tmp.<pid>` of another process, anywhere in
+  // the run (a checkpoint, or an abstraction's or skill's file written as the kill came).
   std::error_code ec;
   std::filesystem::remove(request.out_dir / kCheckpointFile, ec);
-  for (const auto& e : std::filesystem::directory_iterator(request.out_dir, ec))
-    if (e.path().filename().string().rfind(std::string(kCheckpointFile) + ".tmp.", 0) == 0)
-      std::filesystem::remove(e.path(), ec);
+  const std::string own = ".tmp." + std::to_string(::getpid());
+  std::vector<std::filesystem::path> stale;
+  for (auto it = std::filesystem::recursive_directory_iterator(request.out_dir, ec);
+       !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    const auto t = n.rfind(".tmp.");
+    if (it->is_regular_file(ec) && t != std::string::npos && t + 5 < n.size() &&
+        n.find_first_not_of("0123456789", t + 5) == std::string::npos && n.substr(t) != own)
+      stale.push_back(it->path());
+  }
+  for (const auto& p : stale) std::filesystem::remove(p, ec);
   spdlog::info("report: {}", (request.out_dir / "report.html").string());
   return 0;
 }
