@@ -138,8 +138,8 @@ void write_report(const fs::path& run_dir) {
          "the same run, without labels (I(q<sub>t</sub>; q<sub>t-1</sub> | cell, hand) / "
          "H(q<sub>t</sub>); about 0 for a copy of the robot's own state).</p>\n";
     h << "<h2>Skills</h2>\n<table><tr><th>id</th><th>abstraction</th><th>event</th><th>success</th>"
-         "<th>mean steps</th><th>random walk success</th><th>random walk "
-         "steps</th><th>episodes</th>"
+         "<th>mean steps</th><th>failed, feature changed</th><th>failed, cup pushed off its "
+         "spot</th><th>random walk success</th><th>random walk steps</th><th>episodes</th>"
          "<th>horizon</th></tr>\n";
     const json* sk = at(s, "skills");
     if (sk && sk->is_array())
@@ -148,11 +148,16 @@ void write_report(const fs::path& run_dir) {
           << "</td><td class=l>" << html_escape(text_of(at(&k, "event"))) << "</td><td><b>"
           << fixed(at(&k, "success_rate"), 0, 100.0, " %") << "</b></td><td>"
           << fixed(at(&k, "mean_steps"), 1) << "</td><td>"
+          << text_of(at(&k, "feature_changes_without_event")) << "</td><td>"
+          << text_of(at(&k, "failures_cup_displaced")) << "</td><td>"
           << fixed(at(&k, "random_walk_success_rate"), 0, 100.0, " %") << "</td><td>"
           << fixed(at(&k, "random_walk_mean_steps"), 1) << "</td><td>"
           << text_of(at(&k, "episodes")) << "</td><td>" << text_of(at(&k, "horizon"))
           << "</td></tr>\n";
-    h << "</table>\n";
+    h << "</table>\n<p class=\"note\">success: the share of the episodes in which the event "
+         "happened within the horizon. failed, feature changed: failed episodes the skill ended "
+         "because its own feature changed without the event. failed, cup pushed off its spot: "
+         "failed episodes in which the cup stood displaced at some step.</p>\n";
     h << "<h2>Options</h2>\n<table><tr><th>option</th><th>kind</th><th>iterations</th><th>gated</"
          "th>"
          "<th>share</th><th>share after the first module</th></tr>\n";
