@@ -96,7 +96,10 @@ tsan_lane() {
     run_ctest build-tsan -R "$tests"
     code=$?
   else
-    run_ctest build-tsan -L '^threads$'
+    # The kill-and-resume test runs three whole continual runs and their resumes: under TSan they
+    # outlast its 600 s TIMEOUT property (which --timeout does not override), and its only thread
+    # is the signal watcher, which RunCommand.Signals* exercise here.
+    run_ctest build-tsan -L '^threads$' -E '^Resume\.KilledRunsResumeToTheUninterruptedFiles$'
     code=$?
     run_ctest build-tsan -R '^EndToEnd\.(ThreadsDoNotChangeTheRun|ToppleOnTheBulletWorld)$'
     code2=$?
