@@ -34,6 +34,15 @@ std::string overrides_yaml(const std::vector<std::string>& overrides) {
   return overrides.empty() ? "[]\n" : list.to_yaml();
 }
 
+bool is_atomic_temporary(const std::string& name, std::string* base) {
+  const auto t = name.rfind(".tmp.");
+  if (t == std::string::npos || t + 5 >= name.size() ||
+      name.find_first_not_of("0123456789", t + 5) != std::string::npos)
+    return false;
+  if (base) *base = name.substr(0, t);
+  return true;
+}
+
 bool is_run_output(const fs::path& name) {
   static const std::vector<std::string> names = {
       "config.yaml",     "overrides.yaml", "run.log",       "metrics.csv",  "samples.csv",
@@ -42,10 +51,7 @@ bool is_run_output(const fs::path& name) {
   const std::string n = name.string();
   if (std::find(names.begin(), names.end(), n) != names.end()) return true;
   // A run file being written when the run was killed: write_file_atomic's `<name>.tmp.<pid>`.
-  const auto t = n.rfind(".tmp.");
-  if (t != std::string::npos && t + 5 < n.size() &&
-      n.find_first_not_of("0123456789", t + 5) == std::string::npos)
-    return is_run_output(n.substr(0, t));
+  if (std::string base; is_atomic_temporary(n, &base)) return is_run_output(base);
   return name.extension() == ".partial";
 }
 

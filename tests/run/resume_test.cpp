@@ -30,14 +30,6 @@ using skillab::test::read_text;
 
 fs::path bin_dir() { return skillab::test::skillab_binary().parent_path(); }
 
-bool grid_built() {
-  for (const char* p :
-       {"skillab_simulator_grid.so", "skillab_renderer_sketch.so", "skillab_roadmap_grid_trm.so",
-        "skillab_encoder_incsfa.so", "skillab_clusterer_roc.so", "skillab_learner_lspi.so"})
-    if (!fs::exists(bin_dir().parent_path() / "lib" / "skillab" / "plugins" / p)) return false;
-  return true;
-}
-
 bool has(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
@@ -65,7 +57,8 @@ std::map<std::string, std::string> files_of(const fs::path& dir) {
 class Resume : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!grid_built()) GTEST_SKIP() << "the grid-world plugins are not built";
+    if (!skillab::test::grid_plugins_built())
+      GTEST_SKIP() << "the grid-world plugins are not built";
     fs::create_directories(dir_ / "cache");
   }
 

@@ -29,4 +29,18 @@ std::shared_ptr<I> make_plugin(const std::string& name, const std::string& yaml,
   return plugin_loader().create<I>(name, args);
 }
 
+/// Overwrites the little-endian 64-bit word at byte `at` of a saved state with `value`: a corrupt
+/// field, for the tests of a plugin's state reader.
+inline void patch_u64(std::string& state, std::size_t at, std::uint64_t value) {
+  for (int i = 0; i < 8; ++i) state[at + i] = static_cast<char>((value >> (8 * i)) & 0xff);
+}
+
+/// The byte after a state's header (its tag's length, the tag, the version): where the plugin's own
+/// fields begin.
+inline std::size_t after_header(const std::string& state) {
+  std::uint64_t tag = 0;
+  for (int i = 0; i < 8; ++i) tag |= std::uint64_t(static_cast<unsigned char>(state[i])) << (8 * i);
+  return 8 + tag + 8;
+}
+
 }  // namespace skillab::test

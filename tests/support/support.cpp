@@ -38,6 +38,15 @@ fs::path skillab_binary() {
   return fs::read_symlink("/proc/self/exe", ec).parent_path() / "skillab";
 }
 
+bool grid_plugins_built() {
+  const fs::path dir = skillab_binary().parent_path().parent_path() / "lib" / "skillab" / "plugins";
+  for (const char* p :
+       {"skillab_simulator_grid.so", "skillab_renderer_sketch.so", "skillab_roadmap_grid_trm.so",
+        "skillab_encoder_incsfa.so", "skillab_clusterer_roc.so", "skillab_learner_lspi.so"})
+    if (!fs::exists(dir / p)) return false;
+  return true;
+}
+
 std::string read_text(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   std::ostringstream s;

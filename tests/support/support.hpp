@@ -25,6 +25,10 @@ class TempDir {
 /// build/bin/skillab: the program next to the running test binary (both live in build/bin).
 std::filesystem::path skillab_binary();
 
+/// Whether the grid world's run plugins (grid, sketch, grid_trm, incsfa, roc, lspi) are built
+/// beside skillab_binary(), in build/lib/skillab/plugins.
+bool grid_plugins_built();
+
 /// A whole file's text ("" if it cannot be read).
 std::string read_text(const std::filesystem::path& file);
 

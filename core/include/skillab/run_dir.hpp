@@ -25,6 +25,10 @@ SKILLAB_EXPORT std::filesystem::path default_run_dir(const std::filesystem::path
 /// overrides.yaml: the overrides as given, a YAML list of strings ("[]" when there are none).
 SKILLAB_EXPORT std::string overrides_yaml(const std::vector<std::string>& overrides);
 
+/// Whether `name` is write_file_atomic's temporary `<base>.tmp.<pid>` (one a killed process can
+/// leave behind); `base`, when given, receives the name it was written for.
+SKILLAB_EXPORT bool is_atomic_temporary(const std::string& name, std::string* base = nullptr);
+
 /// Whether `name` (a file name inside a run directory) is one that a run writes (and so one that
 /// overwriting may remove): config.yaml, overrides.yaml, run.log, metrics.csv, samples.csv,
 /// summary.json, report.html, figures/, abstractions/, skills/, INCOMPLETE, checkpoint.bin, any

@@ -37,6 +37,14 @@ Module new_adaptive(const PipelineSettings& settings, ExperimentState& st) {
   return m;
 }
 
+// A new candidate in place of the adaptive module (refused, or trained too long without
+// freezing): nothing it trained on is its predecessor's, so its next window starts a fresh series.
+void replace_adaptive(const PipelineSettings& settings, ExperimentState& st) {
+  st.adaptive = new_adaptive(settings, st);
+  st.last_trained_option = -1;
+  st.last_trained_step = -2;
+}
+
 // Runs `opt` for one window of frames.size() steps of world `w` into `frames` / `records` (after a
 // biased option's unobserved approach, drawn from `rng`): a moving option's steps, or, for a
 // recording (the robot does not move), frames from `recorded`. Returns the steps the approach
@@ -471,9 +479,7 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
               : std::string(),
           cs.min_information);
       ++st.refusals;
-      st.adaptive = new_adaptive(settings, st);
-      st.last_trained_option = -1;
-      st.last_trained_step = -2;
+      replace_adaptive(settings, st);
     }
     const bool froze = decision.ok;
     if (decision.ok) {
@@ -495,9 +501,7 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
           "new one",
           st.adaptive.id, st.adaptive.trained, st.adaptive.smoothed_error);
       ++st.restarts;
-      st.adaptive = new_adaptive(settings, st);
-      st.last_trained_option = -1;
-      st.last_trained_step = -2;
+      replace_adaptive(settings, st);
     }
     if (req.progress) show_progress(st, false);
     if (st.samples >= cs.max_samples) {

@@ -16,6 +16,7 @@
 #include "skillab/pipeline/report.hpp"
 #include "skillab/pipeline/settings.hpp"
 #include "skillab/renderer.hpp"
+#include "skillab/run_dir.hpp"
 #include "stages.hpp"
 
 namespace skillab {
@@ -97,9 +98,7 @@ int run_experiment(const RunRequest& request) {
   for (auto it = std::filesystem::recursive_directory_iterator(request.out_dir, ec);
        !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
     const std::string n = it->path().filename().string();
-    const auto t = n.rfind(".tmp.");
-    if (it->is_regular_file(ec) && t != std::string::npos && t + 5 < n.size() &&
-        n.find_first_not_of("0123456789", t + 5) == std::string::npos && n.substr(t) != own)
+    if (it->is_regular_file(ec) && is_atomic_temporary(n) && !n.ends_with(own))
       stale.push_back(it->path());
   }
   for (const auto& p : stale) std::filesystem::remove(p, ec);

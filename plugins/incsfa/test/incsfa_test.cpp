@@ -254,12 +254,8 @@ TEST(IncSfa, LoadRefusesAnInputCountItsBytesCannotHold) {
   std::stringstream ss;
   a->save(ss);
   std::string blob = ss.str();
-  // The header: the tag (its length, then its bytes) and the version; then the input count.
-  std::uint64_t tag = 0;
-  for (int i = 0; i < 8; ++i) tag |= std::uint64_t(static_cast<unsigned char>(blob[i])) << (8 * i);
-  const std::size_t at = 8 + tag + 8;
-  const std::uint64_t claim = 100000;
-  for (int i = 0; i < 8; ++i) blob[at + i] = static_cast<char>((claim >> (8 * i)) & 0xff);
+  // After the header: the input count.
+  skillab::test::patch_u64(blob, skillab::test::after_header(blob), 100000);
   std::stringstream in(blob);
   auto b = make("output_dim: 2\n");
   try {
@@ -283,11 +279,8 @@ TEST(IncSfa, LoadRefusesACounterBeyondItsRange) {
   std::string blob = ss.str();
   // After the header: 5 dimension words, 3 doubles, have_prev, ring_pos, ring_fill, then the
   // active dimensions' count.
-  std::uint64_t tag = 0;
-  for (int i = 0; i < 8; ++i) tag |= std::uint64_t(static_cast<unsigned char>(blob[i])) << (8 * i);
-  const std::size_t at = 8 + tag + 8 + 8 * 11;
-  const std::uint64_t claim = (std::uint64_t{1} << 32) + 1;
-  for (int i = 0; i < 8; ++i) blob[at + i] = static_cast<char>((claim >> (8 * i)) & 0xff);
+  skillab::test::patch_u64(blob, skillab::test::after_header(blob) + 8 * 11,
+                           (std::uint64_t{1} << 32) + 1);
   std::stringstream in(blob);
   try {
     make("output_dim: 2\n")->load(in);

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "plugin_fixture.hpp"
 #include "skillab/clusterer.hpp"
 #include "skillab/config.hpp"
 #include "skillab/loader.hpp"
@@ -142,14 +143,14 @@ TEST(OnlineKMeans, LoadRefusesCentresItsBytesCannotHold) {
   // The tail: dim, latest error, the centre count (1), then the centre: its values' count and 2
   // values, its error.
   const std::size_t dim_at = bytes.size() - 8 * (3 + 4);
-  const std::uint64_t huge = std::uint64_t{1} << 24;
-  for (int b = 0; b < 8; ++b) bytes[dim_at + b] = static_cast<char>((huge >> (8 * b)) & 0xff);
+  skillab::test::patch_u64(bytes, dim_at, std::uint64_t{1} << 24);
   std::stringstream bad(bytes);
   try {
     make("{}", 0)->load(bad);
     FAIL() << "expected an error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("claims 1 prototypes of 16777216 values"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("claims 1 prototypes of 16777216 values"),
+              std::string::npos)
         << e.what();
   }
 }

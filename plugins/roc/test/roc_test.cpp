@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "plugin_fixture.hpp"
 #include "skillab/clusterer.hpp"
 #include "skillab/config.hpp"
 #include "skillab/loader.hpp"
@@ -200,8 +201,7 @@ TEST(Roc, LoadRefusesPrototypesItsBytesCannotHold) {
   // The tail: dim, steps, latest error, the prototype count (1), then the prototype: its values'
   // count and 2 values, weight, error.
   const std::size_t dim_at = bytes.size() - 8 * (4 + 5);
-  const std::uint64_t huge = std::uint64_t{1} << 24;
-  for (int b = 0; b < 8; ++b) bytes[dim_at + b] = static_cast<char>((huge >> (8 * b)) & 0xff);
+  skillab::test::patch_u64(bytes, dim_at, std::uint64_t{1} << 24);
   std::stringstream bad(bytes);
   try {
     make("{}", 0)->load(bad);
