@@ -5,7 +5,8 @@
 #      explores the 3 x 3 cells around where the topple skill found its reward);
 #   3. placing the cup on the tray, learned on carry_cup, the "chunk & explore" option made from
 #      skill 2: it runs the grasp skill until it terminates, then random-walks with what the hand
-#      holds; a Hand-open over the tray sets the cup there, and the interactor brings it home later.
+#      holds; a Hand-open over the tray sets the cup there, and the interactor brings it home after
+#      the tray's delay (tray.delay, 100-300 steps by default: longer than the grasp world's).
 #
 #   skillab run configs/experiment/continual.yaml                       # the Bullet humanoid
 #   skillab run configs/experiment/continual.yaml simulator=grid renderer=sketch roadmap=grid_trm

@@ -96,6 +96,11 @@ WorldKnobs WorldKnobReader::read(const WorldKnobDefaults& d, int cols, int rows)
                                   Bounds::positive());
   k.tray_size = Eigen::Vector3d(size[0], size[1], size[2]);
   k.tray_shade = shade(tray_, "shade", d.tray_shade);
+  const auto tray_delay =
+      tray_.int_values("delay", {d.tray_delay_min, d.tray_delay_max}, 2, Bounds::at_least(0));
+  if (tray_delay[1] < tray_delay[0]) tray_.fail("delay", "needs [min, max] with min <= max");
+  k.tray_delay_min = tray_delay[0];
+  k.tray_delay_max = tray_delay[1];
 
   k.table_shade = shade(table_, "shade", d.table_shade);
 

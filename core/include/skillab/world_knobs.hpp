@@ -7,7 +7,7 @@
 //     simulator:
 //       cup: {home: [2, 2], radius: 0.03, height: 0.10, lift: 0.02, shade: 0.9}
 //       interactor: {delay: [100, 300], hand_cells: null, returns: toppled, shade: 0.8}
-//       tray: {cell: null, size: [0.08, 0.08, 0.01], shade: 0.7}
+//       tray: {cell: null, size: [0.08, 0.08, 0.01], delay: [100, 300], shade: 0.7}
 //       table: {shade: 0.45}
 //       eyes: {gaze: fixed, gaze_point: [0, 0.3, 0], baseline: 0.068, fov_y_deg: 50}
 //       left_hand: {radius: 0.1}
@@ -43,6 +43,7 @@ struct WorldKnobDefaults {
   bool returns_displaced = false;
   double interactor_shade = 0.8;
   std::array<double, 3> tray_size{0.08, 0.08, 0.01};
+  int tray_delay_min = 100, tray_delay_max = 300;
   double tray_shade = 0.7;
   double table_shade = 0.45;
   /// Empty: the world derives the point it looks at (`eyes.gaze_point: null` is then allowed).
@@ -69,10 +70,12 @@ struct WorldKnobs {
   float interactor_shade{};             ///< `interactor.shade`
   std::optional<GridCell> tray_cell{};  ///< `tray.cell`; empty: no tray
   Eigen::Vector3d tray_size =
-      Eigen::Vector3d::Zero();                  ///< `tray.size` full extents [x, y, thickness], m
-  float tray_shade{};                           ///< `tray.shade`
-  float table_shade{};                          ///< `table.shade`
-  bool gaze_follows_pose{};                     ///< `eyes.gaze: follow_pose` (else `fixed`)
+      Eigen::Vector3d::Zero();  ///< `tray.size` full extents [x, y, thickness], m
+  float tray_shade{};           ///< `tray.shade`
+  int tray_delay_min{};      ///< `tray.delay` [min, max]: control steps a cup set on the tray stays
+  int tray_delay_max{};      ///< there before the interactor may take it home, uniform
+  float table_shade{};       ///< `table.shade`
+  bool gaze_follows_pose{};  ///< `eyes.gaze: follow_pose` (else `fixed`)
   std::optional<Eigen::Vector3d> gaze_point{};  ///< `eyes.gaze_point`, m; empty: the world's own
   double baseline{};                            ///< `eyes.baseline`: between the two eyes, m
   double fov_y_deg{};                           ///< `eyes.fov_y_deg`: vertical field of view, deg

@@ -972,7 +972,9 @@ class BulletWorld final : public Simulator {
       case Phase::Idle:
         if (!grasped_ && needs_return(cp)) {
           phase_ = Phase::Waiting;
-          delay_left_ = rng_.integer(cfg_.w.delay_min, cfg_.w.delay_max);
+          // A cup set on the tray waits the tray's delay, any other the interactor's.
+          delay_left_ = on_tray(cp) ? rng_.integer(cfg_.w.tray_delay_min, cfg_.w.tray_delay_max)
+                                    : rng_.integer(cfg_.w.delay_min, cfg_.w.delay_max);
         }
         break;
       case Phase::Waiting:

@@ -770,7 +770,8 @@ TEST(BulletTray, UprightReleaseBesideTheTrayClearsItsEdge) {
   }
 }
 
-// The interactor brings a cup on the tray home after its delay, with interactor.returns: toppled
+// The interactor brings a cup on the tray home after the tray's delay (tray.delay, here shorter
+// than interactor.delay), with interactor.returns: toppled
 // too (a cup on the tray always counts), by the same reach, carry and withdraw; under the default
 // region rule it waits while the hand is in the western half and acts once the hand is east.
 TEST(BulletTray, InteractorBringsTheCupHomeFromTheTray) {
@@ -779,7 +780,8 @@ TEST(BulletTray, InteractorBringsTheCupHomeFromTheTray) {
     run(s, {Action::North, Action::North, Action::HandClose, Action::East, Action::East,
             Action::HandOpen});
   };
-  const std::string base = "grasp_hold: upright\n" + kTray + "interactor:\n  delay: [5, 5]\n";
+  const std::string base =
+      "grasp_hold: upright\ntray: {cell: [4, 2], delay: [5, 5]}\ninteractor:\n  delay: [40, 40]\n";
   for (const char* returns : {"toppled", "displaced"}) {
     SCOPED_TRACE(returns);
     World w = make_world(base + "  hand_cells: [0, 0, 9, 4]\n  returns: " + returns + "\n");
@@ -800,7 +802,7 @@ TEST(BulletTray, InteractorBringsTheCupHomeFromTheTray) {
         "%s: control steps after the release: interactor in the scene from %d, the cup off "
         "the tray from %d, the interactor gone at %d\n",
         returns, active_from, off_tray_from, active_until);
-    // Active once the 5-step delay has passed, the cup picked up after the 4-step reach, the
+    // Active once the tray's 5-step delay has passed, the cup picked up after the 4-step reach, the
     // interactor gone after 4 steps of carry and 4 of withdraw, as for a toppled cup.
     EXPECT_EQ(active_from, 5);
     EXPECT_EQ(off_tray_from, active_from + 4);

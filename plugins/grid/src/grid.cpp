@@ -587,9 +587,12 @@ class GridWorld final : public Simulator {
     start_wait();
   }
 
+  // A cup set on the tray waits the tray's delay, any other the interactor's.
   void start_wait() {
     since_topple_ = -1;  // 0 at the end of this step
-    delay_ = rng_.integer(c_.w.delay_min, c_.w.delay_max);
+    delay_ = cup_ == Cup::Upright && on_tray()
+                 ? rng_.integer(c_.w.tray_delay_min, c_.w.tray_delay_max)
+                 : rng_.integer(c_.w.delay_min, c_.w.delay_max);
   }
 
   // The cup lies toppled, stands on the tray, or (returns: displaced) stands upright away from

@@ -173,12 +173,12 @@ TEST(GridWorld, GraspCarryRelease) {
 }
 
 // A cup carried to the tray and released there stands on it (cup_on_tray, raised by the tray's
-// thickness), is not brought home before the interactor's delay, and is brought home after it
-// wherever the hand is; released off the tray it is not on the tray.
+// thickness), is not brought home before the tray's delay (tray.delay, not interactor.delay), and
+// is brought home after it wherever the hand is; released off the tray it is not on the tray.
 TEST(GridWorld, TrayTakesAReleasedCupAndTheInteractorBringsItHome) {
   World w = make_world(
-      "cup: {grasp_probability: 1}\ntray: {cell: [4, 2], size: [0.08, 0.08, 0.01]}\n"
-      "interactor: {delay: [5, 5], arm_steps: 2, hand_cells: [0, 0, 9, 4]}",
+      "cup: {grasp_probability: 1}\ntray: {cell: [4, 2], size: [0.08, 0.08, 0.01], delay: [5, 5]}\n"
+      "interactor: {delay: [40, 40], arm_steps: 2, hand_cells: [0, 0, 9, 4]}",
       6, {2, 2});
   Simulator& s = *w.sim;
   SceneView view;
@@ -213,6 +213,21 @@ TEST(GridWorld, TrayTakesAReleasedCupAndTheInteractorBringsItHome) {
   EXPECT_FALSE(g.cup_on_tray);
   EXPECT_NEAR(g.cup_position.x(), w.roadmap.node({2, 2}).target.x(), 1e-12);
   EXPECT_NEAR(g.cup_position.z(), 0.05, 1e-12);
+
+  // With the default tray.delay of [100, 300] steps the cup is still on the tray 99 steps after
+  // the release, though the interactor's own delay is 5 and it may act wherever the hand is.
+  World d = make_world(
+      "cup: {grasp_probability: 1}\ntray: {cell: [4, 2]}\n"
+      "interactor: {delay: [5, 5], arm_steps: 2, hand_cells: [0, 0, 9, 4]}",
+      6, {2, 2});
+  d.sim->step(Action::HandClose);
+  steps(*d.sim, Action::East, 2);
+  d.sim->step(Action::HandOpen);
+  ASSERT_TRUE(d.sim->ground_truth().cup_on_tray);
+  steps(*d.sim, Action::North, 99);
+  EXPECT_TRUE(d.sim->ground_truth().cup_on_tray);
+  steps(*d.sim, Action::South, 205);  // past 300 steps and the arm's two
+  EXPECT_FALSE(d.sim->ground_truth().cup_on_tray);
 
   // Released one cell short of the tray, the cup stands on the table and stays (returns: toppled).
   World v = make_world("cup: {grasp_probability: 1}\ntray: {cell: [4, 2]}", 6, {2, 2});
@@ -467,6 +482,15 @@ TEST(GridWorld, ConfigErrors) {
       FAIL() << bad << ": no error";
     } catch (const ConfigError& e) {
       EXPECT_NE(std::string(e.what()).find("simulator.tray.cell"), std::string::npos) << e.what();
+    }
+  }
+  for (const char* bad : {"tray: {cell: [4, 2], delay: [300, 100]}", "tray: {delay: [-1, 5]}",
+                          "tray: {delay: [5]}"}) {
+    try {
+      make(bad);
+      FAIL() << bad << ": no error";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("simulator.tray.delay"), std::string::npos) << e.what();
     }
   }
 }
