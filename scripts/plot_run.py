@@ -193,14 +193,24 @@ def plot_options(metrics, summary, figdir):
     n = len(opt)
     win = max(5, n // 50)
     fig, ax = plt.subplots(2, 1, figsize=(12, 6), sharex=True)
+    # Centred moving share; at the ends it is over the iterations the window holds (not padded
+    # with zeros, which would halve the share at the first and last iterations).
+    held = np.convolve(np.ones(n), np.ones(win), mode="same")
     for i, name in enumerate(names):
         chosen = (opt == i).astype(float)
-        sm = np.convolve(chosen, np.ones(win) / win, mode="same")
+        sm = np.convolve(chosen, np.ones(win), mode="same") / held
         ax[0].plot(np.arange(n), sm, label=name)
-    mods = col(metrics, "modules", int)
-    for it in np.nonzero(np.diff(mods) > 0)[0]:
-        ax[0].axvline(it + 1, color="k", ls="--", lw=1)
-        ax[1].axvline(it + 1, color="k", ls="--", lw=1)
+    # A line at each module frozen in this run (a freeze in the last iteration too, which the
+    # module count in metrics.csv does not show because the run stops there).
+    for a in summary.get("abstractions", []):
+        if a.get("loaded") or a.get("iteration_frozen") is None:
+            continue
+        it = a["iteration_frozen"]
+        for axis in ax:
+            axis.axvline(it, color="k", ls="--", lw=1)
+        ax[0].annotate(f"module {a['id']}", (it, 0.5), xycoords=("data", "axes fraction"),
+                       ha="right", va="center", rotation=90, fontsize=8, xytext=(-2, 0),
+                       textcoords="offset points")
     ax[0].set_ylabel(f"share chosen ({win}-iteration window)")
     ax[0].set_ylim(-0.05, 1.05)
     ax[0].legend(loc="upper right", fontsize=8)
@@ -335,8 +345,11 @@ def plot_skill_graph(summary, figdir):
 
 
 def main():
-    if len(sys.argv) != 2:
+    if len(sys.argv) == 2 and sys.argv[1] in ("-h", "--help"):
         print(__doc__)
+        return 0
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
         return 2
     run = sys.argv[1]
     with open(os.path.join(run, "summary.json")) as f:
