@@ -21,12 +21,17 @@ option(SKILLAB_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 # (ThreadSanitizer) for everything built here; CMakePresets.json has a preset for each.
 set(SKILLAB_SANITIZE "" CACHE STRING "Sanitizers: empty, address (ASan + UBSan) or thread (TSan)")
 set_property(CACHE SKILLAB_SANITIZE PROPERTY STRINGS "" address thread)
+# SKILLAB_SANITIZE_FLAGS keeps the flags for what a test builds on its own (the out-of-tree example,
+# which links the instrumented kernel and so needs the same runtime).
+set(SKILLAB_SANITIZE_FLAGS "")
 if(SKILLAB_SANITIZE STREQUAL "address")
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  set(SKILLAB_SANITIZE_FLAGS "-fsanitize=address,undefined -fno-omit-frame-pointer")
 elseif(SKILLAB_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+  set(SKILLAB_SANITIZE_FLAGS "-fsanitize=thread -fno-omit-frame-pointer")
 elseif(NOT SKILLAB_SANITIZE STREQUAL "")
   message(FATAL_ERROR "SKILLAB_SANITIZE is '${SKILLAB_SANITIZE}': use address, thread or leave it empty")
 endif()

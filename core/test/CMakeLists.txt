@@ -52,5 +52,6 @@ target_compile_definitions(core_test PRIVATE
 add_test(NAME out_of_tree_plugin
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_BINARY_DIR}
           -DWORK_DIR=${CMAKE_BINARY_DIR}/out-of-tree-test -DCTEST=${CMAKE_CTEST_COMMAND}
+          "-DSANITIZE_FLAGS=${SKILLAB_SANITIZE_FLAGS}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_test.cmake)
 set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 600 LABELS "command;integration")

@@ -31,8 +31,17 @@ foreach(f ${kernel_files})
     message(FATAL_ERROR "the kernel component installed ${f}, which belongs to another component")
   endif()
 endforeach()
+# A sanitizer build's kernel is instrumented: the example is built with the same runtime
+# (SANITIZE_FLAGS, empty otherwise), as a user's plugin for that build would be.
+set(example_flags)
+if(SANITIZE_FLAGS)
+  foreach(v CMAKE_CXX_FLAGS CMAKE_EXE_LINKER_FLAGS CMAKE_SHARED_LINKER_FLAGS CMAKE_MODULE_LINKER_FLAGS)
+    list(APPEND example_flags "-D${v}=${SANITIZE_FLAGS}")
+  endforeach()
+endif()
 run_step("configure example" ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/out_of_tree_plugin
-         -B ${WORK_DIR}/example -DCMAKE_PREFIX_PATH=${KERNEL_PREFIX} -DCMAKE_BUILD_TYPE=Release)
+         -B ${WORK_DIR}/example -DCMAKE_PREFIX_PATH=${KERNEL_PREFIX} -DCMAKE_BUILD_TYPE=Release
+         ${example_flags})
 run_step("build example" ${CMAKE_COMMAND} --build ${WORK_DIR}/example)
 if(NOT EXISTS ${WORK_DIR}/example/skillab_encoder_frame_mean.so)
   message(FATAL_ERROR "the example did not produce skillab_encoder_frame_mean.so")
