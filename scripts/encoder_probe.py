@@ -319,8 +319,9 @@ class Patches:
     -> optional quadratic expansion (stage 2). `stage1_only` returns the stage-1 outputs."""
 
     def __init__(self, ph, pw, k=6, m=3, k2=20, quadratic2=True, stage1_only=False,
-                 stage1_quadratic=True, stage1_sfa=True):
+                 stage1_quadratic=True, stage1_sfa=True, floor=1e-3, min_share=0.01):
         self.ph, self.pw, self.k, self.m, self.k2 = ph, pw, k, m, k2
+        self.floor, self.min_share = floor, min_share
         self.quadratic2, self.stage1_only = quadratic2, stage1_only
         self.stage1_quadratic, self.stage1_sfa = stage1_quadratic, stage1_sfa
 
@@ -331,14 +332,18 @@ class Patches:
     def fit(self, X, rng):
         self.sl = self.slices(X.shape[2], X.shape[3])
         sub = rng.choice(len(X), min(len(X), 6000), replace=False)
+        # Patches whose pixel variance is below min_share of the busiest patch's (background) are
+        # left out; whitening and SFA drop directions below `floor` of their largest eigenvalue.
+        var = np.array([as_float(X[sub], s).var(0).sum() for s in self.sl])
+        self.sl = [s for s, v in zip(self.sl, var) if v >= self.min_share * var.max()]
         self.units = []
         S1 = []
         for s in self.sl:
             P = as_float(X, s)
-            wh = Whiten(self.k).fit(P[sub], rng)
+            wh = Whiten(self.k, self.floor).fit(P[sub], rng)
             Z = wh(P)
             E = quad(Z) if self.stage1_quadratic else Z
-            sfa = SFA(self.m).fit(E) if self.stage1_sfa else None
+            sfa = SFA(self.m, self.floor).fit(E) if self.stage1_sfa else None
             self.units.append((wh, sfa))
             S1.append(sfa(E) if sfa else E)
         S1 = np.hstack(S1)
@@ -377,6 +382,9 @@ CANDIDATES = {
     "patch15x20_h": lambda: Patches(15, 20),
     "patch15x20_h_lin2": lambda: Patches(15, 20, quadratic2=False),
     "patch25x25_h": lambda: Patches(25, 25),
+    "patch15x20_pca_s1": lambda: Patches(15, 20, stage1_only=True, stage1_quadratic=False,
+                                         stage1_sfa=False),
+    "patch15x20_pcaquad_s1": lambda: Patches(15, 20, stage1_only=True, stage1_sfa=False),
 }
 
 
@@ -392,6 +400,13 @@ ONLINE = {
         "features": "plugin: chain\nstages: [incsfa, quadratic]\n"
                     "incsfa: {max_whitening_dim: 10, output_dim: 10}\n",
         "full": "configs/encoder/incsfa_quadratic_incsfa.yaml"},
+    "online_ccipca_quadratic_sfa": {
+        "features": "plugin: chain\nstages: [ccipca, quadratic]\nccipca: {output_dim: 10}\n",
+        "full": "configs/encoder/ccipca_quadratic_sfa.yaml"},
+    "online_ccipca_quadratic_incsfa": {
+        "features": "plugin: chain\nstages: [ccipca, quadratic]\nccipca: {output_dim: 10}\n",
+        "full": "plugin: chain\nstages: [ccipca, quadratic, incsfa]\nccipca: {output_dim: 10}\n"
+                "incsfa: {max_whitening_dim: 65, variance_share: 1.0, amnesic: 0.0}\n"},
 }
 
 
