@@ -394,6 +394,8 @@ CANDIDATES = {
 ONLINE = {
     "online_incsfa": {"features": "plugin: incsfa\nmax_whitening_dim: 10\noutput_dim: 10\n",
                       "full": "plugin: incsfa\n"},
+    "online_incsfa15": {"features": "plugin: incsfa\nmax_whitening_dim: 15\noutput_dim: 15\n",
+                        "full": "plugin: incsfa\nmax_whitening_dim: 15\n"},
     "online_incsfa20": {"features": "plugin: incsfa\nmax_whitening_dim: 20\noutput_dim: 20\n",
                         "full": "plugin: incsfa\nmax_whitening_dim: 20\n"},
     "online_incsfa_quadratic_incsfa": {
@@ -403,6 +405,10 @@ ONLINE = {
     "online_ccipca_quadratic_sfa": {
         "features": "plugin: chain\nstages: [ccipca, quadratic]\nccipca: {output_dim: 10}\n",
         "full": "configs/encoder/ccipca_quadratic_sfa.yaml"},
+    "online_ccipca15_quadratic_sfa": {
+        "features": "plugin: chain\nstages: [ccipca, quadratic]\nccipca: {output_dim: 15}\n",
+        "full": "plugin: chain\nstages: [ccipca, quadratic, batch_sfa]\nccipca: {output_dim: 15}\n"
+                "batch_sfa: {window: 0, refit_every: 500, max_whitening_dim: 135, variance_share: 0.999}\n"},
     "online_ccipca_quadratic_incsfa": {
         "features": "plugin: chain\nstages: [ccipca, quadratic]\nccipca: {output_dim: 10}\n",
         "full": "plugin: chain\nstages: [ccipca, quadratic, incsfa]\nccipca: {output_dim: 10}\n"

@@ -2,7 +2,9 @@
 # the real `histogram` and `incsfa` plugins (found in build/lib/skillab/plugins next to build/bin).
 skillab_add_test(encoder_chain_test SOURCES chain_test.cpp)
 if(TARGET encoder_chain_test)
-  foreach(_dep skillab_encoder_histogram skillab_encoder_incsfa skillab_encoder_batch_sfa)
+  target_compile_definitions(encoder_chain_test PRIVATE SKILLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  foreach(_dep skillab_encoder_histogram skillab_encoder_incsfa skillab_encoder_batch_sfa
+      skillab_encoder_ccipca skillab_encoder_quadratic)
     if(TARGET ${_dep})
       add_dependencies(encoder_chain_test ${_dep})
     endif()

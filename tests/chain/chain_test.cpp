@@ -2,6 +2,8 @@
 // `histogram` and `incsfa` plugins.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -253,6 +255,52 @@ TEST(EncoderChain, AStageTheInputCannotFeedIsNamed) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("stage 1 (histogram)"), std::string::npos) << e.what();
   }
+}
+
+// |correlation| of the chain's output with a hidden slow sign c over the second half of 20,000
+// samples of 12 inputs: x0 = r and x1 = r c (r a fresh random sign each step, c flipping with
+// probability 0.01) plus ten noise inputs of standard deviation 0.3. Only the product x0 x1 is
+// slow.
+double product_cause_correlation(const std::string& yaml) {
+  Made m = make(yaml);
+  m.encoder->initialize(12);
+  Rng rng(31);
+  double c = 1.0, sy = 0, sc = 0, syy = 0, scc = 0, syc = 0;
+  int n = 0;
+  for (int t = 0; t < 20000; ++t) {
+    if (rng.bernoulli(0.01)) c = -c;
+    const double r = rng.bernoulli(0.5) ? 1.0 : -1.0;
+    Eigen::VectorXf x(12);
+    x(0) = static_cast<float>(r);
+    x(1) = static_cast<float>(r * c);
+    for (int i = 2; i < 12; ++i) x(i) = static_cast<float>(0.3 * rng.normal());
+    const double y = m.encoder->update(x, t > 0)(0);
+    if (t >= 10000) {
+      sy += y, sc += c, syy += y * y, scc += c * c, syc += y * c;
+      ++n;
+    }
+  }
+  const double cov = syc / n - sy / n * sc / n;
+  const double var = (syy / n - sy / n * sy / n) * (scc / n - sc / n * sc / n);
+  return var > 0 ? std::abs(cov) / std::sqrt(var) : 0.0;
+}
+
+TEST(EncoderChain, TheQuadraticChainFindsAProductCause) {
+  // Shows: the shipped group file configs/encoder/ccipca_quadratic_sfa.yaml (ccipca -> quadratic ->
+  // batch_sfa) finds a slow sign that is the product of two fast inputs; the same chain without the
+  // quadratic stage cannot (a linear slow feature has no product).
+  std::ifstream f(std::string(SKILLAB_SOURCE_DIR) + "/configs/encoder/ccipca_quadratic_sfa.yaml");
+  ASSERT_TRUE(f) << "configs/encoder/ccipca_quadratic_sfa.yaml";
+  std::string yaml = "encoder:\n", line;
+  while (std::getline(f, line)) yaml += "  " + line + "\n";
+  EXPECT_GT(product_cause_correlation(yaml), 0.9);
+  EXPECT_LT(product_cause_correlation(R"(
+encoder:
+  plugin: chain
+  stages: [ccipca, batch_sfa]
+  batch_sfa: {window: 0, refit_every: 500, max_whitening_dim: 10, variance_share: 0.999}
+)"),
+            0.3);
 }
 
 }  // namespace
