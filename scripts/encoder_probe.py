@@ -28,7 +28,17 @@ Streams (all in configs/experiment/grasp.yaml's world except `walk`):
 Every random draw comes from numpy's PCG64 seeded by the world seed and the stream's name, and the
 world from the same seed, so one command gives the same numbers. Use development seeds 0-9 only.
 
-Example (about 15 minutes on one core; frames cached under --cache):
+Columns also printed: auc_lda_train (the readout on its own training frames: the gap to auc_lda is
+what does not carry over to another seed), auc_sfa_first (the slowest feature alone), topple_train
+(agreement on the train seed's walk). Batch candidates (numpy): linear_pcaK (full-frame PCA whitening to
+K dims), quad_pcaK (its quadratic expansion, SFA-2), patch* (patch-wise hierarchies), crop_* (the PCA
+spent on a window around the cup's home), *_k3 (the topple feature picked among 3 by lowest
+kurtosis). Online candidates (the real plugins through the Python module): online_incsfa (today's
+default encoder), online_incsfaK, online_ccipca_quadratic_sfa (configs/encoder/ccipca_quadratic_sfa.yaml),
+online_ccipca15_quadratic_sfa, online_incsfa_quadratic_incsfa, online_ccipca_quadratic_incsfa.
+
+Example (frames cached under --cache: 6 x 20,000 frames, about 2.5 minutes; every candidate about
+30 minutes on one core, a single one 1-4 minutes):
   OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 PYTHONPATH=build/python \\
     /usr/bin/python3 scripts/encoder_probe.py --train-seed 0 --test-seed 1 --frames 20000
 """
@@ -42,6 +52,7 @@ import time
 
 import numpy as np
 
+STREAMS_VERSION = "v1"  # in the cache's file names: change it when a policy or a stream changes
 HOME = (2, 2)
 NORTH, EAST, SOUTH, WEST, CLOSE, OPEN = range(6)
 MOVES = {NORTH: (0, 1), EAST: (1, 0), SOUTH: (0, -1), WEST: (-1, 0)}
@@ -166,7 +177,7 @@ def collect(root, stream, seed, frames):
 
 def load(root, cache, stream, seed, frames):
     os.makedirs(cache, exist_ok=True)
-    f = os.path.join(cache, f"{stream}_s{seed}_n{frames}.npz")
+    f = os.path.join(cache, f"{stream}_s{seed}_n{frames}_{STREAMS_VERSION}.npz")
     if not os.path.exists(f):
         t0 = time.time()
         X, L = collect(root, stream, seed, frames)
@@ -298,7 +309,9 @@ class FullFrame:
     def _rows(self, X):
         if self.eye is not None:
             X = X[:, self.eye:self.eye + 1]
-        return as_float(X)
+        return as_float(X, self.crop)
+
+    crop = None
 
     def fit(self, X, rng):
         sub = X[rng.choice(len(X), min(len(X), 6000), replace=False)]
@@ -371,10 +384,35 @@ class Patches:
         return np.vstack(res)
 
 
+def cropped(enc):
+    enc.crop = (slice(10, 60), slice(5, 65))
+    return enc
+
+
+def kurtosis_pick(enc, j):
+    enc.topple_pick = j
+    return enc
+
+
+def excess_kurtosis(y):
+    c = y - y.mean()
+    return np.mean(c ** 4) / np.mean(c ** 2) ** 2 - 3.0
+
+
 CANDIDATES = {
     "linear_pca10": lambda: FullFrame(10, False),
     "linear_pca20": lambda: FullFrame(20, False),
     "linear_pca40": lambda: FullFrame(40, False),
+    # "more detail where the hand meets the cup": the PCA spent on a fixed window of each eye
+    # (rows 10-59, columns 5-64 of 75 x 100: the 3 x 3 cells around the cup's home, where the hand
+    # holds it and where it lies), the rest of the frame left out
+    "crop_lin10": lambda: cropped(FullFrame(10, False)),
+    "crop_quad10": lambda: cropped(FullFrame(10, True)),
+    "crop_lin20": lambda: cropped(FullFrame(20, False)),
+    # the topple feature chosen label-free among the 3 slowest: the one of lowest excess kurtosis
+    # (kurtosis_select's rule: a two-state signal scores about -2)
+    "linear_pca20_k3": lambda: kurtosis_pick(FullFrame(20, False), 3),
+    "quad_pca15_k3": lambda: kurtosis_pick(FullFrame(15, True), 3),
     "quad_pca10": lambda: FullFrame(10, True),
     "quad_pca15": lambda: FullFrame(15, True),
     "quad_pca20": lambda: FullFrame(20, True),
@@ -401,7 +439,9 @@ ONLINE = {
     "online_incsfa_quadratic_incsfa": {
         "features": "plugin: chain\nstages: [incsfa, quadratic]\n"
                     "incsfa: {max_whitening_dim: 10, output_dim: 10}\n",
-        "full": "configs/encoder/incsfa_quadratic_incsfa.yaml"},
+        "full": "plugin: chain\nstages: [incsfa, quadratic, sfa2]\n"
+                "incsfa: {max_whitening_dim: 10, output_dim: 10}\n"
+                "sfa2: {plugin: incsfa, max_whitening_dim: 65, variance_share: 1.0, output_dim: 1}\n"},
     "online_ccipca_quadratic_sfa": {
         "features": "plugin: chain\nstages: [ccipca, quadratic]\nccipca: {output_dim: 10}\n",
         "full": "configs/encoder/ccipca_quadratic_sfa.yaml"},
@@ -518,10 +558,14 @@ def evaluate(name, data, seeds, rng_seed, sfa_out):
     Xw1, Lw1 = data[("walk", te)]
     encw = CANDIDATES[name]().fit(Xw, rng)
     Fw = encw(Xw)
-    sw = SFA(1).fit(Fw)
-    yw = sw(Fw)[:, 0]
+    pick = getattr(encw, "topple_pick", 1)
+    sw = SFA(pick).fit(Fw)
+    Yw = sw(Fw)
+    j = int(np.argmin([excess_kurtosis(Yw[:, i]) for i in range(pick)])) if pick > 1 else 0
+    res["topple_feature"] = j
+    yw = Yw[:, j]
     acc, sgn, thr = best_threshold(yw, Lw["cup_toppled"])
-    yw1 = sw(encw(Xw1))[:, 0]
+    yw1 = sw(encw(Xw1))[:, j]
     res["topple"] = float(np.mean((sgn * yw1 > sgn * thr) == Lw1["cup_toppled"]))
     res["topple_train"] = acc
     res["topple_oracle_thr"] = best_threshold(yw1, Lw1["cup_toppled"])[0]
@@ -537,15 +581,18 @@ def main():
     ap.add_argument("--cache", default="/tmp/skillab_encoder_probe", help="directory of the cached frames")
     ap.add_argument("--root", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."),
                     help="the repository (for configs/experiment/*.yaml)")
-    ap.add_argument("--candidates", default=",".join(CANDIDATES),
+    ap.add_argument("--candidates", default=",".join(list(CANDIDATES) + list(ONLINE)),
                     help="comma-separated candidates: batch " + ", ".join(CANDIDATES) +
                     "; online (the real plugins, one update per frame) " + ", ".join(ONLINE))
     ap.add_argument("--sfa-out", type=int, default=5, help="slow features the unsupervised check looks among")
     ap.add_argument("--collect-only", action="store_true", help="only collect (cache) the frames")
     ap.add_argument("--json", help="also write the results as JSON lines to this file")
+    ap.add_argument("--report-test-seeds", action="store_true",
+                    help="allow seeds >= 100 (the test seeds): only to report a choice made on seeds 0-9")
     a = ap.parse_args()
-    if a.train_seed >= 100 or a.test_seed >= 100:
-        ap.error("seeds 100 and above are test seeds: tune and probe on development seeds 0-9")
+    if (a.train_seed >= 100 or a.test_seed >= 100) and not a.report_test_seeds:
+        ap.error("seeds 100 and above are test seeds: choose on development seeds 0-9 "
+                 "(--report-test-seeds to report a choice already made)")
     seeds = (a.train_seed, a.test_seed)
     data = {}
     for st in ("scripted", "explore", "walk"):

@@ -1,7 +1,7 @@
 // Encoder stage `quadratic`: the degree-2 expansion of its input, x -> [x_i (optional), x_i x_j for
 // i <= j], as in quadratic SFA (Wiskott & Sejnowski 2002). Nothing is learned: update() is
 // encode(). After a whitening stage of K dimensions it turns a linear slow-feature stage into a
-// quadratic one over those K dimensions (configs/encoder/incsfa_quadratic_incsfa.yaml).
+// quadratic one over those K dimensions (configs/encoder/ccipca_quadratic_sfa.yaml).
 #include <istream>
 #include <ostream>
 #include <stdexcept>
@@ -27,7 +27,7 @@ class QuadraticEncoder final : public Encoder {
       throw std::invalid_argument(
           "quadratic: " + std::to_string(input_dim) + " inputs, at most max_input_dim = " +
           std::to_string(max_input_dim_) + " (the output grows as K²/2: put a whitening stage " +
-          "that keeps few dimensions before it, e.g. incsfa with output_dim 10)");
+          "that keeps few dimensions before it, e.g. ccipca with output_dim 10)");
     input_dim_ = input_dim;
   }
   int input_dim() const override { return input_dim_; }
