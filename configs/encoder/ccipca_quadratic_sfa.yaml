@@ -2,10 +2,11 @@
 # online to their 10 leading principal directions (one update per sample); `quadratic` expands them to
 # the 10 values and their 55 pairwise products; `batch_sfa` accumulates the moments of those 65 values
 # and of their time differences every sample and solves SFA exactly on all data seen every 500 samples
-# (at 65 dimensions the moments cost about 2 µs a sample). In batch this space separates a held cup
-# from a lying one near the cup, and its slowest feature keeps the topple (docs/findings.md, "An
-# encoder that tells held from lying"). Override a stage's parameter with
-# encoder.batch_sfa.refit_every=1000.
+# (at 65 dimensions the moments cost about 2 µs a sample). Measured (docs/findings.md, "An encoder
+# that tells held from lying"): a supervised readout of the 65 values tells a held cup from a lying one
+# with AUC 0.74-0.92 depending on the seed, the batch topple agreement stays within 0.02 of incsfa's,
+# but in Experiment 1 (Bullet seeds 0-2) the module froze on another feature, at 0.727, or not at all:
+# not a default. Override a stage's parameter with encoder.batch_sfa.refit_every=1000.
 plugin: chain
 stages: [ccipca, quadratic, batch_sfa]
 ccipca:
