@@ -194,7 +194,10 @@ TEST(EndToEnd, ToppleOnTheBulletWorld) {
   }
   const skillab::json s = summary(out[1]);
   expect_topple_learned(s);
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+  // The memory bound is the program's own; a sanitizer's shadow memory and quarantine are not.
   EXPECT_LT(num(s.at("totals"), "peak_rss_mb"), 300);
+#endif
   expect_same_run(out[0], out[1]);
 }
 #endif
