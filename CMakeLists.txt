@@ -129,6 +129,10 @@ endforeach()
 add_subdirectory(python)
 if(SKILLAB_BUILD_TESTS)
   add_subdirectory(tests)
+  # The threaded tests run the program and load plugins by name (ShippedConfigs loads every one the
+  # shipped configs name): the ThreadSanitizer lane's target builds them all.
+  get_property(_plugin_targets GLOBAL PROPERTY SKILLAB_PLUGIN_TARGETS)
+  add_dependencies(threaded_tests skillab ${_plugin_targets})
 endif()
 # Fuzz targets (SKILLAB_FUZZ) and the corpus regression test (fuzz_corpus_test, with the tests).
 add_subdirectory(fuzz)
