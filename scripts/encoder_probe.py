@@ -469,6 +469,12 @@ def train_online(enc, X):
     return enc
 
 
+def held_lying(L):
+    """The frames with the cup held or lying, and which of them are held."""
+    m = L["cup_grasped"] | L["cup_toppled"]
+    return m, L["cup_grasped"][m]
+
+
 def encode_online(enc, X):
     return np.vstack([enc.encode(as_float(X[i:i + 2000])) for i in range(0, len(X), 2000)])
 
@@ -477,23 +483,20 @@ def evaluate_online(name, data, seeds, root):
     tr, te = seeds
     spec = ONLINE[name]
     res = {"candidate": name}
-    def hl(L):
-        m = L["cup_grasped"] | L["cup_toppled"]
-        return m, L["cup_grasped"][m]
     Xex, Lex = data[("explore", tr)]
     Xsc, Lsc = data[("scripted", tr)]
     Xsc1, Lsc1 = data[("scripted", te)]
     Xex1, Lex1 = data[("explore", te)]
     feat = train_online(online_encoder(root, spec["features"], tr), np.concatenate([Xex, Xsc]))
     Fsc = encode_online(feat, Xsc)
-    m, y = hl(Lsc)
+    m, y = held_lying(Lsc)
     w = lda(Fsc[m], y)
     Fsc1 = encode_online(feat, Xsc1)
-    m1, y1 = hl(Lsc1)
+    m1, y1 = held_lying(Lsc1)
     res["auc_lda"] = auc(Fsc1[m1] @ w, y1)
     res["auc_lda_train"] = auc(Fsc[m] @ w, y)
     Fex1 = encode_online(feat, Xex1)
-    me1, ye1 = hl(Lex1)
+    me1, ye1 = held_lying(Lex1)
     res["auc_lda_ex"] = auc(Fex1[me1] @ w, ye1)
     res["dim"] = int(Fsc.shape[1])
     # unsupervised: the full encoder learned online on the explore stream alone
@@ -518,28 +521,24 @@ def evaluate(name, data, seeds, rng_seed, sfa_out):
     tr, te = seeds
     rng = np.random.Generator(np.random.PCG64(rng_seed))
     res = {"candidate": name}
-    # held / lying masks
-    def hl(L):
-        m = L["cup_grasped"] | L["cup_toppled"]
-        return m, L["cup_grasped"][m]
 
     # --- near-cup: unsupervised parts fitted on the train seed's explore stream + scripted frames
     Xex, Lex = data[("explore", tr)]
     Xsc, Lsc = data[("scripted", tr)]
     enc = CANDIDATES[name]().fit(np.concatenate([Xex, Xsc]), rng)
     Fsc = enc(Xsc)
-    m, y = hl(Lsc)
+    m, y = held_lying(Lsc)
     w = lda(Fsc[m], y)
     Xsc1, Lsc1 = data[("scripted", te)]
     t0 = time.process_time()
     Fsc1 = enc(Xsc1)
     res["us_frame"] = 1e6 * (time.process_time() - t0) / len(Xsc1)
-    m1, y1 = hl(Lsc1)
+    m1, y1 = held_lying(Lsc1)
     res["auc_lda"] = auc(Fsc1[m1] @ w, y1)
     res["auc_lda_train"] = auc(Fsc[m] @ w, y)
     Xex1, Lex1 = data[("explore", te)]
     Fex1 = enc(Xex1)
-    me1, ye1 = hl(Lex1)
+    me1, ye1 = held_lying(Lex1)
     res["auc_lda_ex"] = auc(Fex1[me1] @ w, ye1) if 0 < ye1.sum() < len(ye1) else float("nan")
     res["n_held_lying_test"] = [int(y1.sum()), int((~y1).sum())]
     # unsupervised: SFA on the explore stream's features

@@ -24,6 +24,15 @@ float shade(ConfigReader& r, std::string_view key, double fallback) {
   return static_cast<float>(r.number(key, fallback, Bounds::range(0, 1)));
 }
 
+// A [min, max] range of control steps (`delay`), each at least 0 and min <= max.
+void step_range(ConfigReader& r, std::string_view key, int fallback_min, int fallback_max, int& min,
+                int& max) {
+  const auto v = r.int_values(key, {fallback_min, fallback_max}, 2, Bounds::at_least(0));
+  if (v[1] < v[0]) r.fail(key, "needs [min, max] with min <= max");
+  min = v[0];
+  max = v[1];
+}
+
 }  // namespace
 
 WorldKnobReader::WorldKnobReader(const PluginArgs& args, std::string world)
@@ -51,11 +60,7 @@ WorldKnobs WorldKnobReader::read(const WorldKnobDefaults& d, int cols, int rows)
   k.cup_lift = cup_.number("lift", d.cup_lift.value, d.cup_lift.bounds);
   k.cup_shade = shade(cup_, "shade", d.cup_shade);
 
-  const auto delay =
-      interactor_.int_values("delay", {d.delay_min, d.delay_max}, 2, Bounds::at_least(0));
-  if (delay[1] < delay[0]) interactor_.fail("delay", "needs [min, max] with min <= max");
-  k.delay_min = delay[0];
-  k.delay_max = delay[1];
+  step_range(interactor_, "delay", d.delay_min, d.delay_max, k.delay_min, k.delay_max);
   // By default the interactor acts while the hand is in the half of the grid away from the cup's
   // home (the eastern half for a home in the western half), so its arm and the robot's do not meet.
   const bool home_west = 2 * k.cup_home.x < cols;
@@ -96,11 +101,8 @@ WorldKnobs WorldKnobReader::read(const WorldKnobDefaults& d, int cols, int rows)
                                   Bounds::positive());
   k.tray_size = Eigen::Vector3d(size[0], size[1], size[2]);
   k.tray_shade = shade(tray_, "shade", d.tray_shade);
-  const auto tray_delay =
-      tray_.int_values("delay", {d.tray_delay_min, d.tray_delay_max}, 2, Bounds::at_least(0));
-  if (tray_delay[1] < tray_delay[0]) tray_.fail("delay", "needs [min, max] with min <= max");
-  k.tray_delay_min = tray_delay[0];
-  k.tray_delay_max = tray_delay[1];
+  step_range(tray_, "delay", d.tray_delay_min, d.tray_delay_max, k.tray_delay_min,
+             k.tray_delay_max);
 
   k.table_shade = shade(table_, "shade", d.table_shade);
 

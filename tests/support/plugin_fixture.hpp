@@ -1,7 +1,11 @@
 // A plugin made from a YAML text, the way a run makes it, for the plugins' own tests.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <string>
 
@@ -27,6 +31,25 @@ std::shared_ptr<I> make_plugin(const std::string& name, const std::string& yaml,
   args.section = section;
   args.seed = seed;
   return plugin_loader().create<I>(name, args);
+}
+
+/// An input row from a list of numbers.
+inline Eigen::VectorXf floats(std::initializer_list<float> v) {
+  Eigen::VectorXf x(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (float f : v) x(i++) = f;
+  return x;
+}
+
+/// Expects `make(yaml)` to throw a ConfigError whose message holds `where` (file:line:column).
+template <class Make>
+void expect_config_error(Make make, const std::string& yaml, const std::string& where) {
+  try {
+    make(yaml);
+    ADD_FAILURE() << "no error for " << yaml;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
+  }
 }
 
 /// Overwrites the little-endian 64-bit word at byte `at` of a saved state with `value`: a corrupt

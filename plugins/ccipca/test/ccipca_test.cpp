@@ -104,12 +104,7 @@ TEST(Ccipca, TooFewInputsAndBadInputThrow) {
 
 TEST(Ccipca, BadConfigNamesFileLineAndColumn) {
   auto expect_error = [](const std::string& yaml, const std::string& where) {
-    try {
-      make(yaml);
-      FAIL() << "no error for " << yaml;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
-    }
+    test::expect_config_error(make, yaml, where);
   };
   expect_error("output_dim: 0\n", "test.yaml:1:13");
   expect_error("amnesic: 1\n", "test.yaml:1:10");

@@ -18,12 +18,7 @@ std::shared_ptr<Encoder> make(const std::string& yaml) {
   return test::make_plugin<Encoder>("histogram", yaml, "encoder");
 }
 
-Eigen::VectorXf vec(std::initializer_list<float> v) {
-  Eigen::VectorXf x(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (float f : v) x(i++) = f;
-  return x;
-}
+Eigen::VectorXf vec(std::initializer_list<float> v) { return test::floats(v); }
 
 void expect_near(const Eigen::VectorXd& got, std::initializer_list<double> want) {
   ASSERT_EQ(got.size(), static_cast<Eigen::Index>(want.size()));
@@ -99,12 +94,7 @@ TEST(Histogram, InputsThatDoNotSplitIntoPartsAreRefused) {
 TEST(Histogram, BadConfigNamesFileLineAndColumn) {
   // Shows: an empty range, an unknown binning and an unknown key are errors at their place.
   auto expect_error = [](const std::string& yaml, const std::string& where) {
-    try {
-      make(yaml);
-      FAIL() << "no error for " << yaml;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
-    }
+    test::expect_config_error(make, yaml, where);
   };
   expect_error("bins: 4\nrange: [1, 0]\n", "test.yaml:2:8");
   expect_error("binning: soft\n", "test.yaml:1:10");

@@ -22,12 +22,7 @@ std::shared_ptr<Encoder> make(const std::string& yaml) {
   return test::make_plugin<Encoder>("quadratic", yaml, "encoder");
 }
 
-Eigen::VectorXf vec(std::initializer_list<float> v) {
-  Eigen::VectorXf x(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (float f : v) x(i++) = f;
-  return x;
-}
+Eigen::VectorXf vec(std::initializer_list<float> v) { return test::floats(v); }
 
 void expect_eq(const Eigen::VectorXd& got, std::initializer_list<double> want) {
   ASSERT_EQ(got.size(), static_cast<Eigen::Index>(want.size()));
@@ -82,12 +77,7 @@ TEST(Quadratic, WrongInputSizeAndUseBeforeInitializeThrow) {
 
 TEST(Quadratic, BadConfigNamesFileLineAndColumn) {
   auto expect_error = [](const std::string& yaml, const std::string& where) {
-    try {
-      make(yaml);
-      FAIL() << "no error for " << yaml;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
-    }
+    test::expect_config_error(make, yaml, where);
   };
   expect_error("max_input_dim: 0\n", "test.yaml:1:16");
   expect_error("max_input_dim: 2000\n", "test.yaml:1:16");
