@@ -62,9 +62,43 @@ bool Components::has(PluginKind kind) const {
   return s && !s->is_null();
 }
 
+bool Components::has_residual_encoder() const {
+  const ConfigNode* s = root_.find(kind_name(PluginKind::Encoder));
+  return s && s->is_map() && s->find(kResidualKey) && !s->find(kResidualKey)->is_null();
+}
+
+ConfigNode Components::section_of(PluginKind kind, bool residual) const {
+  const std::string name(kind_name(kind));
+  const ConfigNode* found = root_.find(name);
+  ConfigNode s = found ? *found : ConfigNode();
+  if (kind != PluginKind::Encoder || !s.is_map()) return s;
+  const ConfigNode* over = s.find(kResidualKey);
+  if (!over || over->is_null()) {
+    s.erase(kResidualKey);
+    return s;
+  }
+  const std::string path = name + "." + kResidualKey;
+  if (!over->is_map())
+    throw ConfigError(over->loc(), path +
+                                       " must be a map of the encoder's settings that a residual "
+                                       "module changes (e.g. {max_whitening_dim: 20}), got " +
+                                       over->type_name());
+  if (over->find("plugin"))
+    throw ConfigError(over->find("plugin")->loc(),
+                      path +
+                          ".plugin: a residual module uses the encoder's plugin; change its "
+                          "settings only");
+  const ConfigNode changes = *over;
+  s.erase(kResidualKey);
+  if (residual) s.merge(changes);
+  return s;
+}
+
 std::string Components::plugin_name(PluginKind kind) const {
   const std::string section(kind_name(kind));
-  const ConfigNode* s = root_.find(section);
+  const ConfigNode* found = root_.find(section);
+  const ConfigNode stripped = section_of(kind, false);
+  const ConfigNode* s = found ? &stripped : nullptr;
   if (!s || s->is_null())
     throw ConfigError(root_.loc(), "the config has no '" + section + "' section (add e.g. '" +
                                        section + ": <name>')");
@@ -78,28 +112,36 @@ std::string Components::plugin_name(PluginKind kind) const {
   return p->text();
 }
 
-// The section without its `plugin` key, as the plugin receives it.
-static ConfigNode plugin_section(const Components& c, PluginKind kind) {
-  c.plugin_name(kind);  // checks the section
-  ConfigNode s = *c.root().find(kind_name(kind));
-  s.erase("plugin");
-  return s;
+std::shared_ptr<void> Components::make_raw(PluginKind kind, const std::string& stream) {
+  return make_from(kind, stream, false);
 }
 
-std::shared_ptr<void> Components::make_raw(PluginKind kind, const std::string& stream) {
-  const std::string name = plugin_name(kind);
-  const ConfigNode section = plugin_section(*this, kind);
+std::shared_ptr<Encoder> Components::make_residual_encoder(const std::string& stream) {
+  return std::static_pointer_cast<Encoder>(make_from(PluginKind::Encoder, stream, true));
+}
+
+std::shared_ptr<void> Components::make_from(PluginKind kind, const std::string& stream,
+                                            bool residual) {
+  const std::string name = plugin_name(kind);  // checks the section
+  const ConfigNode full = section_of(kind, residual);
   PluginArgs args;
-  args.config = &section;
   args.section = std::string(kind_name(kind));
+  // A residual module's settings are read, and their errors named, under encoder.residual.
+  const std::string where =
+      residual && has_residual_encoder() ? args.section + "." + kResidualKey : args.section;
   args.seed = derive_seed(seed_, args.section + "/" + stream);
   args.cache_dir = cache_dir_;
-  if (kind == PluginKind::Encoder && is_encoder_chain(*root_.find(args.section))) {
+  if (kind == PluginKind::Encoder && is_encoder_chain(full)) {
     // Built by the kernel: the stages are plugins. The void pointer points at the Encoder base.
-    std::shared_ptr<Encoder> chain = make_encoder_chain(*root_.find(args.section), args.section,
-                                                        *loader_, args.seed, cache_dir_);
+    std::shared_ptr<Encoder> chain =
+        make_encoder_chain(full, where, *loader_, args.seed, cache_dir_);
     return std::static_pointer_cast<void>(chain);
   }
+  // The section without its `plugin` key, as the plugin receives it.
+  ConfigNode section = full;
+  section.erase("plugin");
+  args.config = &section;
+  args.section = where;
   return loader_->create_raw(kind, name, args);
 }
 

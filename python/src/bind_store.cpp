@@ -8,6 +8,7 @@
 #include "skillab/components.hpp"
 #include "skillab/pipeline/skill.hpp"
 #include "skillab/pipeline/store.hpp"
+#include "skillab/residual_encoder.hpp"
 
 namespace fs = std::filesystem;
 
@@ -60,10 +61,17 @@ class PyAbstraction {
       throw ConfigError(where, what + "made by clusterer '" + meta_.clusterer_plugin + "', but " +
                                    cfg.source.string() + " names clusterer '" + clu + "'");
     const std::string stream = "loaded" + std::to_string(meta_.id);
-    encoder_ = std::make_shared<PyEncoder>(comps.make<Encoder>(stream), enc);
     clusterer_ = std::make_shared<PyClusterer>(comps.make<Clusterer>(stream), clu);
     try {
-      encoder_->load(py::bytes(st.encoder_state));
+      std::istringstream es(st.encoder_state);
+      // A residual module's state brings its earlier modules along (residual_encoder.hpp).
+      encoder_ = std::make_shared<PyEncoder>(
+          load_module_encoder(
+              [&](bool residual) {
+                return residual ? comps.make_residual_encoder(stream) : comps.make<Encoder>(stream);
+              },
+              es),
+          enc, true);
       clusterer_->load(py::bytes(st.clusterer_state), meta_.output_dim);
     } catch (const std::exception& e) {
       throw ConfigError(where, what + "cannot be loaded under the configuration of " +

@@ -13,6 +13,11 @@
 
 namespace skillab {
 
+class Encoder;
+
+/// The key of the encoder section that holds a residual module's changes to it.
+inline constexpr const char* kResidualKey = "residual";
+
 class SKILLAB_EXPORT Components {
  public:
   /// `root` is a resolved config (see compose.hpp); it must outlive this object. Reads
@@ -28,6 +33,14 @@ class SKILLAB_EXPORT Components {
     return std::static_pointer_cast<Interface>(make_raw(PluginKindOf<Interface>::value, stream));
   }
   std::shared_ptr<void> make_raw(PluginKind kind, const std::string& stream);
+  /// The encoder of a residual module (ResidualEncoder's inner encoder, residual_encoder.hpp): the
+  /// encoder section with its `residual:` map merged over it (key by key, maps recursively), or
+  /// the section as it is without one. A residual module learns a refinement of what the frozen
+  /// modules say, and may need more of the frame than they did (more whitening dimensions).
+  /// Throws ConfigError as make() does, naming `encoder.residual`.
+  std::shared_ptr<Encoder> make_residual_encoder(const std::string& stream);
+  /// Whether the encoder section has a `residual:` map.
+  bool has_residual_encoder() const;
 
   /// Whether the config has a section for `kind`.
   bool has(PluginKind kind) const;
@@ -41,6 +54,11 @@ class SKILLAB_EXPORT Components {
   const ConfigNode& root() const { return root_; }
 
  private:
+  /// The section of `kind` as a plugin reads it: for the encoder without its `residual:` map, or
+  /// (residual) with that map merged over it.
+  ConfigNode section_of(PluginKind kind, bool residual) const;
+  std::shared_ptr<void> make_from(PluginKind kind, const std::string& stream, bool residual);
+
   const ConfigNode& root_;
   std::uint64_t seed_;
   std::filesystem::path cache_dir_;

@@ -14,6 +14,7 @@
 #include "skillab/hash.hpp"
 #include "skillab/io.hpp"
 #include "skillab/renderer.hpp"
+#include "skillab/residual_encoder.hpp"
 #include "skillab/simulator.hpp"
 #include "skillab/state_io.hpp"
 
@@ -138,14 +139,23 @@ std::vector<double> get_doubles(std::istream& in) {
   return v;
 }
 
+// A module's encoder from its saved state (a residual one brings its earlier modules along).
+std::shared_ptr<Encoder> module_encoder(ExperimentState& st, int id, std::istream& in) {
+  return load_module_encoder(
+      [&](bool residual) {
+        const std::string stream = "module" + std::to_string(id);
+        return residual ? st.comps.make_residual_encoder(stream) : st.comps.make<Encoder>(stream);
+      },
+      in);
+}
+
 Module get_module(std::istream& in, ExperimentState& st) {
   Module m;
   if (get_int(in, 0, 1, "module flag") == 0) return m;
   m.id = get_int(in, 1, 1 << 20, "module id");
-  m.encoder = st.comps.make<Encoder>("module" + std::to_string(m.id));
   m.clusterer = st.comps.make<Clusterer>("module" + std::to_string(m.id));
   std::istringstream es(get_str(in)), cs(get_str(in));
-  m.encoder->load(es);
+  m.encoder = module_encoder(st, m.id, es);
   m.clusterer->load(cs);
   if (m.encoder->input_dim() != st.spec.size())
     throw std::runtime_error("a module for " + std::to_string(m.encoder->input_dim()) +
@@ -354,10 +364,9 @@ LoopPoint restore_checkpoint(const RunRequest& req, const PipelineSettings& sett
         f.encoder_state = a.encoder_state;
         f.clusterer_state = a.clusterer_state;
         f.module.id = id;
-        f.module.encoder = st.comps.make<Encoder>("module" + std::to_string(id));
         f.module.clusterer = st.comps.make<Clusterer>("module" + std::to_string(id));
         std::istringstream es(a.encoder_state), cs(a.clusterer_state);
-        f.module.encoder->load(es);
+        f.module.encoder = module_encoder(st, id, es);
         f.module.clusterer->load(cs);
         f.module.trained = a.meta.trained_samples;
         f.module.smoothed_error = a.meta.smoothed_error;

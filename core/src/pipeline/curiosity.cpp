@@ -17,6 +17,7 @@
 #include "skillab/pipeline/curiosity_rules.hpp"
 #include "skillab/pipeline/option_reach.hpp"
 #include "skillab/pipeline/skill.hpp"
+#include "skillab/residual_encoder.hpp"
 #include "stages.hpp"
 
 namespace skillab::pipeline {
@@ -28,7 +29,15 @@ namespace {
 Module new_adaptive(const PipelineSettings& settings, ExperimentState& st) {
   Module m;
   m.id = st.next_module_id;
-  m.encoder = st.comps.make<Encoder>("module" + std::to_string(m.id));
+  const std::string stream = "module" + std::to_string(m.id);
+  if (settings.curiosity.residual && !st.frozen.empty()) {
+    std::vector<std::shared_ptr<Encoder>> earlier;
+    for (const auto& f : st.frozen) earlier.push_back(f.module.encoder);
+    m.encoder = std::make_shared<ResidualEncoder>(st.comps.make_residual_encoder(stream),
+                                                  std::move(earlier));
+  } else {
+    m.encoder = st.comps.make<Encoder>(stream);
+  }
   m.clusterer = st.comps.make<Clusterer>("module" + std::to_string(m.id));
   m.encoder->initialize(st.spec.size());
   m.clusterer->initialize(m.encoder->output_dim());
@@ -319,6 +328,14 @@ void freeze(const RunRequest& req, const PipelineSettings& settings, ExperimentS
   }
   st.adaptive = new_adaptive(settings, st);
   st.last_trained_option = -1;
+  // Residual candidates take out every frozen module: the other streams' candidates, made before
+  // this freeze, start over with the new one among them.
+  if (settings.curiosity.residual)
+    for (std::size_t o = 0; o < st.stream_modules.size(); ++o)
+      if (st.stream_modules[o].encoder) {
+        st.stream_modules[o] = new_adaptive(settings, st);
+        st.stream_recent[o].clear();
+      }
 }
 
 // After a freeze: options that became available join (R^I kept); when an option was assigned and
@@ -497,9 +514,10 @@ void curiosity(const RunRequest& req, const PipelineSettings& settings, Experime
     if (!gated && stop_countdown < 0 && cs.restart_samples > 0 &&
         st.adaptive.trained >= cs.restart_samples) {
       spdlog::info(
-          "module {} trained on {} samples without freezing (smoothed error {:.3f}): replaced by a "
-          "new one",
-          st.adaptive.id, st.adaptive.trained, st.adaptive.smoothed_error);
+          "module {} on '{}' trained on {} samples without freezing (smoothed error {:.3f}; last "
+          "check: {}): replaced by a new one",
+          st.adaptive.id, opt.name, st.adaptive.trained, st.adaptive.smoothed_error,
+          decision.reason.empty() ? "passed" : decision.reason);
       ++st.restarts;
       replace_adaptive(settings, st);
     }

@@ -284,6 +284,9 @@ const Table<C>& curiosity_table() {
           [](const C& c) -> std::string { return c.per_stream_modules ? "per_stream" : "shared"; },
           "a candidate module per option, trained on its own stream only (or: shared, the "
           "paper's one adaptive module for every stream; the same with one option)"),
+      flag("residual", &C::residual, false,
+           "a new module learns on the frames with what the frozen modules' outputs explain "
+           "taken out (a regression on its own stream), so it cannot find their features again"),
       real("eta", &C::eta, 0.2, Bounds::open(0.0, 1.0), "",
            "R^I <- (1 - eta) R^I + eta * reward (the paper gives no value)"),
       real("epsilon", &C::epsilon, 1.0, Bounds::range(0.0, 1.0), "probability",

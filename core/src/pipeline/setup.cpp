@@ -10,6 +10,7 @@
 #include "skillab/clusterer.hpp"
 #include "skillab/encoder.hpp"
 #include "skillab/renderer.hpp"
+#include "skillab/residual_encoder.hpp"
 #include "skillab/simulator.hpp"
 #include "stages.hpp"
 
@@ -43,11 +44,15 @@ Module module_from_store(Components& comps, const StoredAbstraction& st, const I
                                  ", this run's observations have " + std::to_string(spec.size()));
   Module m;
   m.id = id;
-  m.encoder = comps.make<Encoder>("loaded" + std::to_string(id));
   m.clusterer = comps.make<Clusterer>("loaded" + std::to_string(id));
   try {
     std::istringstream es(st.encoder_state);
-    m.encoder->load(es);
+    m.encoder = load_module_encoder(
+        [&](bool residual) {
+          const std::string stream = "loaded" + std::to_string(id);
+          return residual ? comps.make_residual_encoder(stream) : comps.make<Encoder>(stream);
+        },
+        es);
     std::istringstream cs(st.clusterer_state);
     m.clusterer->load(cs);
   } catch (const std::exception& e) {
@@ -110,6 +115,14 @@ void setup(const RunRequest& req, const PipelineSettings& settings, ExperimentSt
   st.learner = st.comps.make<Learner>("main");
   st.spec = ren->spec();
   st.encoder_plugin = st.comps.plugin_name(PluginKind::Encoder);
+  // A residual module's encoder is first made after the first freeze: its settings are checked
+  // now, so a mistake in encoder.residual stops the run before it starts.
+  if (settings.curiosity.residual)
+    st.comps.make_residual_encoder("check");
+  else if (st.comps.has_residual_encoder())
+    spdlog::warn(
+        "encoder.residual is read only with curiosity.residual: true; this run's modules "
+        "all use the encoder section without it");
   st.clusterer_plugin = st.comps.plugin_name(PluginKind::Clusterer);
 
   Loaded loaded = load_abstractions(st.comps, settings, st.spec);

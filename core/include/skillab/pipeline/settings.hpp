@@ -103,6 +103,10 @@ struct CuriositySettings {
   /// unlearnable stream cannot spoil a learnable one's module; false (`shared`, the paper): one
   /// adaptive module trains on whatever option runs. With one option the two are the same.
   bool per_stream_modules;
+  /// A new module learns on the frames with what the frozen modules' outputs explain of them taken
+  /// out (ResidualEncoder, residual_encoder.hpp): its slowest feature is the slowest thing they do
+  /// not already say on its stream. A candidate made before a freeze starts over after it.
+  bool residual;
   double eta;            ///< η of R^I ← (1 − η) R^I + η · reward
   double epsilon;        ///< initial ε of the ε-greedy internal policy
   double epsilon_decay;  ///< ε ← ε · decay per iteration
