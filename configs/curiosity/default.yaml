@@ -9,6 +9,9 @@ reward: order          # the order in the window: 1 - mean squared step / (2 var
 progress_windows: 4    # reward: progress: windows per half of the learning-progress comparison
 modules: per_stream    # a candidate module per option, trained on its own stream only (or: shared, the
                        # paper's one adaptive module for every stream; the same with one option)
+residual: false        # a new module learns on the frames with what the frozen modules' outputs explain
+                       # taken out (a regression on its own stream), so it cannot find their features
+                       # again
 eta: 0.2               # R^I <- (1 - eta) R^I + eta * reward (the paper gives no value)
 epsilon: 1.0           # initial epsilon of the epsilon-greedy internal policy (paper)
 epsilon_decay: 0.995   # epsilon <- epsilon * decay per iteration (paper)

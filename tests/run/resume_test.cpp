@@ -220,3 +220,89 @@ TEST_F(Resume, RefusesWhatItCannotContinue) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_TRUE(has(r.output, "the run is complete")) << r.output;
 }
+
+TEST_F(Resume, AResidualRunFindsTheGraspResumesAndLoads) {
+  // Shows, on grid seed 5 with curiosity.residual (20 whitening dimensions for the residual
+  // module): the second module, learned with the topple module's output taken out, is the grasp
+  // by the world's own labels (it is "cup away from home" without residual, see findings.md); a
+  // kill after the first freeze (the adaptive module is then residual) resumes to the same files;
+  // and a new run loads the residual abstraction, its earlier module with it.
+  const std::string curious = std::string(SKILLAB_SOURCE_DIR) + "/configs/experiment/curious.yaml";
+  const auto tail = [&](const fs::path& out) {
+    std::vector<std::string> t = {curious,
+                                  "simulator=grid",
+                                  "renderer=sketch",
+                                  "roadmap=grid_trm",
+                                  "output.figures=false",
+                                  "seed=5",
+                                  "curiosity.residual=true",
+                                  "+encoder.residual.max_whitening_dim=20",
+                                  "--out",
+                                  out.string()};
+    return t;
+  };
+  const fs::path ref = dir_ / "residual_ref";
+  const auto r = shell(tail(ref));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string summary = read_text(ref / "summary.json");
+  const std::string log = read_text(ref / "run.log");
+  ASSERT_EQ(count_of(log, "froze module"), 2) << log;
+  // Abstraction 2's evaluation: named by its best label, cup_grasped alone.
+  const auto second = summary.find("\"id\": 2");
+  ASSERT_NE(second, std::string::npos) << summary;
+  const auto label = summary.find("\"matched_label\": ", second);
+  ASSERT_NE(label, std::string::npos);
+  EXPECT_EQ(summary.substr(label + 17, 13), "\"cup_grasped\"") << summary.substr(second, 600);
+
+  const fs::path out = dir_ / "residual_killed";
+  {
+    // Killed 200 ms after the first checkpoint (written once the first freeze's skill is built).
+    const pid_t pid = skillab::spawn(skillab::CArgv(argv(tail(out))));
+    ASSERT_GT(pid, 0);
+    int st = 0;
+    bool ended = false;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (!fs::exists(out / "checkpoint.bin") && std::chrono::steady_clock::now() < until)
+      if (::waitpid(pid, &st, WNOHANG) == pid) {
+        ended = true;
+        break;
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    ASSERT_FALSE(ended) << "the run ended before its first checkpoint";
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &st, 0);
+    ASSERT_TRUE(WIFSIGNALED(st)) << "the run ended within 200 ms of its first checkpoint";
+  }
+  ASSERT_TRUE(fs::exists(out / "checkpoint.bin"));
+  const auto res = shell({"--resume", out.string()});
+  ASSERT_EQ(res.exit_code, 0) << res.output;
+  const auto want = files_of(ref);
+  const auto got = files_of(out);
+  for (const auto& [name, bytes] : want) {
+    if (name == "run.log" || name == "summary.json" || name == "report.html") continue;
+    ASSERT_TRUE(got.count(name)) << name << " is missing after the resume";
+    EXPECT_TRUE(got.at(name) == bytes) << name << " differs after the resume";
+  }
+
+  // Loading both abstractions (the second residual over the first) into a run that learns no more.
+  const fs::path loaded = dir_ / "residual_loaded";
+  std::vector<std::string> t = {curious,
+                                "simulator=grid",
+                                "renderer=sketch",
+                                "roadmap=grid_trm",
+                                "output.figures=false",
+                                "seed=5",
+                                "curiosity.residual=true",
+                                "+encoder.residual.max_whitening_dim=20",
+                                "curiosity.max_samples=200",
+                                "curiosity.min_samples=0",
+                                "abstractions.load=" + ref.string(),
+                                "--out",
+                                loaded.string()};
+  const auto l = shell(t);
+  ASSERT_EQ(l.exit_code, 0) << l.output;
+  EXPECT_TRUE(has(read_text(loaded / "run.log"), "loaded abstraction 2 (option 'explore_cup')"))
+      << read_text(loaded / "run.log");
+}
