@@ -54,6 +54,24 @@ def state_words(a, s):
     return words if s == true_state else f"not {words}"
 
 
+def label_values(rows, expr, n):
+    """The matched label's value per row: a label column, or an expression of them with `|` (OR)
+    and `&` (AND), `&` binding first (cup_toppled|cup_grasped, cup_toppled&cup_occluded); zeros
+    when a name is no column (no label matched)."""
+    if not rows or not expr or expr == "none":
+        return np.zeros(n)
+    out = np.zeros(n, dtype=bool)
+    for term in expr.split("|"):
+        names = term.split("&")
+        if any(name not in rows[0] for name in names):
+            return np.zeros(n)
+        part = np.ones(n, dtype=bool)
+        for name in names:
+            part &= col(rows, name) > 0.5
+        out |= part
+    return out.astype(float)
+
+
 def plot_abstraction(run, a, samples, delta, figdir):
     aid = a["id"]
     label = a.get("encodes") or a.get("matched_label", "none")
@@ -71,7 +89,7 @@ def plot_abstraction(run, a, samples, delta, figdir):
     p = ax[0, 0]
     if ev:
         y = col(ev, "y0")
-        lab = col(ev, label) if label in ev[0] else np.zeros(len(y))
+        lab = label_values(ev, a.get("matched_label", ""), len(y))
         changes = np.nonzero(np.diff(lab) != 0)[0]
         lo = max(0, (changes[0] - 150) if len(changes) else 0)
         hi = min(len(y), lo + 600)
@@ -92,13 +110,19 @@ def plot_abstraction(run, a, samples, delta, figdir):
     if mine:
         st = col(mine, "step")
         p.plot(st, col(mine, "y0"), ",", color="tab:blue")
-        if a.get("samples_until_frozen"):
-            p.axvline(a["samples_until_frozen"], color="k", ls="--", lw=1, label="frozen")
-            p.legend(loc="upper right", fontsize=8)
+        # The x axis is the world's step (approaches and checks included), so the freeze is marked
+        # at the last curiosity step of the iteration it froze in, not at its sample count.
+        it = a.get("iteration_frozen")
+        if it is not None:
+            steps = [int(r["step"]) for r in samples
+                     if r["phase"] == "curiosity" and r["iteration"].isdigit() and int(r["iteration"]) <= it]
+            if steps:
+                p.axvline(max(steps), color="k", ls="--", lw=1, label="frozen")
+                p.legend(loc="upper right", fontsize=8)
     elif a.get("loaded"):
         p.text(0.5, 0.5, "loaded from\n" + a.get("source", ""), ha="center", va="center", transform=p.transAxes)
     p.set_title("(b) feature output over execution time (training samples)")
-    p.set_xlabel("sample")
+    p.set_xlabel("step of the run")
     p = ax[1, 0]
     if mine:
         st = col(mine, "step")
@@ -108,7 +132,7 @@ def plot_abstraction(run, a, samples, delta, figdir):
         p.set_ylim(0, max(3 * delta, float(np.nanpercentile(col(mine, "xi"), 99)) if len(mine) else 1))
         p.legend(loc="upper right", fontsize=8)
     p.set_title("(c) estimation error")
-    p.set_xlabel("sample")
+    p.set_xlabel("step of the run")
 
     # (d) cluster centres over the outputs.
     p = ax[1, 1]
