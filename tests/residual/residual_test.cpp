@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -238,6 +239,73 @@ TEST(ResidualEncoder, RefusesWhatCannotWork) {
   first->initialize(30);
   ResidualEncoder r(cfg.comps->make<Encoder>("module2"), {first});
   EXPECT_THROW(r.initialize(60), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace skillab
+
+namespace skillab {
+namespace {
+
+Components& components_of(Made& m, const std::string& yaml) {
+  m.root = ConfigNode::parse(yaml, "test.yaml");
+  m.comps = std::make_unique<Components>(m.root, 5, std::filesystem::temp_directory_path());
+  return *m.comps;
+}
+
+std::string config_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ResidualEncoderSettings, TheResidualMapChangesOnlyTheResidualModules) {
+  // Shows: `encoder.residual` is merged over the encoder section for make_residual_encoder() only
+  // (incsfa refuses to load a state written with another max_whitening_dim, which tells the two
+  // apart), the plain encoder and the plugin name ignore it, and bad maps are errors that name it.
+  Made m;
+  Components& c = components_of(
+      m, "encoder: {plugin: incsfa, max_whitening_dim: 4, residual: {max_whitening_dim: 6}}");
+  EXPECT_TRUE(c.has_residual_encoder());
+  EXPECT_EQ(c.plugin_name(PluginKind::Encoder), "incsfa");
+  auto plain = c.make<Encoder>("a");
+  auto wide = c.make_residual_encoder("a");
+  plain->initialize(60);
+  wide->initialize(60);
+  const Stream s = two_causes(50, 4);
+  for (int t = 0; t < 50; ++t) {
+    plain->update(s.x[static_cast<std::size_t>(t)], t > 0);
+    wide->update(s.x[static_cast<std::size_t>(t)], t > 0);
+  }
+  std::ostringstream ws(std::ios::binary);
+  wide->save(ws);
+  auto reader = c.make<Encoder>("b");
+  std::istringstream in(ws.str(), std::ios::binary);
+  EXPECT_THROW(reader->load(in), std::runtime_error);  // written with 6 dims, read with 4
+  auto wide_reader = c.make_residual_encoder("b");
+  std::istringstream again(ws.str(), std::ios::binary);
+  EXPECT_NO_THROW(wide_reader->load(again));
+
+  Made none;
+  EXPECT_FALSE(components_of(none, "encoder: {plugin: incsfa}").has_residual_encoder());
+
+  Made scalar;
+  Components& cs = components_of(scalar, "encoder: {plugin: incsfa, residual: 20}");
+  EXPECT_NE(
+      config_error([&] { cs.make_residual_encoder("x"); }).find("encoder.residual must be a map"),
+      std::string::npos);
+  Made plugin;
+  Components& cp = components_of(plugin, "encoder: {plugin: incsfa, residual: {plugin: ccipca}}");
+  EXPECT_NE(config_error([&] { cp.make_residual_encoder("x"); }).find("encoder.residual.plugin"),
+            std::string::npos);
+  Made typo;
+  Components& ct = components_of(typo, "encoder: {plugin: incsfa, residual: {max_whitening: 20}}");
+  const std::string e = config_error([&] { ct.make_residual_encoder("x"); });
+  EXPECT_NE(e.find("encoder.residual"), std::string::npos) << e;
+  EXPECT_NO_THROW(ct.make<Encoder>("x"));  // the plain encoder does not read the map
 }
 
 }  // namespace
