@@ -344,3 +344,23 @@ TEST_F(RunCommand, ASkillWithoutItsAbstractionIsAnError) {
       << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "g"));
 }
+
+TEST_F(RunCommand, ABadResidualEncoderSettingStopsValidateAndRun) {
+  // Shows: a typo in encoder.residual (read only by residual modules, made after the first freeze)
+  // is refused by `skillab validate` and by `skillab run` before anything runs: exit 2, the key
+  // named, no run directory left half made.
+  const std::string bad = " curiosity.residual=true +encoder.residual.max_whitening=20";
+  std::string validate =
+      "cd " + dir_.string() + " && " + (bin_dir() / "skillab").string() + " validate " + kTopple;
+  for (const auto& g : kGrid) validate += " " + g;
+  const auto v = skillab::test::run_shell(validate + bad);
+  EXPECT_EQ(v.exit_code, 2) << v.output;
+  EXPECT_TRUE(has(v.output, "encoder.residual") && has(v.output, "max_whitening_dim")) << v.output;
+  const auto r = run(bad + " --out " + (dir_ / "bad").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "encoder.residual")) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "bad" / "summary.json"));
+  // Without curiosity.residual the map is not read: validate accepts it (a run warns so).
+  const auto w = skillab::test::run_shell(validate + " +encoder.residual.max_whitening_dim=20");
+  EXPECT_EQ(w.exit_code, 0) << w.output;
+}

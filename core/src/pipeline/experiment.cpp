@@ -62,6 +62,9 @@ void validate_experiment(const ResolvedConfig& config, bool complete) {
                         "the config has no '" + s + "' section (add e.g. '" + s + ": <name>')");
     }
     auto p = c.make_raw(k, "validate");
+    // A residual module's encoder is made from the section with encoder.residual merged in.
+    if (k == PluginKind::Encoder && settings.curiosity.residual)
+      c.make_residual_encoder("validate");
     if (k == PluginKind::Renderer) {
       spec = std::static_pointer_cast<Renderer>(p)->spec();
       have_spec = true;
