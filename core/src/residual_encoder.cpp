@@ -158,6 +158,10 @@ void ResidualEncoder::load(std::istream& in) {
     if (read_blob(in, "an earlier module") != state_of(*e))
       throw std::runtime_error(
           "residual encoder state: written over other earlier modules than this encoder's");
+  read_rest(in);
+}
+
+void ResidualEncoder::read_rest(std::istream& in) {
   read_statistics(in);
   std::istringstream is(read_blob(in, "the inner encoder"), std::ios::binary);
   inner_->load(is);
@@ -165,6 +169,9 @@ void ResidualEncoder::load(std::istream& in) {
     throw std::runtime_error("residual encoder state: the inner encoder expects " +
                              std::to_string(inner_->input_dim()) + " inputs, the statistics " +
                              std::to_string(mean_x_.size()));
+  for (const auto& e : earlier_)
+    if (e->input_dim() != inner_->input_dim())
+      throw std::runtime_error("residual encoder state: an earlier module expects another input");
 }
 
 bool ResidualEncoder::is_residual_state(std::istream& in) {
@@ -199,16 +206,7 @@ std::shared_ptr<Encoder> load_module_encoder(const ResidualEncoder::Factory& mak
     earlier.push_back(load_module_encoder(make, es));
   }
   auto r = std::make_shared<ResidualEncoder>(make(true), std::move(earlier));
-  r->read_statistics(in);
-  std::istringstream is(read_blob(in, "the inner encoder"), std::ios::binary);
-  r->inner_->load(is);
-  if (r->inner_->input_dim() != r->mean_x_.size())
-    throw std::runtime_error("residual encoder state: the inner encoder expects " +
-                             std::to_string(r->inner_->input_dim()) + " inputs, the statistics " +
-                             std::to_string(r->mean_x_.size()));
-  for (const auto& e : r->earlier_)
-    if (e->input_dim() != r->inner_->input_dim())
-      throw std::runtime_error("residual encoder state: an earlier module expects another input");
+  r->read_rest(in);
   return r;
 }
 

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <functional>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -11,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include "plugin_fixture.hpp"
 #include "skillab/components.hpp"
 #include "skillab/config.hpp"
 #include "skillab/encoder.hpp"
@@ -93,11 +93,21 @@ struct Made {
   ConfigNode root;
   std::unique_ptr<Components> comps;
 };
-Made incsfa_config() {
-  Made m;
-  m.root = ConfigNode::parse("encoder: {plugin: incsfa, max_whitening_dim: 6}", "test.yaml");
+// Components for `yaml`, held in `m` (they refer to its config, so `m` stays where it is).
+Components& components_of(Made& m, const std::string& yaml) {
+  m.root = ConfigNode::parse(yaml, "test.yaml");
   m.comps = std::make_unique<Components>(m.root, 5, std::filesystem::temp_directory_path());
-  return m;
+  return *m.comps;
+}
+
+const char* kIncsfa = "encoder: {plugin: incsfa, max_whitening_dim: 6}";
+
+// Encoder `name` of `cfg`, initialized for 60 pixels and trained on the first `n` samples of `s`.
+std::shared_ptr<Encoder> trained(Made& cfg, const std::string& name, const Stream& s, int n) {
+  auto e = cfg.comps->make<Encoder>(name);
+  e->initialize(60);
+  for (int t = 0; t < n; ++t) e->update(s.x[static_cast<std::size_t>(t)], t > 0);
+  return e;
 }
 
 double agreement(const Encoder& e, const Stream& s, const std::vector<bool>& cause, int from) {
@@ -155,11 +165,10 @@ TEST(ResidualEncoder, ASecondModuleFindsTheSecondCause) {
   // Shows why it exists: a plain incsfa module trained on a stream with two slow causes finds the
   // slower one, A, as the module before it did; the same incsfa behind a residual encoder over
   // that first module finds B (sign agreement on held-out samples).
-  Made cfg = incsfa_config();
+  Made cfg;
+  components_of(cfg, kIncsfa);
   const Stream s = two_causes(12000, 2);
-  auto first = cfg.comps->make<Encoder>("module1");
-  first->initialize(60);
-  for (int t = 0; t < 8000; ++t) first->update(s.x[static_cast<std::size_t>(t)], t > 0);
+  auto first = trained(cfg, "module1", s, 8000);
   ASSERT_GE(agreement(*first, s, s.a, 8000), 0.95);
 
   auto plain = cfg.comps->make<Encoder>("module2");
@@ -180,11 +189,10 @@ TEST(ResidualEncoder, ItsStateLoadsAloneWithItsEarlierModules) {
   // Shows: load_module_encoder rebuilds a residual encoder (earlier module included) from its state
   // alone, with identical outputs; a plain state loads as the plain encoder; a truncated or
   // altered state is refused with a message.
-  Made cfg = incsfa_config();
+  Made cfg;
+  components_of(cfg, kIncsfa);
   const Stream s = two_causes(3000, 3);
-  auto first = cfg.comps->make<Encoder>("module1");
-  first->initialize(60);
-  for (int t = 0; t < 2000; ++t) first->update(s.x[static_cast<std::size_t>(t)], t > 0);
+  auto first = trained(cfg, "module1", s, 2000);
   ResidualEncoder second(cfg.comps->make<Encoder>("module2"), {first});
   second.initialize(60);
   for (int t = 0; t < 2000; ++t) second.update(s.x[static_cast<std::size_t>(t)], t > 0);
@@ -221,45 +229,21 @@ TEST(ResidualEncoder, ItsStateLoadsAloneWithItsEarlierModules) {
   ResidualEncoder wrong(cfg.comps->make<Encoder>("module2"), {other});
   wrong.initialize(60);
   std::istringstream again(state, std::ios::binary);
-  try {
-    wrong.load(again);
-    FAIL() << "loaded over another earlier module";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("other earlier modules"), std::string::npos) << e.what();
-  }
+  test::expect_throw_naming<std::runtime_error>([&] { wrong.load(again); },
+                                                "other earlier modules");
 }
 
 TEST(ResidualEncoder, RefusesWhatCannotWork) {
   // Shows: no earlier module, a missing encoder, or an earlier module of another input size is an
   // error with a message, not a silent plain encoder.
-  Made cfg = incsfa_config();
+  Made cfg;
+  components_of(cfg, kIncsfa);
   EXPECT_THROW(ResidualEncoder(cfg.comps->make<Encoder>("m"), {}), std::invalid_argument);
   EXPECT_THROW(ResidualEncoder(nullptr, {cfg.comps->make<Encoder>("m")}), std::invalid_argument);
   auto first = cfg.comps->make<Encoder>("module1");
   first->initialize(30);
   ResidualEncoder r(cfg.comps->make<Encoder>("module2"), {first});
   EXPECT_THROW(r.initialize(60), std::invalid_argument);
-}
-
-}  // namespace
-}  // namespace skillab
-
-namespace skillab {
-namespace {
-
-Components& components_of(Made& m, const std::string& yaml) {
-  m.root = ConfigNode::parse(yaml, "test.yaml");
-  m.comps = std::make_unique<Components>(m.root, 5, std::filesystem::temp_directory_path());
-  return *m.comps;
-}
-
-std::string config_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(ResidualEncoderSettings, TheResidualMapChangesOnlyTheResidualModules) {
@@ -292,19 +276,18 @@ TEST(ResidualEncoderSettings, TheResidualMapChangesOnlyTheResidualModules) {
   Made none;
   EXPECT_FALSE(components_of(none, "encoder: {plugin: incsfa}").has_residual_encoder());
 
-  Made scalar;
-  Components& cs = components_of(scalar, "encoder: {plugin: incsfa, residual: 20}");
-  EXPECT_NE(
-      config_error([&] { cs.make_residual_encoder("x"); }).find("encoder.residual must be a map"),
-      std::string::npos);
-  Made plugin;
-  Components& cp = components_of(plugin, "encoder: {plugin: incsfa, residual: {plugin: ccipca}}");
-  EXPECT_NE(config_error([&] { cp.make_residual_encoder("x"); }).find("encoder.residual.plugin"),
-            std::string::npos);
+  const auto residual_of = [](const std::string& yaml) {
+    Made made;
+    components_of(made, yaml).make_residual_encoder("x");
+  };
+  test::expect_config_error(residual_of, "encoder: {plugin: incsfa, residual: 20}",
+                            "encoder.residual must be a map");
+  test::expect_config_error(residual_of, "encoder: {plugin: incsfa, residual: {plugin: ccipca}}",
+                            "encoder.residual.plugin");
+  test::expect_config_error(residual_of, "encoder: {plugin: incsfa, residual: {max_whitening: 20}}",
+                            "encoder.residual");
   Made typo;
   Components& ct = components_of(typo, "encoder: {plugin: incsfa, residual: {max_whitening: 20}}");
-  const std::string e = config_error([&] { ct.make_residual_encoder("x"); });
-  EXPECT_NE(e.find("encoder.residual"), std::string::npos) << e;
   EXPECT_NO_THROW(ct.make<Encoder>("x"));  // the plain encoder does not read the map
 }
 

@@ -54,6 +54,17 @@ std::map<std::string, std::string> files_of(const fs::path& dir) {
   return out;
 }
 
+// Expects `got` to hold every file of `want` with the same bytes, but the three that hold wall
+// times.
+void expect_same_files(const std::map<std::string, std::string>& want,
+                       const std::map<std::string, std::string>& got, const std::string& after) {
+  for (const auto& [name, bytes] : want) {
+    if (name == "run.log" || name == "summary.json" || name == "report.html") continue;
+    ASSERT_TRUE(got.count(name)) << name << " is missing after " << after;
+    EXPECT_TRUE(got.at(name) == bytes) << name << " differs after " << after;
+  }
+}
+
 class Resume : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -160,11 +171,7 @@ TEST_F(Resume, KilledRunsResumeToTheUninterruptedFiles) {
     }
     EXPECT_FALSE(fs::exists(out / "INCOMPLETE"));
     const auto got = files_of(out);
-    for (const auto& [name, bytes] : want) {
-      if (name == "run.log" || name == "summary.json" || name == "report.html") continue;
-      ASSERT_TRUE(got.count(name)) << name << " is missing after " << resumes << " resumes";
-      EXPECT_TRUE(got.at(name) == bytes) << name << " differs after " << resumes << " resumes";
-    }
+    expect_same_files(want, got, std::to_string(resumes) + " resumes");
     EXPECT_EQ(got.size(), want.size());
   }
 }
@@ -228,7 +235,7 @@ TEST_F(Resume, AResidualRunFindsTheGraspResumesAndLoads) {
   // kill after the first freeze (the adaptive module is then residual) resumes to the same files;
   // and a new run loads the residual abstraction, its earlier module with it.
   const std::string curious = std::string(SKILLAB_SOURCE_DIR) + "/configs/experiment/curious.yaml";
-  const auto tail = [&](const fs::path& out) {
+  const auto tail = [&](const fs::path& out, std::vector<std::string> extra = {}) {
     std::vector<std::string> t = {curious,
                                   "simulator=grid",
                                   "renderer=sketch",
@@ -236,9 +243,9 @@ TEST_F(Resume, AResidualRunFindsTheGraspResumesAndLoads) {
                                   "output.figures=false",
                                   "seed=5",
                                   "curiosity.residual=true",
-                                  "+encoder.residual.max_whitening_dim=20",
-                                  "--out",
-                                  out.string()};
+                                  "+encoder.residual.max_whitening_dim=20"};
+    t.insert(t.end(), extra.begin(), extra.end());
+    t.insert(t.end(), {"--out", out.string()});
     return t;
   };
   const fs::path ref = dir_ / "residual_ref";
@@ -278,30 +285,12 @@ TEST_F(Resume, AResidualRunFindsTheGraspResumesAndLoads) {
   ASSERT_TRUE(fs::exists(out / "checkpoint.bin"));
   const auto res = shell({"--resume", out.string()});
   ASSERT_EQ(res.exit_code, 0) << res.output;
-  const auto want = files_of(ref);
-  const auto got = files_of(out);
-  for (const auto& [name, bytes] : want) {
-    if (name == "run.log" || name == "summary.json" || name == "report.html") continue;
-    ASSERT_TRUE(got.count(name)) << name << " is missing after the resume";
-    EXPECT_TRUE(got.at(name) == bytes) << name << " differs after the resume";
-  }
+  expect_same_files(files_of(ref), files_of(out), "the resume");
 
   // Loading both abstractions (the second residual over the first) into a run that learns no more.
   const fs::path loaded = dir_ / "residual_loaded";
-  std::vector<std::string> t = {curious,
-                                "simulator=grid",
-                                "renderer=sketch",
-                                "roadmap=grid_trm",
-                                "output.figures=false",
-                                "seed=5",
-                                "curiosity.residual=true",
-                                "+encoder.residual.max_whitening_dim=20",
-                                "curiosity.max_samples=200",
-                                "curiosity.min_samples=0",
-                                "abstractions.load=" + ref.string(),
-                                "--out",
-                                loaded.string()};
-  const auto l = shell(t);
+  const auto l = shell(tail(loaded, {"curiosity.max_samples=200", "curiosity.min_samples=0",
+                                     "abstractions.load=" + ref.string()}));
   ASSERT_EQ(l.exit_code, 0) << l.output;
   EXPECT_TRUE(has(read_text(loaded / "run.log"), "loaded abstraction 2 (option 'explore_cup')"))
       << read_text(loaded / "run.log");

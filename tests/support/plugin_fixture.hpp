@@ -52,6 +52,17 @@ void expect_config_error(Make make, const std::string& yaml, const std::string& 
   }
 }
 
+/// Expects `f()` to throw an E whose message holds `part` (a key, or what the error is about).
+template <class E, class F>
+void expect_throw_naming(F f, const std::string& part) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception (expected one naming '" << part << "')";
+  } catch (const E& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
+}
+
 /// Overwrites the little-endian 64-bit word at byte `at` of a saved state with `value`: a corrupt
 /// field, for the tests of a plugin's state reader.
 inline void patch_u64(std::string& state, std::size_t at, std::uint64_t value) {

@@ -73,6 +73,8 @@ class SKILLAB_EXPORT ResidualEncoder final : public Encoder {
                                                                      std::istream& in);
   void recompute();
   void read_statistics(std::istream& in);
+  /// What follows the earlier modules in a state: the statistics and the inner encoder, checked.
+  void read_rest(std::istream& in);
 
   std::shared_ptr<Encoder> inner_;
   std::vector<std::shared_ptr<Encoder>> earlier_;

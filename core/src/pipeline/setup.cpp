@@ -115,11 +115,9 @@ void setup(const RunRequest& req, const PipelineSettings& settings, ExperimentSt
   st.learner = st.comps.make<Learner>("main");
   st.spec = ren->spec();
   st.encoder_plugin = st.comps.plugin_name(PluginKind::Encoder);
-  // A residual module's encoder is first made after the first freeze: its settings are checked
-  // now, so a mistake in encoder.residual stops the run before it starts.
-  if (settings.curiosity.residual)
-    st.comps.make_residual_encoder("check");
-  else if (st.comps.has_residual_encoder())
+  // A residual module's settings were checked by validate_experiment (its encoder is first made
+  // after the first freeze); a map no module will read is said.
+  if (!settings.curiosity.residual && st.comps.has_residual_encoder())
     spdlog::warn(
         "encoder.residual is read only with curiosity.residual: true; this run's modules "
         "all use the encoder section without it");

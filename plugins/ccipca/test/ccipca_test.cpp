@@ -87,12 +87,7 @@ TEST(Ccipca, FirstSampleAndConstantInputGiveZeros) {
 
 TEST(Ccipca, TooFewInputsAndBadInputThrow) {
   auto e = make("output_dim: 5\n");
-  try {
-    e->initialize(4);
-    FAIL() << "no exception";
-  } catch (const std::invalid_argument& ex) {
-    EXPECT_NE(std::string(ex.what()).find("output_dim"), std::string::npos) << ex.what();
-  }
+  test::expect_throw_naming<std::invalid_argument>([&] { e->initialize(4); }, "output_dim");
   auto f = make("output_dim: 2\n");
   EXPECT_THROW(f->encode(Eigen::VectorXf::Zero(3)), std::logic_error);
   f->initialize(3);

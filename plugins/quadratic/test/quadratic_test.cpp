@@ -57,12 +57,7 @@ TEST(Quadratic, TooManyInputsAreRefusedWithTheFix) {
   // Shows: 65 inputs with the default max_input_dim 64 are refused; the message names the key and
   // says to whiten first. 65 are accepted with max_input_dim: 65 (2,210 outputs).
   auto e = make("");
-  try {
-    e->initialize(65);
-    FAIL() << "no exception";
-  } catch (const std::invalid_argument& ex) {
-    EXPECT_NE(std::string(ex.what()).find("max_input_dim"), std::string::npos) << ex.what();
-  }
+  test::expect_throw_naming<std::invalid_argument>([&] { e->initialize(65); }, "max_input_dim");
   auto f = make("max_input_dim: 65\n");
   f->initialize(65);
   EXPECT_EQ(f->output_dim(), 65 + 65 * 66 / 2);
