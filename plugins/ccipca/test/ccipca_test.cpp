@@ -124,14 +124,9 @@ TEST(Ccipca, SaveLoadChecksTheParameters) {
     std::stringstream s2;
     a->save(s2);
     auto c = make(other);
-    try {
-      c->load(s2);
-      FAIL() << "no exception for " << other;
-    } catch (const std::runtime_error& e) {
-      const std::string want =
-          std::string(other).find("amnesic") != std::string::npos ? "amnesic" : "output_dim";
-      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
-    }
+    const std::string want =
+        std::string(other).find("amnesic") != std::string::npos ? "amnesic" : "output_dim";
+    test::expect_throw_naming<std::runtime_error>([&] { c->load(s2); }, want);
   }
 }
 

@@ -96,13 +96,8 @@ TEST(Quadratic, SaveLoadChecksTheParameters) {
     std::stringstream s2;
     a->save(s2);
     auto c = make(other);
-    try {
-      c->load(s2);
-      FAIL() << "no exception for " << other;
-    } catch (const std::runtime_error& e) {
-      const std::string key = std::string(other).substr(0, std::string(other).find(':'));
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
+    const std::string key = std::string(other).substr(0, std::string(other).find(':'));
+    test::expect_throw_naming<std::runtime_error>([&] { c->load(s2); }, key);
   }
 }
 
